@@ -1,0 +1,27 @@
+cmake_minimum_required(VERSION 3.25)
+project(aplnav VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(AplnavDeps)
+include(AplnavTargets)
+
+# where the embedded worlds and models live, and the shared third-party data the tests may use
+set(APLNAV_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+get_filename_component(APLNAV_SHARED_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared/data ABSOLUTE)
+
+enable_testing()
+
+# one library per top-level folder, linked in one direction:
+# worlds -> planner -> learning; worlds, models -> sim -> render; everything -> app
+add_subdirectory(worlds)
+add_subdirectory(app)
+add_subdirectory(tests)
+add_subdirectory(bench)

@@ -1,0 +1,5 @@
+add_executable(aplnav
+  main.cc
+  world_commands.cc)
+target_link_libraries(aplnav PRIVATE aplnav_worlds CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_options(aplnav PRIVATE -Wall -Wextra)

@@ -1,0 +1,16 @@
+// The aplnav command's subcommands. Each add_*_commands() registers its subcommands on the CLI11 app;
+// the callback of the chosen subcommand stores the work to run in `action`, which main() runs inside
+// the error handler (InputError -> message and exit code 2).
+#pragma once
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace aplnav::app {
+
+using Action = std::function<int()>;
+
+void add_world_commands(CLI::App& app, Action& action);
+
+}  // namespace aplnav::app

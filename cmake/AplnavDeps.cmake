@@ -1,0 +1,52 @@
+# Finds every dependency of aplnav; a missing one stops configuration with the Debian package to install.
+
+# aplnav_require(<package> <debian package> [find_package args...])
+macro(aplnav_require name debian_pkg)
+  find_package(${name} ${ARGN} QUIET)
+  if(NOT ${name}_FOUND)
+    message(FATAL_ERROR
+      "aplnav: dependency '${name}' not found. Install the Debian package '${debian_pkg}' "
+      "(apt-get install ${debian_pkg}), or run scripts/install-deps.")
+  endif()
+endmacro()
+
+# aplnav_require_pc(<prefix> <pkg-config module> <debian package>) defines PkgConfig::<prefix>
+macro(aplnav_require_pc prefix module debian_pkg)
+  pkg_check_modules(${prefix} QUIET IMPORTED_TARGET ${module})
+  if(NOT ${prefix}_FOUND)
+    message(FATAL_ERROR
+      "aplnav: pkg-config module '${module}' not found. Install the Debian package '${debian_pkg}' "
+      "(apt-get install ${debian_pkg}), or run scripts/install-deps.")
+  endif()
+endmacro()
+
+find_package(PkgConfig QUIET)
+if(NOT PkgConfig_FOUND)
+  message(FATAL_ERROR "aplnav: pkg-config not found. Install the Debian package 'pkg-config'.")
+endif()
+
+aplnav_require(Eigen3 libeigen3-dev 3.3 NO_MODULE)
+aplnav_require(yaml-cpp libyaml-cpp-dev)
+aplnav_require(nlohmann_json nlohmann-json3-dev 3.2)
+aplnav_require(PNG libpng-dev)
+aplnav_require(CLI11 libcli11-dev)
+aplnav_require(mujoco libmujoco-dev 2.2.2)
+aplnav_require(urdfdom liburdfdom-dev)
+aplnav_require(assimp libassimp-dev)
+aplnav_require(Catch2 catch2 2)
+aplnav_require(benchmark libbenchmark-dev)
+aplnav_require(Boost libboost-math-dev 1.74)
+aplnav_require_pc(OSMESA osmesa libosmesa6-dev)
+
+# GLPK ships neither a CMake config nor a pkg-config file on Debian 12
+find_path(GLPK_INCLUDE_DIR glpk.h)
+find_library(GLPK_LIBRARY glpk)
+if(NOT GLPK_INCLUDE_DIR OR NOT GLPK_LIBRARY)
+  message(FATAL_ERROR
+    "aplnav: GLPK not found. Install the Debian package 'libglpk-dev' (apt-get install libglpk-dev), "
+    "or run scripts/install-deps.")
+endif()
+add_library(aplnav_glpk INTERFACE)
+target_include_directories(aplnav_glpk INTERFACE ${GLPK_INCLUDE_DIR})
+target_link_libraries(aplnav_glpk INTERFACE ${GLPK_LIBRARY})
+add_library(GLPK::GLPK ALIAS aplnav_glpk)

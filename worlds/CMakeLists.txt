@@ -1,0 +1,10 @@
+aplnav_library(aplnav_worlds
+  SOURCES
+    input_error.cc
+    yaml_io.cc
+    geometry.cc
+    image_io.cc
+    occupancy_map.cc
+    world.cc
+    layout.cc
+  DEPS Eigen3::Eigen yaml-cpp PNG::PNG)

@@ -1,0 +1,138 @@
+// Implementation of the YAML readers with file:line errors.
+#include "worlds/yaml_io.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "worlds/input_error.h"
+
+namespace aplnav {
+namespace {
+
+std::string describe(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Null: return "nothing";
+    case YAML::NodeType::Scalar: return "'" + node.Scalar() + "'";
+    case YAML::NodeType::Sequence: return "a list";
+    case YAML::NodeType::Map: return "a mapping";
+    default: return "an undefined value";
+  }
+}
+
+}  // namespace
+
+YamlDoc parse_yaml_text(const std::string& text, const std::string& name) {
+  try {
+    return YamlDoc{name, YAML::Load(text)};
+  } catch (const YAML::ParserException& e) {
+    throw InputError(name + ":" + std::to_string(e.mark.line + 1) + ":" +
+                     std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+  }
+}
+
+YamlDoc load_yaml_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open file (missing or unreadable)");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return parse_yaml_text(buffer.str(), path);
+}
+
+std::string where(const YamlDoc& doc, const YAML::Node& node) {
+  if (!node.IsDefined()) return doc.path;
+  const YAML::Mark mark = node.Mark();
+  if (mark.line < 0) return doc.path;
+  return doc.path + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+}
+
+const YAML::Node& require_map(const YamlDoc& doc, const YAML::Node& node, const std::string& context) {
+  if (!node.IsMap()) {
+    throw InputError(where(doc, node) + ": " + context + " must be a mapping of fields, found " +
+                     describe(node));
+  }
+  return node;
+}
+
+YAML::Node require_field(const YamlDoc& doc, const YAML::Node& parent, const std::string& key,
+                         const std::string& context) {
+  YAML::Node node = parent[key];
+  if (!node.IsDefined() || node.IsNull()) {
+    throw InputError(where(doc, parent) + ": " + context + " has no field '" + key +
+                     "', which is required");
+  }
+  return node;
+}
+
+double read_double(const YamlDoc& doc, const YAML::Node& node, const std::string& what) {
+  double value = 0.0;
+  if (!node.IsScalar() || !YAML::convert<double>::decode(node, value) || !std::isfinite(value)) {
+    throw InputError(where(doc, node) + ": " + what + " must be a finite number, found " +
+                     describe(node));
+  }
+  return value;
+}
+
+int read_int(const YamlDoc& doc, const YAML::Node& node, const std::string& what) {
+  int value = 0;
+  if (!node.IsScalar() || !YAML::convert<int>::decode(node, value)) {
+    throw InputError(where(doc, node) + ": " + what + " must be a whole number, found " +
+                     describe(node));
+  }
+  return value;
+}
+
+bool read_bool(const YamlDoc& doc, const YAML::Node& node, const std::string& what) {
+  bool value = false;
+  if (!node.IsScalar() || !YAML::convert<bool>::decode(node, value)) {
+    throw InputError(where(doc, node) + ": " + what + " must be true or false, found " +
+                     describe(node));
+  }
+  return value;
+}
+
+std::string read_string(const YamlDoc& doc, const YAML::Node& node, const std::string& what) {
+  if (!node.IsScalar() || node.Scalar().empty()) {
+    throw InputError(where(doc, node) + ": " + what + " must be a non-empty string, found " +
+                     describe(node));
+  }
+  return node.Scalar();
+}
+
+Eigen::Vector2d read_point(const YamlDoc& doc, const YAML::Node& node, const std::string& what) {
+  if (!node.IsSequence() || node.size() != 2) {
+    throw InputError(where(doc, node) + ": " + what + " must be a point [x, y] in metres, found " +
+                     describe(node));
+  }
+  return {read_double(doc, node[0], what + " x"), read_double(doc, node[1], what + " y")};
+}
+
+std::vector<Eigen::Vector2d> read_points(const YamlDoc& doc, const YAML::Node& node,
+                                         const std::string& what) {
+  if (!node.IsSequence()) {
+    throw InputError(where(doc, node) + ": " + what + " must be a list of points [[x, y], ...], found " +
+                     describe(node));
+  }
+  std::vector<Eigen::Vector2d> points;
+  points.reserve(node.size());
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    points.push_back(read_point(doc, node[i], what + " point " + std::to_string(i + 1)));
+  }
+  return points;
+}
+
+void reject_unknown_keys(const YamlDoc& doc, const YAML::Node& node,
+                         const std::vector<std::string>& allowed, const std::string& context) {
+  for (const auto& entry : node) {
+    const std::string key = entry.first.as<std::string>();
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      throw InputError(where(doc, entry.first) + ": " + context + " has unknown field '" + key +
+                       "'; known fields: " + list);
+    }
+  }
+}
+
+}  // namespace aplnav

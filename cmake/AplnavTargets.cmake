@@ -10,13 +10,17 @@ function(aplnav_library name)
   target_compile_definitions(${name} PUBLIC APLNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()
 
-# aplnav_test(<file.cc> DEPS ... [LABELS ...]): one Catch2 test executable registered in CTest
+# aplnav_test(<file.cc> DEPS ... [LABELS ...]) in tests/<folder>/CMakeLists.txt: one Catch2 test
+# executable test_<folder>_<file>, its test cases registered in CTest as <folder>/<test name>
 include(Catch)
 function(aplnav_test source)
   cmake_parse_arguments(ARG "" "" "DEPS;LABELS" ${ARGN})
+  # the test's folder (tests/<folder>/) names it; the source is relative to that folder
+  get_filename_component(folder ${CMAKE_CURRENT_SOURCE_DIR} NAME)
+  if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${source})
+    get_filename_component(source ${source} NAME)
+  endif()
   get_filename_component(stem ${source} NAME_WE)
-  get_filename_component(dir ${source} DIRECTORY)
-  get_filename_component(folder ${dir} NAME)
   set(target test_${folder}_${stem})
   add_executable(${target} ${source})
   target_link_libraries(${target} PRIVATE aplnav_test_main ${ARG_DEPS})

@@ -6,4 +6,7 @@ target_compile_definitions(aplnav_test_main PUBLIC
   APLNAV_SHARED_DATA_DIR="${APLNAV_SHARED_DATA_DIR}"
   APLNAV_BINARY="$<TARGET_FILE:aplnav>")
 
+add_dependencies(aplnav_test_main aplnav)
+
 add_subdirectory(worlds)
+add_subdirectory(app)

@@ -118,7 +118,6 @@ std::optional<std::string> polygon_defect(const Polygon& polygon) {
       return "repeats point " + std::to_string(i + 1) + " consecutively; remove the duplicate";
     }
   }
-  if (polygon.area() < 1e-9) return "has zero area (its points are collinear)";
   // non-adjacent edges must not meet
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i + 1; j < n; ++j) {
@@ -131,6 +130,7 @@ std::optional<std::string> polygon_defect(const Polygon& polygon) {
       }
     }
   }
+  if (polygon.area() < 1e-9) return "has zero area (its points are collinear)";
   // adjacent edges folding back onto each other (a spike) also make the boundary self-intersect
   for (std::size_t i = 0; i < n; ++i) {
     const Vec2& a = pts[i];

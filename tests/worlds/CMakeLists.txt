@@ -1,1 +1,5 @@
-
+aplnav_test(geometry_test.cc DEPS aplnav_worlds)
+aplnav_test(image_io_test.cc DEPS aplnav_worlds)
+aplnav_test(occupancy_map_test.cc DEPS aplnav_worlds)
+aplnav_test(world_test.cc DEPS aplnav_worlds)
+aplnav_test(layout_test.cc DEPS aplnav_worlds)

@@ -1,0 +1,1 @@
+aplnav_test(world_commands_test.cc DEPS aplnav_worlds)

@@ -1,0 +1,90 @@
+#include "worlds/image_io.h"
+
+#include <catch2/catch.hpp>
+
+#include "tests/test_util.h"
+#include "worlds/input_error.h"
+
+using aplnav::InputError;
+using aplnav::read_image;
+using aplnav::test::TempDir;
+
+TEST_CASE("pgm: P2 with comments and maxval 255 reads exactly") {
+  TempDir dir;
+  const auto path = dir.write("a.pgm", "P2\n# a comment\n3 2\n255\n0 10 20\n# more\n254 255 128\n");
+  const auto img = read_image(path);
+  REQUIRE(img.width == 3);
+  REQUIRE(img.height == 2);
+  REQUIRE(img.channels == 1);
+  CHECK(img.pixels == std::vector<std::uint8_t>{0, 10, 20, 254, 255, 128});
+}
+
+TEST_CASE("pgm: P5 round trip through write_pgm") {
+  TempDir dir;
+  const std::vector<std::uint8_t> grey{0, 50, 100, 150, 200, 250};
+  aplnav::write_pgm(dir.file("b.pgm"), 2, 3, grey, "test");
+  const auto img = read_image(dir.file("b.pgm"));
+  CHECK(img.width == 2);
+  CHECK(img.height == 3);
+  CHECK(img.pixels == grey);
+}
+
+TEST_CASE("pgm: maxval other than 255 is scaled to 0..255") {
+  TempDir dir;
+  const auto path = dir.write("c.pgm", "P2 2 1 15 0 15\n");
+  CHECK(read_image(path).pixels == std::vector<std::uint8_t>{0, 255});
+}
+
+TEST_CASE("pgm: 16-bit P5 is scaled to 8 bits") {
+  TempDir dir;
+  std::string data = "P5\n2 1\n65535\n";
+  data += std::string("\x00\x00\xff\xff", 4);
+  CHECK(read_image(dir.write("d.pgm", data)).pixels == std::vector<std::uint8_t>{0, 255});
+}
+
+TEST_CASE("pgm: truncated rasters and headers are errors naming the file") {
+  TempDir dir;
+  const auto p5 = dir.write("t5.pgm", "P5\n4 4\n255\n" + std::string(10, '\x7f'));
+  REQUIRE_THROWS_WITH(read_image(p5), Catch::Contains("t5.pgm") && Catch::Contains("truncated") &&
+                                          Catch::Contains("needs 16 bytes"));
+  const auto p2 = dir.write("t2.pgm", "P2\n2 2\n255\n1 2 3\n");
+  REQUIRE_THROWS_WITH(read_image(p2), Catch::Contains("truncated") && Catch::Contains("found 3"));
+  const auto hdr = dir.write("th.pgm", "P5\n4\n");
+  REQUIRE_THROWS_WITH(read_image(hdr), Catch::Contains("header is truncated"));
+  const auto big = dir.write("tv.pgm", "P2 1 1 10 11\n");
+  REQUIRE_THROWS_WITH(read_image(big), Catch::Contains("above maxval"));
+}
+
+TEST_CASE("image: missing, empty and unsupported files are errors") {
+  TempDir dir;
+  REQUIRE_THROWS_AS(read_image(dir.file("nope.pgm")), InputError);
+  REQUIRE_THROWS_WITH(read_image(dir.write("e.pgm", "")), Catch::Contains("empty"));
+  REQUIRE_THROWS_WITH(read_image(dir.write("f.gif", "GIF89a....")), Catch::Contains("unsupported image format"));
+  REQUIRE_THROWS_WITH(read_image(dir.write("g.ppm", "P6\n1 1\n255\nabc")), Catch::Contains("unsupported image format"));
+}
+
+TEST_CASE("png: grey, RGB and RGBA round trip through write_png") {
+  TempDir dir;
+  for (int channels : {1, 3, 4}) {
+    std::vector<std::uint8_t> px(static_cast<std::size_t>(5 * 4 * channels));
+    for (std::size_t i = 0; i < px.size(); ++i) px[i] = static_cast<std::uint8_t>(i * 7);
+    const auto path = dir.file("img" + std::to_string(channels) + ".png");
+    aplnav::write_png(path, 5, 4, channels, px);
+    const auto img = read_image(path);
+    CHECK(img.width == 5);
+    CHECK(img.height == 4);
+    CHECK(img.channels == channels);
+    CHECK(img.has_alpha == (channels == 4));
+    CHECK(img.pixels == px);
+  }
+}
+
+TEST_CASE("png: a truncated file is an error, not a crash") {
+  TempDir dir;
+  std::vector<std::uint8_t> px(64 * 64 * 3);
+  for (std::size_t i = 0; i < px.size(); ++i) px[i] = static_cast<std::uint8_t>((i * 2654435761u) >> 24);
+  aplnav::write_png(dir.file("full.png"), 64, 64, 3, px);
+  const std::string bytes = aplnav::test::read_file(dir.file("full.png"));
+  const auto cut = dir.write("cut.png", bytes.substr(0, bytes.size() / 2));
+  REQUIRE_THROWS_WITH(read_image(cut), Catch::Contains("cut.png") && Catch::Contains("truncated or corrupt"));
+}

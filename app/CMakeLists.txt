@@ -1,5 +1,17 @@
+# the study interface without HTTP (SQLite store, phases, questionnaires, export), usable by tests and tools
+aplnav_library(aplnav_study
+  SOURCES study_db.cc study_flow.cc study_export.cc
+  DEPS aplnav_worlds nlohmann_json::nlohmann_json PkgConfig::SQLITE3)
+
+# the study interface's HTTP server
+aplnav_library(aplnav_study_server
+  SOURCES study_server.cc
+  DEPS aplnav_study PkgConfig::HTTPLIB)
+
 add_executable(aplnav
   main.cc
-  world_commands.cc)
-target_link_libraries(aplnav PRIVATE aplnav_worlds CLI11::CLI11 nlohmann_json::nlohmann_json)
+  world_commands.cc
+  serve_commands.cc)
+target_link_libraries(aplnav PRIVATE aplnav_worlds aplnav_study aplnav_study_server CLI11::CLI11
+  nlohmann_json::nlohmann_json)
 target_compile_options(aplnav PRIVATE -Wall -Wextra)

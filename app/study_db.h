@@ -1,0 +1,146 @@
+// The study database: everything a real participant of the study interface produces, in one SQLite
+// file (Debian libsqlite3-dev). Participants with their phase, every revision of their drawn rule set
+// (in the planner's rules.yaml format), the queries shown with their rendered images, the answers with
+// both acceptability ratings and the reasons, questionnaire answers, the learning session's records,
+// and timestamps for all of it. Every write is its own committed transaction (synchronous=FULL) unless
+// grouped in a StudyDb::Transaction, so an answer is on disk before the server replies to it.
+//
+// No HTTP here: the server (study_server.h) and `aplnav study export` both use this store.
+// Thread-safe: one connection, every call serialised by a mutex.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+struct sqlite3;
+
+namespace aplnav::study {
+
+// The current time as ISO 8601 UTC with milliseconds, e.g. "2026-12-12T07:40:01.123Z".
+std::string utc_now();
+
+struct ParticipantRecord {
+  std::int64_t id = 0;       // row id
+  std::string code;          // the participant id the researcher hands out, e.g. "P07"
+  std::string token;         // secret bearer token of this participant's browser
+  std::string world;         // world folder the participant works on
+  std::uint64_t seed = 0;    // seed of the participant's learning session
+  std::string phase;         // see study_flow.h
+  std::string created_at;
+  std::string consent_at;
+  std::string updated_at;
+};
+
+struct RuleSetRecord {
+  std::int64_t participant_id = 0;
+  int revision = 0;          // 1, 2, ... per participant; the last one is the current draft
+  std::string rules_yaml;    // planner rules.yaml text
+  std::string rules_json;    // the same rules as the page sends them
+  bool submitted = false;    // true for the revision the participant submitted as their specification
+  std::string created_at;
+};
+
+struct QueryRecord {
+  std::int64_t participant_id = 0;
+  int iteration = 0;         // 1-based
+  std::string task;          // "from->to"
+  std::string query_json;    // both paths, durations, violated rules (what the page shows)
+  std::vector<std::uint8_t> image_png;  // the rendered query image; empty when not loaded
+  double compute_ms = 0.0;   // time to select and render this query after the previous answer [ms]
+  std::string created_at;
+};
+
+struct AnswerRecord {
+  std::int64_t participant_id = 0;
+  int iteration = 0;
+  std::string choice;        // "A" or "B"
+  int rating_a = 0;          // acceptability of path A, 1..5
+  int rating_b = 0;          // acceptability of path B, 1..5
+  std::string reason;        // free text (asked every third iteration), may be empty
+  std::string answered_at;
+};
+
+struct QuestionnaireItem {
+  std::string questionnaire;  // "trust", "specification_assessment", "interaction_assessment", "sus"
+  std::string item;           // item key, e.g. "trust", "how_well", "sus_3"
+  int value = 0;
+  std::string answered_at;
+};
+
+class StudyDb {
+ public:
+  // Opens (creating if needed) the database at `path` and its schema.
+  // @throws InputError naming the file if it cannot be opened, is not a SQLite database, or holds
+  //   a schema of another version.
+  explicit StudyDb(const std::string& path);
+  ~StudyDb();
+  StudyDb(const StudyDb&) = delete;
+  StudyDb& operator=(const StudyDb&) = delete;
+
+  const std::string& path() const { return path_; }
+
+  // Groups writes into one transaction, committed by commit() or rolled back on destruction. The
+  // database is locked for other threads while it lives.
+  class Transaction {
+   public:
+    explicit Transaction(StudyDb& db);
+    ~Transaction();
+    Transaction(const Transaction&) = delete;
+    Transaction& operator=(const Transaction&) = delete;
+    void commit();
+
+   private:
+    StudyDb& db_;
+    std::unique_lock<std::recursive_mutex> lock_;
+    bool done_ = false;
+  };
+
+  // Adds a participant; nullopt if the code or token is taken.
+  std::optional<ParticipantRecord> create_participant(const std::string& code, const std::string& token,
+                                                      const std::string& world, std::uint64_t seed,
+                                                      const std::string& phase);
+  std::optional<ParticipantRecord> participant_by_token(const std::string& token);
+  std::optional<ParticipantRecord> participant_by_code(const std::string& code);
+  std::optional<ParticipantRecord> participant(std::int64_t id);
+  std::vector<ParticipantRecord> participants();  // by id
+  void set_phase(std::int64_t participant_id, const std::string& phase);
+
+  // Stores a new revision of the participant's rule set and returns its number.
+  int save_rules(std::int64_t participant_id, const std::string& rules_yaml, const std::string& rules_json,
+                 bool submitted);
+  std::optional<RuleSetRecord> latest_rules(std::int64_t participant_id);
+  std::optional<RuleSetRecord> submitted_rules(std::int64_t participant_id);
+
+  // Stores a query; false if this participant already has one with that iteration.
+  bool save_query(const QueryRecord& query);
+  std::optional<QueryRecord> query(std::int64_t participant_id, int iteration, bool with_image);
+  std::vector<QueryRecord> queries(std::int64_t participant_id);  // without images, by iteration
+
+  // Stores an answer; false if that iteration was answered already.
+  bool save_answer(const AnswerRecord& answer);
+  std::vector<AnswerRecord> answers(std::int64_t participant_id);  // by iteration
+
+  // Stores the items of one questionnaire (all or nothing); false if it was answered already.
+  bool save_questionnaire(std::int64_t participant_id, const std::string& questionnaire,
+                          const std::vector<std::pair<std::string, int>>& items);
+  std::vector<QuestionnaireItem> questionnaire(std::int64_t participant_id);  // all, in answer order
+
+  // The learning session's records (e.g. its log lines), appended in order.
+  void append_session_record(std::int64_t participant_id, const std::string& record);
+  std::vector<std::string> session_records(std::int64_t participant_id);
+
+ private:
+  friend class Transaction;
+  class Statement;
+  void exec(const char* sql);
+
+  std::string path_;
+  sqlite3* db_ = nullptr;
+  std::recursive_mutex mutex_;
+};
+
+}  // namespace aplnav::study

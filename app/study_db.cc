@@ -112,7 +112,9 @@ class StudyDb::Statement {
     return *this;
   }
   Statement& bind_blob(int i, const std::vector<std::uint8_t>& v) {
-    check(sqlite3_bind_blob(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
+    // an empty blob is a zero-length blob, not NULL
+    check(v.empty() ? sqlite3_bind_zeroblob(stmt_, i, 0)
+                    : sqlite3_bind_blob(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
     return *this;
   }
 

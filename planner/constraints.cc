@@ -1,0 +1,355 @@
+// Mapping rules to constraints on edges, their bounds, and the weight presets and files.
+#include "planner/constraints.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "worlds/input_error.h"
+
+namespace aplnav::planner {
+namespace {
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.6g", v);
+  return buf;
+}
+
+// cos(45 degrees): an edge follows a direction when the angle between them is strictly below 45 degrees
+constexpr double kCos45 = 0.70710678118654752;
+constexpr double kAngleTol = 1e-9;
+
+// One lane of a road: a one-way road is one lane, a two-way road two.
+struct Lane {
+  int rule = -1;
+  std::string prefix;  // "ID" or "ID.fwd" / "ID.back"
+  Vec2 direction = Vec2::Zero();
+  // two-way lanes: the lane is the part of the polygon on one side of the centre line
+  int side = 0;  // 0: whole polygon; +1: right of the line through `centre` along the road's direction; -1: left
+  Vec2 centre = Vec2::Zero();
+  Vec2 axis = Vec2::Zero();  // the road's direction (not the lane's)
+  int reward = -1, penalty = -1;  // indices into the draft constraint list
+};
+
+struct Bounds {
+  Vec2 lo, hi;
+  bool overlaps(const Vec2& a, const Vec2& b) const {
+    return std::max(a.x(), b.x()) >= lo.x() && std::min(a.x(), b.x()) <= hi.x() && std::max(a.y(), b.y()) >= lo.y() &&
+           std::min(a.y(), b.y()) <= hi.y();
+  }
+};
+
+}  // namespace
+
+const char* to_string(ConstraintKind kind) { return kind == ConstraintKind::kPenalty ? "penalty" : "reward"; }
+
+int ConstraintSet::find(const std::string& id) const {
+  for (std::size_t k = 0; k < constraints_.size(); ++k) {
+    if (constraints_[k].id == id) return static_cast<int>(k);
+  }
+  return -1;
+}
+
+std::vector<double> ConstraintSet::lower_bounds() const {
+  std::vector<double> l;
+  for (const Constraint& c : constraints_) l.push_back(c.lower);
+  return l;
+}
+
+std::vector<double> ConstraintSet::upper_bounds() const {
+  std::vector<double> u;
+  for (const Constraint& c : constraints_) u.push_back(c.upper);
+  return u;
+}
+
+std::vector<double> ConstraintSet::initial_weights() const {
+  std::vector<double> w;
+  for (const Constraint& c : constraints_) w.push_back(c.kind == ConstraintKind::kPenalty ? c.upper : c.lower);
+  return w;
+}
+
+std::vector<double> ConstraintSet::edge_weights(std::span<const double> w) const {
+  if (w.size() != constraints_.size()) {
+    throw std::invalid_argument("edge_weights: " + std::to_string(w.size()) + " weights for " +
+                                std::to_string(constraints_.size()) + " constraints");
+  }
+  std::vector<double> out(static_cast<std::size_t>(num_edges()), 0.0);
+  for (std::size_t e = 0; e < out.size(); ++e) {
+    double sum = 0.0;
+    for (int k = edge_offset_[e]; k < edge_offset_[e + 1]; ++k) {
+      sum += w[static_cast<std::size_t>(edge_constraints_[static_cast<std::size_t>(k)])];
+    }
+    out[e] = sum;
+  }
+  return out;
+}
+
+std::vector<int> ConstraintSet::phi(std::span<const int> edges) const {
+  std::vector<int> counts(constraints_.size(), 0);
+  for (const int e : edges) {
+    for (const int k : constraints_of_edge(e)) ++counts[static_cast<std::size_t>(k)];
+  }
+  return counts;
+}
+
+ConstraintSet make_constraints(int num_edges, std::vector<Constraint> constraints) {
+  ConstraintSet set;
+  std::vector<std::vector<int>> of_edge(static_cast<std::size_t>(num_edges));
+  for (std::size_t k = 0; k < constraints.size(); ++k) {
+    Constraint& c = constraints[k];
+    std::sort(c.edges.begin(), c.edges.end());
+    c.edges.erase(std::unique(c.edges.begin(), c.edges.end()), c.edges.end());
+    for (const int e : c.edges) {
+      if (e < 0 || e >= num_edges) {
+        throw std::invalid_argument("make_constraints: constraint '" + c.id + "' names edge " + std::to_string(e) +
+                                    " outside [0, " + std::to_string(num_edges) + ")");
+      }
+      of_edge[static_cast<std::size_t>(e)].push_back(static_cast<int>(k));
+    }
+  }
+  set.edge_offset_.assign(static_cast<std::size_t>(num_edges) + 1, 0);
+  for (int e = 0; e < num_edges; ++e) {
+    const auto& list = of_edge[static_cast<std::size_t>(e)];
+    set.edge_offset_[static_cast<std::size_t>(e) + 1] = set.edge_offset_[static_cast<std::size_t>(e)] + static_cast<int>(list.size());
+    set.edge_constraints_.insert(set.edge_constraints_.end(), list.begin(), list.end());
+  }
+  set.constraints_ = std::move(constraints);
+  return set;
+}
+
+ConstraintSet build_constraints(const LatticeGraph& graph, const RuleSet& rules, const ConstraintOptions& options) {
+  if (!(options.eps > 0.0 && options.eps < 1.0)) {
+    throw InputError("eps " + fmt(options.eps) + " is outside (0, 1); use a small positive number such as 0.01");
+  }
+  const double v_max = graph.options().v_max_mps;
+
+  // every rule polygon must lie on the map
+  const double tol = 1e-9;
+  for (const Rule& rule : rules.rules) {
+    for (std::size_t i = 0; i < rule.polygon.points.size(); ++i) {
+      const Vec2& p = rule.polygon.points[i];
+      if (p.x() < graph.map_min().x() - tol || p.y() < graph.map_min().y() - tol || p.x() > graph.map_max().x() + tol ||
+          p.y() > graph.map_max().y() + tol) {
+        throw InputError(rule.source + ": rule '" + rule.id + "' polygon point " + std::to_string(i + 1) + " (" +
+                         fmt(p.x()) + ", " + fmt(p.y()) + ") lies off the map, which spans x " +
+                         fmt(graph.map_min().x()) + ".." + fmt(graph.map_max().x()) + ", y " + fmt(graph.map_min().y()) +
+                         ".." + fmt(graph.map_max().y()) + " m; move it onto the map");
+      }
+    }
+  }
+
+  // draft constraints and lanes, in rule order
+  std::vector<Constraint> draft;
+  std::vector<Lane> lanes;
+  std::vector<std::vector<int>> rule_drafts(rules.rules.size());
+  auto add_draft = [&](int r, const std::string& id, ConstraintKind kind, bool road) {
+    Constraint c;
+    c.id = id;
+    c.rule = r;
+    c.rule_id = rules.rules[static_cast<std::size_t>(r)].id;
+    c.kind = kind;
+    c.road = road;
+    draft.push_back(std::move(c));
+    rule_drafts[static_cast<std::size_t>(r)].push_back(static_cast<int>(draft.size()) - 1);
+    return static_cast<int>(draft.size()) - 1;
+  };
+  std::vector<int> zone_constraint(rules.rules.size(), -1);
+  for (std::size_t r = 0; r < rules.rules.size(); ++r) {
+    const Rule& rule = rules.rules[r];
+    const int ri = static_cast<int>(r);
+    if (rule.type == RuleType::kOneWayRoad || rule.type == RuleType::kTwoWayRoad) {
+      const bool two_way = rule.type == RuleType::kTwoWayRoad;
+      const Vec2 centre = rule.polygon.centroid();
+      for (int side : two_way ? std::vector<int>{+1, -1} : std::vector<int>{0}) {
+        Lane lane;
+        lane.rule = ri;
+        lane.prefix = rule.id + (side == 0 ? "" : side > 0 ? ".fwd" : ".back");
+        lane.direction = side < 0 ? Vec2(-rule.direction) : rule.direction;
+        lane.side = side;
+        lane.centre = centre;
+        lane.axis = rule.direction;
+        lane.reward = add_draft(ri, lane.prefix + ".reward", ConstraintKind::kReward, true);
+        lane.penalty = add_draft(ri, lane.prefix + ".penalty", ConstraintKind::kPenalty, true);
+        lanes.push_back(lane);
+      }
+    } else {
+      zone_constraint[r] = add_draft(ri, rule.id + ".penalty", ConstraintKind::kPenalty, false);
+    }
+  }
+  std::vector<Bounds> bounds;
+  for (const Rule& rule : rules.rules) bounds.push_back({rule.polygon.min_corner(), rule.polygon.max_corner()});
+
+  // assign the moves' edges; both parallel edges share the geometry
+  for (int m = 0; m < graph.num_moves(); ++m) {
+    const Edge& full = graph.edge(2 * m);
+    const Vec2& a = graph.position(full.from);
+    const Vec2& b = graph.position(full.to);
+    const Vec2 mid = 0.5 * (a + b);
+    const Vec2 heading = (b - a).normalized();
+
+    // roads: the edge's lane memberships; the reward goes to the best-aligned lane only
+    int best_lane = -1;
+    double best_cos = -2.0;
+    for (std::size_t li = 0; li < lanes.size(); ++li) {
+      const Lane& lane = lanes[li];
+      const Rule& rule = rules.rules[static_cast<std::size_t>(lane.rule)];
+      if (!bounds[static_cast<std::size_t>(lane.rule)].overlaps(mid, mid) || !rule.polygon.contains(mid)) continue;
+      if (lane.side != 0) {
+        // right of the axis: cross(axis, mid - centre) <= 0; the centre line itself belongs to the forward lane
+        const Vec2 rel = mid - lane.centre;
+        const double cross = lane.axis.x() * rel.y() - lane.axis.y() * rel.x();
+        const bool right = cross <= 0.0;
+        if ((lane.side > 0) != right) continue;
+      }
+      const double c = heading.dot(lane.direction);
+      if (c > kCos45 + kAngleTol) {
+        if (c > best_cos + 1e-12) {
+          best_cos = c;
+          best_lane = static_cast<int>(li);
+        }
+      } else if (c < -kCos45 - kAngleTol) {
+        draft[static_cast<std::size_t>(lane.penalty)].edges.push_back(2 * m);
+        draft[static_cast<std::size_t>(lane.penalty)].edges.push_back(2 * m + 1);
+      }
+    }
+    if (best_lane >= 0) {
+      auto& edges = draft[static_cast<std::size_t>(lanes[static_cast<std::size_t>(best_lane)].reward)].edges;
+      edges.push_back(2 * m);
+      edges.push_back(2 * m + 1);
+    }
+
+    // zones: every edge whose segment touches the polygon
+    for (std::size_t r = 0; r < rules.rules.size(); ++r) {
+      if (zone_constraint[r] < 0) continue;
+      const Rule& rule = rules.rules[r];
+      if (!bounds[r].overlaps(a, b) || !rule.polygon.intersects_segment(a, b)) continue;
+      auto& edges = draft[static_cast<std::size_t>(zone_constraint[r])].edges;
+      for (int e = 2 * m; e <= 2 * m + 1; ++e) {
+        if (rule.type == RuleType::kSpeedLimit) {
+          // only edges faster than the limit violate it
+          if (graph.edge(e).speed_mps <= rule.speed_factor * v_max * (1.0 + 1e-12)) continue;
+        }
+        edges.push_back(e);
+      }
+    }
+  }
+
+  // drop empty constraints, warn about them, set the bounds
+  std::vector<Constraint> kept;
+  std::vector<std::string> warnings;
+  for (std::size_t r = 0; r < rules.rules.size(); ++r) {
+    const Rule& rule = rules.rules[r];
+    bool any = false;
+    for (const int k : rule_drafts[r]) any = any || !draft[static_cast<std::size_t>(k)].edges.empty();
+    if (!any) {
+      warnings.push_back(rule.source + ": rule '" + rule.id + "' covers no edge of the graph and has no effect" +
+                         " (it lies in an obstacle or is narrower than the lattice)");
+      continue;
+    }
+    for (const int k : rule_drafts[r]) {
+      Constraint& c = draft[static_cast<std::size_t>(k)];
+      if (c.edges.empty()) {
+        warnings.push_back(rule.source + ": constraint '" + c.id + "' of rule '" + rule.id +
+                           "' contains no edge and is left out");
+        continue;
+      }
+      std::sort(c.edges.begin(), c.edges.end());
+      c.t_min_s = graph.edge(c.edges.front()).time_s;
+      for (const int e : c.edges) c.t_min_s = std::min(c.t_min_s, graph.edge(e).time_s);
+      if (c.kind == ConstraintKind::kPenalty) {
+        c.lower = 0.0;
+        c.upper = graph.total_time_s();
+      } else {
+        c.lower = -(1.0 - options.eps) * c.t_min_s;
+        c.upper = 0.0;
+      }
+      kept.push_back(std::move(c));
+    }
+  }
+  ConstraintSet set = make_constraints(graph.num_edges(), std::move(kept));
+  set.warnings_ = std::move(warnings);
+  set.eps_ = options.eps;
+
+  // the guarantee of constraints.h: at most one reward constraint per edge
+  for (int e = 0; e < set.num_edges(); ++e) {
+    int rewards = 0;
+    for (const int k : set.constraints_of_edge(e)) rewards += set[k].kind == ConstraintKind::kReward;
+    APLNAV_DEMAND(rewards <= 1);
+  }
+  return set;
+}
+
+std::vector<double> weights_from_spec(const ConstraintSet& constraints, const std::string& spec) {
+  if (spec == "initial") return constraints.initial_weights();
+  if (spec == "base") return constraints.base_weights();
+
+  // a weights file
+  std::ifstream in(spec);
+  if (!in) {
+    throw InputError(spec + ": cannot open the weights file; give 'initial', 'base' or the path of a JSON file "
+                            "{\"weights\": {\"<constraint id>\": value}}");
+  }
+  nlohmann::json doc;
+  try {
+    in >> doc;
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(spec + ": invalid JSON: " + e.what());
+  }
+  if (!doc.is_object() || !doc.contains("weights") || !doc["weights"].is_object()) {
+    throw InputError(spec + ": expected an object {\"weights\": {\"<constraint id>\": value, ...}}");
+  }
+  std::vector<double> w(static_cast<std::size_t>(constraints.size()), 0.0);
+  std::vector<bool> seen(w.size(), false);
+  for (const auto& [id, value] : doc["weights"].items()) {
+    const int k = constraints.find(id);
+    if (k < 0) {
+      throw InputError(spec + ": weight for unknown constraint '" + id +
+                       "'; the rules give constraints such as '" +
+                       (constraints.size() ? constraints[0].id : std::string("(none)")) + "' (see aplnav graph export)");
+    }
+    if (!value.is_number()) throw InputError(spec + ": weight of constraint '" + id + "' must be a number");
+    const double x = value.get<double>();
+    const Constraint& c = constraints[k];
+    const double slack = 1e-9 * std::max(1.0, std::abs(c.upper - c.lower));
+    if (!std::isfinite(x) || x < c.lower - slack || x > c.upper + slack) {
+      throw InputError(spec + ": weight " + fmt(x) + " of " + to_string(c.kind) + " constraint '" + id +
+                       "' lies outside its bounds [" + fmt(c.lower) + ", " + fmt(c.upper) + "]");
+    }
+    w[static_cast<std::size_t>(k)] = std::clamp(x, c.lower, c.upper);
+    seen[static_cast<std::size_t>(k)] = true;
+  }
+  std::string missing;
+  int n_missing = 0;
+  for (int k = 0; k < constraints.size(); ++k) {
+    if (seen[static_cast<std::size_t>(k)]) continue;
+    if (n_missing++ < 5) missing += (missing.empty() ? "" : ", ") + std::string("'") + constraints[k].id + "'";
+  }
+  if (n_missing > 0) {
+    throw InputError(spec + ": no weight for " + std::to_string(n_missing) + " constraint" + (n_missing == 1 ? "" : "s") +
+                     " (" + missing + (n_missing > 5 ? ", ..." : "") + "); list every constraint once");
+  }
+  return w;
+}
+
+void write_weights_file(const ConstraintSet& constraints, std::span<const double> w, const std::string& path) {
+  if (w.size() != static_cast<std::size_t>(constraints.size())) {
+    throw std::invalid_argument("write_weights_file: weight count differs from the constraint count");
+  }
+  nlohmann::ordered_json weights = nlohmann::ordered_json::object();
+  for (int k = 0; k < constraints.size(); ++k) weights[constraints[k].id] = w[static_cast<std::size_t>(k)];
+  nlohmann::ordered_json doc;
+  doc["weights"] = weights;
+  std::ofstream out(path);
+  if (!out) throw InputError(path + ": cannot write the weights file");
+  out << doc.dump(2) << "\n";
+  if (!out) throw InputError(path + ": writing the weights file failed");
+}
+
+}  // namespace aplnav::planner

@@ -1,0 +1,122 @@
+// User rules mapped to constraints on the graph's edges (paper section 3.3): each constraint
+// gamma_k = (E_k, w_k) is a set of edges E_k with one weight w_k, a penalty (w_k >= 0) or a reward
+// (w_k <= 0), bounded by [l_k, u_k] (section 3.4). Immutable after construction; thread-safe to read.
+//
+// Mapping (an edge lies "inside" a polygon when its midpoint does, boundary included):
+//  - one_way_road ID: reward `ID.reward` = edges inside whose heading is within 45 degrees of the
+//    direction of travel (strictly: an edge at exactly 45 degrees follows neither way), penalty
+//    `ID.penalty` = edges inside whose heading is within 45 degrees of the opposite direction;
+//  - two_way_road ID: the polygon is split along the direction through its centroid into two adjacent
+//    lanes, right-hand traffic: the lane right of the direction runs with it (`ID.fwd.*`), the lane
+//    left of it runs against it (`ID.back.*`); each lane is a one-way road: four constraints;
+//  - avoid ID: penalty `ID.penalty` = every edge whose segment touches the polygon;
+//  - speed_limit ID: penalty `ID.penalty` = edges whose segment touches the polygon and whose speed
+//    exceeds factor * v_max (with the default factor 0.5: the full-speed edges).
+// Bounds: penalty [0, u] with u = sum of all t(e) of the graph; reward [-(1 - eps) t_k^min, 0] with
+// t_k^min the shortest edge time in E_k.
+// Positive edge costs: an edge may follow several overlapping roads, but it joins the reward set of
+// only one of them (the lane whose direction is closest to the edge's heading, ties to the earlier
+// rule), so every edge lies in at most one reward constraint. Then for any weights within the bounds
+//   t(e) + w(e) >= t(e) - (1 - eps) t_k^min >= eps * t(e) > 0,
+// penalties being non-negative. Penalty membership is not exclusive (an edge in two avoid zones
+// counts twice, as the paper's sum over constraints says).
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "planner/lattice_graph.h"
+#include "planner/rules.h"
+
+namespace aplnav::planner {
+
+enum class ConstraintKind { kPenalty, kReward };
+const char* to_string(ConstraintKind kind);  // "penalty" | "reward"
+
+struct Constraint {
+  std::string id;         // e.g. "aisle_east.reward"
+  int rule = -1;          // index into the RuleSet
+  std::string rule_id;
+  ConstraintKind kind = ConstraintKind::kPenalty;
+  double lower = 0.0;     // l_k
+  double upper = 0.0;     // u_k
+  double t_min_s = 0.0;   // t_k^min: shortest edge time in E_k [s]
+  std::vector<int> edges; // E_k, ascending edge ids, never empty
+  bool road = false;      // true for the constraints of roads
+};
+
+struct ConstraintOptions {
+  double eps = 0.01;  // reward lower bound -(1 - eps) t_min, 0 < eps < 1
+};
+
+class ConstraintSet {
+ public:
+  ConstraintSet() = default;
+
+  int size() const { return static_cast<int>(constraints_.size()); }  // d
+  const Constraint& operator[](int k) const { return constraints_[static_cast<std::size_t>(k)]; }
+  const std::vector<Constraint>& constraints() const { return constraints_; }
+  // Index of the constraint with this id, or -1.
+  int find(const std::string& id) const;
+
+  // The constraints containing edge e, ascending (CSR).
+  std::span<const int> constraints_of_edge(int e) const {
+    return {edge_constraints_.data() + edge_offset_[static_cast<std::size_t>(e)],
+            edge_constraints_.data() + edge_offset_[static_cast<std::size_t>(e) + 1]};
+  }
+  int num_edges() const { return static_cast<int>(edge_offset_.size()) - 1; }
+
+  // l and u as vectors.
+  std::vector<double> lower_bounds() const;
+  std::vector<double> upper_bounds() const;
+  // w^0 of section 3.4, the "initial" preset: penalties at u, rewards at l.
+  std::vector<double> initial_weights() const;
+  // The "base" preset: w = 0 (time only).
+  std::vector<double> base_weights() const { return std::vector<double>(constraints_.size(), 0.0); }
+
+  // w(e) for every edge: the sum of the weights of the constraints containing it.
+  // @pre w.size() == size().
+  std::vector<double> edge_weights(std::span<const double> w) const;
+  // phi(P) (section 3.3.2): for each constraint, how many of the given edges lie in E_k (an edge listed
+  // twice counts twice).
+  std::vector<int> phi(std::span<const int> edges) const;
+
+  // Warnings from construction: rules that cover no edge, constraints left empty.
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  double eps() const { return eps_; }
+
+ private:
+  friend ConstraintSet build_constraints(const LatticeGraph&, const RuleSet&, const ConstraintOptions&);
+  friend ConstraintSet make_constraints(int num_edges, std::vector<Constraint> constraints);
+
+  std::vector<Constraint> constraints_;
+  std::vector<int> edge_offset_;       // size num_edges + 1
+  std::vector<int> edge_constraints_;  // constraint indices, grouped by edge
+  std::vector<std::string> warnings_;
+  double eps_ = 0.01;
+};
+
+// Maps rules to constraints on the graph as described at the top of this file. Constraints that
+// would be empty are left out (with a warning), so each constraint has at least one edge; a rule that
+// covers no edge at all gives a warning naming it.
+// @throws InputError naming the rule id if a rule polygon has a point outside the graph's map extent,
+//   or if eps is not in (0, 1).
+ConstraintSet build_constraints(const LatticeGraph& graph, const RuleSet& rules,
+                                const ConstraintOptions& options = {});
+
+// Builds a constraint set from explicit edge lists, for tests and tools (bounds taken as given).
+// @throws std::invalid_argument if an edge id is outside [0, num_edges).
+ConstraintSet make_constraints(int num_edges, std::vector<Constraint> constraints);
+
+// The weights named by `spec`: "initial", "base", or the path of a JSON file
+// {"weights": {"<constraint id>": value, ...}} that lists every constraint once.
+// @throws InputError naming the file and constraint id for an unreadable file, invalid JSON, a missing
+//   or unknown constraint id, a non-numeric value, or a value outside [l_k, u_k].
+std::vector<double> weights_from_spec(const ConstraintSet& constraints, const std::string& spec);
+
+// Writes weights as such a JSON file.
+// @throws InputError if the file cannot be written.
+void write_weights_file(const ConstraintSet& constraints, std::span<const double> w, const std::string& path);
+
+}  // namespace aplnav::planner

@@ -1,0 +1,145 @@
+// The facility as a doubly weighted directed multigraph on a square lattice (paper section 3.1, 3.3.1):
+// vertices are lattice points in free space with clearance for the robot's disc, every 16-connected
+// move between two such points whose straight segment keeps that clearance is a pair of parallel edges,
+// one at full and one at half speed, with time t(e) = length / speed. Immutable after construction and
+// safe to share between threads.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "worlds/geometry.h"
+#include "worlds/world.h"
+
+namespace aplnav::planner {
+
+// How the lattice graph is built from a world.
+struct LatticeOptions {
+  double spacing_m = 1.0;       // lattice step [m]
+  double robot_radius_m = 0.3;  // clearance kept from obstacles and impassable areas [m]
+  double v_max_mps = 1.0;       // full speed [m/s]; the parallel edge runs at half of it
+  int connectivity = 16;        // 16 (default) or 8 neighbours per vertex
+};
+
+// Which of the two parallel edges of a move.
+enum class Speed : std::uint8_t { kFull = 0, kHalf = 1 };
+
+// One directed edge.
+struct Edge {
+  int from = -1;
+  int to = -1;
+  double length_m = 0.0;
+  double speed_mps = 0.0;
+  double time_s = 0.0;  // t(e) = length_m / speed_mps
+  Speed speed = Speed::kFull;
+};
+
+// A transport task of the world, snapped to the graph.
+struct GraphTask {
+  std::string name;  // "from->to", the world's task name
+  int from_area = -1;  // index into World::areas
+  int to_area = -1;
+  int source = -1;  // vertex s_i
+  int target = -1;  // vertex g_i
+};
+
+// Layout invariants that callers may rely on (and the search does):
+//  - vertices are numbered row-major over the lattice (y, then x, both ascending): the fixed order
+//    that breaks ties between equal paths;
+//  - edges are grouped into moves: edges 2m and 2m+1 are the full- and half-speed edges of move m,
+//    with the same `from`, `to` and length;
+//  - the moves of vertex v are [move_begin(v), move_end(v)) (CSR), so its out-edges are
+//    [2 * move_begin(v), 2 * move_end(v)), ordered by target direction;
+//  - for every move u->v there is the reverse move v->u (the graph is symmetric) and the graph is
+//    strongly connected (only the largest component is kept).
+class LatticeGraph {
+ public:
+  LatticeGraph() = default;
+
+  int num_vertices() const { return static_cast<int>(positions_.size()); }
+  int num_edges() const { return static_cast<int>(edges_.size()); }
+  int num_moves() const { return static_cast<int>(edges_.size() / 2); }
+
+  // Position of vertex v [m], map frame.
+  const Vec2& position(int v) const { return positions_[static_cast<std::size_t>(v)]; }
+  const std::vector<Vec2>& positions() const { return positions_; }
+  const Edge& edge(int e) const { return edges_[static_cast<std::size_t>(e)]; }
+  const std::vector<Edge>& edges() const { return edges_; }
+
+  // CSR adjacency over moves (see the invariants above).
+  int move_begin(int v) const { return move_offset_[static_cast<std::size_t>(v)]; }
+  int move_end(int v) const { return move_offset_[static_cast<std::size_t>(v) + 1]; }
+  // Target vertex of move m (the `to` of edges 2m and 2m+1), stored flat for the search.
+  int move_target(int m) const { return move_target_[static_cast<std::size_t>(m)]; }
+  const std::vector<int>& move_offsets() const { return move_offset_; }
+  const std::vector<int>& move_targets() const { return move_target_; }
+
+  // Sum of t(e) over all edges of the graph [s]: the upper bound u of penalty weights (section 3.4).
+  double total_time_s() const { return total_time_s_; }
+  // Shortest edge time [s].
+  double min_time_s() const { return min_time_s_; }
+
+  // The world's tasks with their snapped vertices, in the world's order.
+  const std::vector<GraphTask>& tasks() const { return tasks_; }
+  // The vertex an area's point of interest snapped to, or -1 if it lies farther than two lattice
+  // steps from every vertex (only possible for areas that are no task endpoint).
+  int area_vertex(int area) const { return area_vertex_[static_cast<std::size_t>(area)]; }
+  // Area ids, parallel to World::areas, so that a graph can name areas without its world.
+  const std::vector<std::string>& area_ids() const { return area_ids_; }
+  // Index of the area with this id, or -1.
+  int find_area(const std::string& id) const;
+
+  // The vertex nearest to p [m] (ties to the lower id); -1 only for an empty graph.
+  int nearest_vertex(const Vec2& p) const;
+
+  const LatticeOptions& options() const { return options_; }
+  // Map extent [m], for checking that rule polygons lie on the map.
+  const Vec2& map_min() const { return map_min_; }
+  const Vec2& map_max() const { return map_max_; }
+  // Lattice vertices dropped because they lay outside the largest strongly connected component.
+  int dropped_vertices() const { return dropped_vertices_; }
+  // Human-readable warnings from construction (e.g. what was dropped).
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  // Bytes held by the graph's arrays (for the memory budget).
+  std::size_t memory_bytes() const;
+
+ private:
+  friend LatticeGraph build_lattice_graph(const World& world, const LatticeOptions& options);
+  friend LatticeGraph make_graph(std::vector<Vec2> positions, const std::vector<Edge>& edges);
+
+  LatticeOptions options_;
+  std::vector<Vec2> positions_;
+  std::vector<Edge> edges_;
+  std::vector<int> move_offset_;  // size num_vertices + 1
+  std::vector<int> move_target_;  // size num_moves
+  std::vector<GraphTask> tasks_;
+  std::vector<int> area_vertex_;
+  std::vector<std::string> area_ids_;
+  Vec2 map_min_ = Vec2::Zero();
+  Vec2 map_max_ = Vec2::Zero();
+  double total_time_s_ = 0.0;
+  double min_time_s_ = 0.0;
+  int dropped_vertices_ = 0;
+  std::vector<std::string> warnings_;
+};
+
+// Builds the lattice graph of a world: lattice points from the map's lower-left corner (offset by half
+// a step) every `spacing_m`, kept where a disc of `robot_radius_m` around them touches no blocked cell
+// and no impassable area; moves to the 8 or 16 lattice neighbours kept where the straight segment keeps
+// the same clearance and crosses no impassable area. Only the largest strongly connected component is
+// kept (a warning counts what was dropped). Each task endpoint snaps to the vertex nearest its point of
+// interest.
+// @throws InputError if an option is out of range (spacing <= 0, radius < 0, v_max <= 0, connectivity
+//   not 8 or 16), if no vertex remains, or if an endpoint area's point of interest lies farther than
+//   two lattice steps from every kept vertex (the message names the area).
+LatticeGraph build_lattice_graph(const World& world, const LatticeOptions& options = {});
+
+// Builds a graph from explicit vertices and edges, for tests and tools: `edges` lists full-speed and
+// half-speed edges in any order; they are paired into moves by (from, to) and must come in pairs
+// (one kFull and one kHalf per ordered vertex pair). No connectivity is enforced, no tasks or areas.
+// @throws std::invalid_argument if the edges do not pair up or name missing vertices.
+LatticeGraph make_graph(std::vector<Vec2> positions, const std::vector<Edge>& edges);
+
+}  // namespace aplnav::planner

@@ -1,0 +1,140 @@
+// Optimal paths on the doubly weighted multigraph for any weight vector (paper eq. 1): Dijkstra on
+// c(e) = t(e) + w(e), deterministic, re-entrant. Description apart from state: EdgeCosts is the
+// immutable cost of every edge for one weight vector (shareable between threads), SearchWorkspace is
+// the mutable per-thread scratch memory (reuse one per thread: no allocation per query).
+//
+// Ties. The search compares paths by (cost, number of edges, fixed order): of two paths with equal
+// cost the one with fewer edges wins; of equal cost and length, the one found first in the fixed
+// order (vertices pop in ascending (cost, edges, vertex id), moves are relaxed in CSR order, the
+// full-speed edge wins over the half-speed one). Costs are compared as integers: each edge cost is
+// rounded to a multiple of a quantum (1 ns, coarser only when needed to keep path sums exact in 62
+// bits), so mathematically equal paths tie exactly whatever the order of summation. The path found is
+// optimal for the rounded costs; for the exact costs it is within (edges * quantum / 2) of optimal.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "planner/constraints.h"
+#include "planner/lattice_graph.h"
+
+namespace aplnav::planner {
+
+// c(e) = t(e) + w(e) for every edge under one weight vector, and per move the cheaper parallel edge.
+class EdgeCosts {
+ public:
+  EdgeCosts() = default;
+  // Same as assign().
+  EdgeCosts(const LatticeGraph& graph, const ConstraintSet& constraints, std::span<const double> w);
+
+  // Computes the costs for weights w (one per constraint), reusing this object's memory.
+  // @throws std::invalid_argument if w.size() != constraints.size(), if the constraint set belongs to
+  //   a graph with another edge count, or if some edge cost is not finite and positive (weights far
+  //   outside the bounds; within the bounds this cannot happen, see constraints.h).
+  void assign(const LatticeGraph& graph, const ConstraintSet& constraints, std::span<const double> w);
+  // Costs for explicit per-edge weights w(e) (size graph.num_edges()), e.g. for tests.
+  void assign_edge_weights(const LatticeGraph& graph, std::span<const double> edge_w);
+
+  double edge_cost(int e) const { return edge_cost_[static_cast<std::size_t>(e)]; }  // [s]
+  // The cheaper edge of move m (the full-speed one, 2m, on ties).
+  int best_edge(int m) const { return 2 * m + best_half_[static_cast<std::size_t>(m)]; }
+  // Cost of the cheaper edge of move m [s].
+  double move_cost(int m) const { return edge_cost_[static_cast<std::size_t>(best_edge(m))]; }
+  // Rounded cost of move m in quanta (> 0).
+  std::int64_t move_cost_q(int m) const { return move_cost_q_[static_cast<std::size_t>(m)]; }
+  double quantum_s() const { return quantum_s_; }
+  int num_edges() const { return static_cast<int>(edge_cost_.size()); }
+  const std::vector<double>& weights() const { return w_; }  // the w assigned ({} for edge weights)
+
+ private:
+  void finish(const LatticeGraph& graph);
+
+  std::vector<double> w_;
+  std::vector<double> edge_cost_;
+  std::vector<std::uint8_t> best_half_;
+  std::vector<std::int64_t> move_cost_q_;
+  double quantum_s_ = 1e-9;
+};
+
+// An optimal path with what the learner and the interface show about it.
+struct Path {
+  std::vector<int> vertices;  // v_1 .. v_{k+1}
+  std::vector<int> edges;     // e_1 .. e_k (which of the parallel edges)
+  double time_s = 0.0;        // t(P) = sum of t(e)
+  double cost = 0.0;          // C(P) = sum of t(e) + w(e) = t(P) + phi(P) . w
+  std::vector<int> phi;       // phi(P): edges of P in each constraint E_k (eq. 2); size d
+  std::vector<int> violated;  // penalty constraints with phi > 0, ascending
+  std::vector<int> roads;     // reward constraints with phi > 0 (roads used), ascending
+};
+
+// Per-thread scratch memory of the search. Not shared between threads; reuse it across queries.
+class SearchWorkspace {
+ public:
+  SearchWorkspace() = default;
+
+  // After shortest_path_tree(): whether v was reached, and its optimal cost, duration and edge count.
+  bool reached(int v) const { return stamp_[static_cast<std::size_t>(v)] == epoch_; }
+  double time_s(int v) const { return time_[static_cast<std::size_t>(v)]; }
+  std::int64_t cost_q(int v) const { return dist_[static_cast<std::size_t>(v)]; }
+  int hops(int v) const { return hops_[static_cast<std::size_t>(v)]; }
+  // The edge through which v was reached, -1 for the source.
+  int parent_edge(int v) const { return parent_[static_cast<std::size_t>(v)]; }
+  // Vertices settled by the last search, in settling order.
+  const std::vector<int>& settled() const { return settled_; }
+
+  // A cost buffer the convenience overloads use, so that they allocate nothing after the first call.
+  EdgeCosts costs;
+
+ private:
+  friend void run_dijkstra(const LatticeGraph&, const EdgeCosts&, int, int, SearchWorkspace&);
+  struct HeapItem {
+    std::int64_t cost;
+    int hops;
+    int vertex;
+  };
+  void reset(int num_vertices);
+
+  std::vector<std::int64_t> dist_;
+  std::vector<int> hops_;
+  std::vector<int> parent_;
+  std::vector<double> time_;
+  std::vector<std::uint32_t> stamp_;
+  std::vector<std::uint32_t> done_;
+  std::vector<HeapItem> heap_;
+  std::vector<int> settled_;
+  std::uint32_t epoch_ = 0;
+};
+
+// Dijkstra from source until target is settled (target -1: every vertex). Results in `workspace`.
+// @pre source (and target if >= 0) are vertices of the graph, costs were assigned for this graph.
+void run_dijkstra(const LatticeGraph& graph, const EdgeCosts& costs, int source, int target,
+                  SearchWorkspace& workspace);
+
+// The optimal path from source to target under `costs`, nullopt if target is unreachable (cannot
+// happen on graphs from build_lattice_graph). source == target gives the path without edges.
+// @throws std::invalid_argument if source or target is not a vertex.
+std::optional<Path> shortest_path(const LatticeGraph& graph, const ConstraintSet& constraints,
+                                  const EdgeCosts& costs, int source, int target, SearchWorkspace& workspace);
+
+// Same, for weights w (one per constraint); the costs go to workspace.costs.
+// @throws std::invalid_argument as EdgeCosts::assign and for bad vertices.
+std::optional<Path> shortest_path(const LatticeGraph& graph, const ConstraintSet& constraints,
+                                  std::span<const double> w, int source, int target, SearchWorkspace& workspace);
+
+// Fills t(P), cost, phi, violated and roads of a path whose vertices and edges are set.
+void describe_path(const ConstraintSet& constraints, const EdgeCosts& costs, const LatticeGraph& graph, Path& path);
+
+// Single-source search over all vertices: afterwards workspace.reached(v), time_s(v), cost_q(v),
+// hops(v) and parent_edge(v) describe the optimal path to every v.
+void shortest_path_tree(const LatticeGraph& graph, const EdgeCosts& costs, int source, SearchWorkspace& workspace);
+
+// A path as the simulation drives it: the vertex positions and, for each segment, its planned speed.
+struct Waypoint {
+  Vec2 position_m = Vec2::Zero();
+  double speed_mps = 0.0;  // speed on the segment from this waypoint to the next; 0 on the last one
+};
+std::vector<Waypoint> waypoints(const LatticeGraph& graph, const Path& path);
+
+}  // namespace aplnav::planner

@@ -1,5 +1,6 @@
 add_executable(aplnav
   main.cc
-  world_commands.cc)
-target_link_libraries(aplnav PRIVATE aplnav_worlds CLI11::CLI11 nlohmann_json::nlohmann_json)
+  world_commands.cc
+  plan_commands.cc)
+target_link_libraries(aplnav PRIVATE aplnav_worlds aplnav_planner CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(aplnav PRIVATE -Wall -Wextra)

@@ -12,5 +12,6 @@ namespace aplnav::app {
 using Action = std::function<int()>;
 
 void add_world_commands(CLI::App& app, Action& action);
+void add_plan_commands(CLI::App& app, Action& action);
 
 }  // namespace aplnav::app

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.set_help_all_flag("--help-all", "Print help for every command and flag");
   aplnav::app::Action action;
   aplnav::app::add_world_commands(app, action);
+  aplnav::app::add_plan_commands(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

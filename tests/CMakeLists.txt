@@ -10,3 +10,10 @@ add_dependencies(aplnav_test_main aplnav)
 
 add_subdirectory(worlds)
 add_subdirectory(app)
+
+# configuration stops with the Debian package to install when a dependency is missing
+add_test(NAME build/missing-dependency-names-its-debian-package
+  COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR} -B ${CMAKE_CURRENT_BINARY_DIR}/missing-dep
+          -DCMAKE_DISABLE_FIND_PACKAGE_mujoco=ON)
+set_tests_properties(build/missing-dependency-names-its-debian-package PROPERTIES
+  PASS_REGULAR_EXPRESSION "dependency 'mujoco' not found.*Debian package[\r\n\t ]+'libmujoco-dev'")

@@ -148,12 +148,15 @@ Image read_png(const std::string& path) {
   }
   png_init_io(png, file.get());
   png_read_info(png, info);
-  // normalise to 8-bit grey, grey+alpha, RGB or RGBA without any gamma processing
+  // present the samples as map_server's image loader (SDL_image) sees them, without gamma processing:
+  // palette images keep their palette indices, grey+alpha becomes RGBA, tRNS adds no alpha channel,
+  // 16-bit samples are reduced to 8; grey below 8 bits is scaled to 0..255 (map_server would see the
+  // raw 0..1 samples there and call every cell occupied, which no map author intends)
   const int color_type = png_get_color_type(png, info);
   const int bit_depth = png_get_bit_depth(png, info);
-  if (color_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
+  if (color_type == PNG_COLOR_TYPE_PALETTE && bit_depth < 8) png_set_packing(png);
   if (color_type == PNG_COLOR_TYPE_GRAY && bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
-  if (png_get_valid(png, info, PNG_INFO_tRNS)) png_set_tRNS_to_alpha(png);
+  if (color_type == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_gray_to_rgb(png);
   if (bit_depth == 16) png_set_strip_16(png);
   png_set_interlace_handling(png);
   png_read_update_info(png, info);

@@ -21,8 +21,10 @@ struct Image {
   }
 };
 
-// Reads a PGM (P2 or P5, any maxval up to 65535, scaled to 0..255) or a PNG (any bit depth; palette
-// and tRNS expanded, 16-bit reduced to 8). The format is detected from the file's magic bytes.
+// Reads a PGM (P2 or P5, any maxval up to 65535, scaled to 0..255) or a PNG, with the samples as ROS
+// map_server's loader sees them: palette PNGs give their palette indices (1 channel), grey+alpha
+// becomes RGBA, 16-bit samples are reduced to 8 bits, grey below 8 bits is scaled to 0..255.
+// The format is detected from the file's magic bytes.
 // @throws InputError naming the file if it is missing, of an unsupported format, or truncated.
 Image read_image(const std::string& path);
 

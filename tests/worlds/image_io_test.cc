@@ -1,6 +1,9 @@
 #include "worlds/image_io.h"
 
+#include <cstdio>
+
 #include <catch2/catch.hpp>
+#include <png.h>
 
 #include "tests/test_util.h"
 #include "worlds/input_error.h"
@@ -87,4 +90,45 @@ TEST_CASE("png: a truncated file is an error, not a crash") {
   const std::string bytes = aplnav::test::read_file(dir.file("full.png"));
   const auto cut = dir.write("cut.png", bytes.substr(0, bytes.size() / 2));
   REQUIRE_THROWS_WITH(read_image(cut), Catch::Contains("cut.png") && Catch::Contains("truncated or corrupt"));
+}
+
+namespace {
+
+// Writes a PNG of one row with libpng directly, for colour types write_png does not produce.
+void write_raw_png(const std::string& path, int width, int color_type, int bit_depth,
+                   const std::vector<png_color>& palette, std::vector<std::uint8_t> row) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  REQUIRE(f);
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  png_init_io(png, f);
+  png_set_IHDR(png, info, width, 1, bit_depth, color_type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  if (!palette.empty()) png_set_PLTE(png, info, palette.data(), static_cast<int>(palette.size()));
+  png_write_info(png, info);
+  png_write_row(png, row.data());
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  std::fclose(f);
+}
+
+}  // namespace
+
+TEST_CASE("png: samples as map_server sees them (palette indices, grey+alpha as RGBA, low-bit grey scaled)") {
+  TempDir dir;
+  // a palette image keeps its indices, whatever colours the palette holds
+  write_raw_png(dir.file("p.png"), 3, PNG_COLOR_TYPE_PALETTE, 8, {{255, 255, 255}, {0, 0, 0}, {9, 9, 9}}, {0, 1, 2});
+  const auto pal = read_image(dir.file("p.png"));
+  CHECK(pal.channels == 1);
+  CHECK(pal.pixels == std::vector<std::uint8_t>{0, 1, 2});
+  // grey + alpha becomes RGBA with the grey replicated
+  write_raw_png(dir.file("ga.png"), 2, PNG_COLOR_TYPE_GRAY_ALPHA, 8, {}, {10, 200, 30, 0});
+  const auto ga = read_image(dir.file("ga.png"));
+  CHECK(ga.channels == 4);
+  CHECK(ga.has_alpha);
+  CHECK(ga.pixels == std::vector<std::uint8_t>{10, 10, 10, 200, 30, 30, 30, 0});
+  // 1-bit grey is scaled to 0 and 255
+  write_raw_png(dir.file("bw.png"), 8, PNG_COLOR_TYPE_GRAY, 1, {}, {0b10100000});
+  const auto bw = read_image(dir.file("bw.png"));
+  CHECK(bw.pixels == std::vector<std::uint8_t>{255, 0, 255, 0, 0, 0, 0, 0});
 }

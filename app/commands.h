@@ -12,6 +12,7 @@ namespace aplnav::app {
 using Action = std::function<int()>;
 
 void add_world_commands(CLI::App& app, Action& action);
+void add_plan_commands(CLI::App& app, Action& action);
 void add_serve_commands(CLI::App& app, Action& action);
 
 }  // namespace aplnav::app

@@ -8,6 +8,7 @@
 #include "app/commands.h"
 #include "app/study_db.h"
 #include "app/study_export.h"
+#include "app/study_engines.h"
 #include "app/study_server.h"
 #include "worlds/world.h"
 
@@ -37,8 +38,10 @@ int run_serve(const ServeOptions& opt) {
   sopt.web_dir = opt.web_dir;
   sopt.iterations = opt.iterations;
   sopt.seed = opt.seed;
-  // the planner and the learning session are not wired in yet: their phases answer 503
-  study::StudyServer server(world, db, nullptr, nullptr, sopt);
+  // the preview runs on the planner; the learning session and the query renderer are not wired in
+  // yet, so the interaction phase answers 503
+  study::PlannerPreview preview(world);
+  study::StudyServer server(world, db, nullptr, &preview, sopt);
   const int port = server.bind(opt.host, opt.port);
   std::printf("aplnav serve: world %s, database %s, %zu participant(s) so far\n", world.name.c_str(),
               opt.db.c_str(), db.participants().size());

@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "planner/rules.h"
 #include "worlds/input_error.h"
 
 namespace aplnav::study {
@@ -285,7 +286,10 @@ json check_rules(const json& body, const World& world) {
     }
     out.push_back(canon);
   }
-  return json{{"rules", out}};
+  json checked = {{"rules", out}};
+  // the planner's own parser has the last word on the rules.yaml stored and exported
+  planner::parse_rules(rules_yaml(checked), "rules drawn");
+  return checked;
 }
 
 std::string rules_yaml(const json& checked) {

@@ -1,6 +1,8 @@
 // The study interface's HTTP server: routes, authentication, limits and phase handling (study_server.h).
 #include "app/study_server.h"
 
+// after Eigen (through study_server.h): glibc's <resolv.h>, which httplib includes, defines a macro
+// `_res` that Eigen uses as a name
 #include <httplib.h>
 
 #include <chrono>

@@ -18,3 +18,4 @@ add_test(NAME build/missing-dependency-names-its-debian-package
           -DCMAKE_DISABLE_FIND_PACKAGE_mujoco=ON)
 set_tests_properties(build/missing-dependency-names-its-debian-package PROPERTIES
   PASS_REGULAR_EXPRESSION "dependency 'mujoco' not found.*Debian package[\r\n\t ]+'libmujoco-dev'")
+add_subdirectory(e2e)

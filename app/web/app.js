@@ -61,6 +61,8 @@ function fromSvg(x, y) {
   const w = app.world;
   return [round2(x + w.origin[0]), round2(w.origin[1] + w.height_m - y)];
 }
+// a length that looks the same on any map: 1/70 of its longer side [m]
+function mapUnit() { return Math.max(app.world.width_m, app.world.height_m) / 70; }
 function round2(v) { return Math.round(v * 100) / 100; }
 function pointsAttr(points) { return points.map((p) => toSvg(p).join(',')).join(' '); }
 
@@ -84,6 +86,8 @@ function drawBase(svg) {
   const w = app.world;
   svg.innerHTML = '';
   svg.setAttribute('viewBox', `0 0 ${w.width_m} ${w.height_m}`);
+  // text, corner handles and arrow heads in proportion to the map, strokes in pixels (style.css)
+  svg.style.fontSize = `${Math.max(w.width_m, w.height_m) / 70}px`;
   el('image', { href: '/api/world/map.png', x: 0, y: 0, width: w.width_m, height: w.height_m,
     preserveAspectRatio: 'none' }, svg);
   const areas = el('g', { class: 'areas' }, svg);
@@ -112,7 +116,7 @@ function drawArrow(layer, dir, twoWay) {
   const [a, b] = [toSvg(dir[0]), toSvg(dir[1])];
   const dx = b[0] - a[0], dy = b[1] - a[1];
   const len = Math.hypot(dx, dy) || 1;
-  const ux = dx / len, uy = dy / len, h = Math.min(1.5, len / 3);
+  const ux = dx / len, uy = dy / len, h = Math.min(1.5 * mapUnit(), len / 3);
   const head = (p, sx, sy) => `M${p[0] - h * sx + h * 0.5 * sy},${p[1] - h * sy - h * 0.5 * sx} L${p[0]},${p[1]} ` +
     `L${p[0] - h * sx - h * 0.5 * sy},${p[1] - h * sy + h * 0.5 * sx}`;
   let d = `M${a[0]},${a[1]} L${b[0]},${b[1]} ` + head(b, ux, uy);
@@ -274,7 +278,7 @@ function drawRules() {
   if (sel && app.tool === 'select') {
     sel.polygon.forEach((p, i) => {
       const [x, y] = toSvg(p);
-      el('circle', { class: 'vertex', cx: x, cy: y, r: 0.6, 'data-vertex': i }, layer);
+      el('circle', { class: 'vertex', cx: x, cy: y, r: mapUnit() * 0.7, 'data-vertex': i }, layer);
     });
   }
   // the rule being drawn
@@ -285,7 +289,7 @@ function drawRules() {
     if (pts.length) el('polyline', { class: 'draft', points: pointsAttr(pts.concat(app.draft.stage === 'direction' ? [pts[0]] : [])) }, o);
     if (app.draft.direction.length === 1) {
       const [x, y] = toSvg(app.draft.direction[0]);
-      el('circle', { class: 'draft', cx: x, cy: y, r: 0.5 }, o);
+      el('circle', { class: 'draft', cx: x, cy: y, r: mapUnit() * 0.5 }, o);
     }
   }
   // the list
@@ -375,7 +379,8 @@ specMap.addEventListener('pointerdown', (ev) => {
     // clicking near the first corner closes the polygon
     if (d.points.length >= 3) {
       const first = toSvg(d.points[0]), here = toSvg(p);
-      if (Math.hypot(first[0] - here[0], first[1] - here[1]) < 1.0) return closePolygon();
+      const closeRadius = 10 / specMap.getScreenCTM().a;  // 10 pixels, in metres
+      if (Math.hypot(first[0] - here[0], first[1] - here[1]) < closeRadius) return closePolygon();
     }
     d.points.push(p);
   } else {
@@ -410,7 +415,10 @@ specMap.addEventListener('pointerup', () => {
 document.addEventListener('keydown', (ev) => {
   if (document.getElementById('specification').hidden) return;
   if (ev.target.tagName === 'INPUT' || ev.target.tagName === 'TEXTAREA') return;
-  if (ev.key === 'Enter') closePolygon();
+  if (ev.key === 'Enter' && app.draft) {
+    ev.preventDefault();  // not a click on the focused tool button
+    closePolygon();
+  }
   if (ev.key === 'Escape') setTool(app.tool);
   if ((ev.key === 'Delete' || ev.key === 'Backspace') && app.selected) deleteSelected();
 });
@@ -564,8 +572,8 @@ function drawQueryMap(state, q) {
   if (ends.length) {
     for (const [p, text] of [[ends[0], 'start'], [ends[ends.length - 1], 'goal']]) {
       const [x, y] = toSvg(p);
-      el('circle', { cx: x, cy: y, r: 0.8, fill: '#000' }, layers.overlay);
-      el('text', { class: 'endpoint', x: x + 1, y: y - 1 }, layers.overlay).textContent = text;
+      el('circle', { cx: x, cy: y, r: mapUnit() * 0.6, fill: '#000' }, layers.overlay);
+      el('text', { class: 'endpoint', x: x + mapUnit(), y: y - mapUnit() }, layers.overlay).textContent = text;
     }
   }
 }

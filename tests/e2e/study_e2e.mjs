@@ -1,0 +1,277 @@
+// End-to-end test of the study interface in Debian's chromium, driven by playwright-core: a
+// participant registers, answers the trust question, draws, edits and deletes rules on the map,
+// finishes the specification, answers queries, the server is restarted mid-session and the page
+// carries on, then the questionnaires and the SUS; the rows are checked through `aplnav study export`.
+// It also measures (prints, never asserts) how long the next query takes to appear after an answer.
+//
+// usage: node study_e2e.mjs APLNAV_BINARY SOURCE_DIR [WORLD]
+// Exit 77 (CTest: skipped) when chromium or playwright-core is missing.
+import { spawn, execFileSync } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import readline from 'node:readline';
+import assert from 'node:assert/strict';
+
+const SKIP = 77;
+const CHROMIUM = '/usr/bin/chromium';
+const [aplnav, sourceDir, worldArg] = process.argv.slice(2);
+if (!aplnav || !sourceDir) {
+  console.error('usage: node study_e2e.mjs APLNAV_BINARY SOURCE_DIR [WORLD]');
+  process.exit(2);
+}
+if (!fs.existsSync(CHROMIUM)) {
+  console.log(`SKIP: ${CHROMIUM} is missing (Debian package chromium; scripts/install-deps installs it)`);
+  process.exit(SKIP);
+}
+let chromium;
+try {
+  ({ chromium } = await import('playwright-core'));
+} catch (e) {
+  console.log('SKIP: playwright-core is not installed (scripts/install-node-deps runs npm ci)');
+  process.exit(SKIP);
+}
+
+const world = worldArg || path.join(sourceDir, 'worlds/tiny');
+const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'aplnav-e2e-'));
+const db = path.join(tmp, 'study.db');
+const ITERATIONS = 3;
+let server = null;
+let browser = null;
+
+// Starts `aplnav serve` and resolves with its port once it prints where it listens.
+function startServer(port) {
+  return new Promise((resolve, reject) => {
+    const proc = spawn(aplnav, ['serve', '--world', world, '--db', db, '--port', String(port),
+      '--iterations', String(ITERATIONS)], { stdio: ['ignore', 'pipe', 'pipe'] });
+    let stderr = '';
+    proc.stderr.on('data', (d) => { stderr += d; });
+    proc.on('exit', (code) => reject(new Error(`aplnav serve exited with ${code}: ${stderr}`)));
+    const timer = setTimeout(() => reject(new Error('aplnav serve did not start within 60 s: ' + stderr)), 60000);
+    readline.createInterface({ input: proc.stdout }).on('line', (line) => {
+      const m = line.match(/listening on http:\/\/127\.0\.0\.1:(\d+)\//);
+      if (m) {
+        clearTimeout(timer);
+        resolve({ proc, port: Number(m[1]) });
+      }
+    });
+  });
+}
+
+async function stopServer() {
+  if (!server) return;
+  const { proc } = server;
+  server = null;
+  proc.removeAllListeners('exit');
+  await new Promise((resolve) => { proc.on('exit', resolve); proc.kill('SIGTERM'); });
+}
+
+// Screen position of a map point [m] on an SVG map of the page.
+async function screenPoint(page, selector, p) {
+  return page.evaluate(([sel, x, y]) => {
+    const svg = document.querySelector(sel);
+    const box = svg.viewBox.baseVal;
+    // the page's mapping: y up in the world, down in the SVG (app.js toSvg)
+    const w = window.__world;
+    const pt = svg.createSVGPoint();
+    pt.x = x - w.origin[0];
+    pt.y = w.origin[1] + box.height - y;
+    const s = pt.matrixTransform(svg.getScreenCTM());
+    return { x: s.x, y: s.y };
+  }, [selector, p[0], p[1]]);
+}
+
+async function clickMap(page, p) {
+  const s = await screenPoint(page, '#spec-map', p);
+  await page.mouse.click(s.x, s.y);
+}
+
+async function waitSaved(page) {
+  await page.waitForFunction(() => /saved \(revision \d+\)/.test(document.querySelector('#save-status').textContent));
+}
+
+async function answerQuestionnaire(page, values) {
+  await page.waitForSelector('#questionnaire:not([hidden])');
+  for (const [key, v] of Object.entries(values)) await page.check(`[data-testid="${key}-${v}"]`);
+  await page.click('[data-testid="q-submit"]');
+}
+
+function readCsv(file) {
+  const [header, ...rows] = fs.readFileSync(file, 'utf8').trim().split('\n');
+  const keys = header.split(',');
+  return rows.map((r) => Object.fromEntries(r.split(',').map((v, i) => [keys[i], v])));
+}
+
+const T0 = Date.now();
+const step = (m) => { if (process.env.APLNAV_E2E_DEBUG) console.log(`${((Date.now() - T0) / 1000).toFixed(1)} s: ${m}`); };
+const latencies = [];
+const pageErrors = [];
+
+async function answerQuery(page, k, choice) {
+  // the query is shown once its image has loaded
+  await page.waitForSelector(`#query-image[data-iteration="${k}"]`);
+  assert.equal(await page.textContent('[data-testid="iteration"]'), `(${k} of at most ${ITERATIONS})`);
+  for (const label of ['A', 'B']) {
+    assert.match(await page.textContent(`[data-testid="time-${label}"]`), /\d/);
+  }
+  await page.check(`[data-testid="choose-${choice}"]`);
+  await page.check('[data-testid="rating_a-2"]');
+  await page.check('[data-testid="rating_b-4"]');
+  if (await page.isVisible('[data-testid="reason"]')) {
+    await page.fill('[data-testid="reason"]', `reason for answer ${k}`);
+  }
+  const t0 = Date.now();
+  await page.click('[data-testid="submit-answer"]');
+  if (k < ITERATIONS) {
+    await page.waitForSelector(`#query-image[data-iteration="${k + 1}"]`);
+    latencies.push(Date.now() - t0);
+  }
+}
+
+async function main() {
+  server = await startServer(0);
+  const port = server.port;
+  const base = `http://127.0.0.1:${port}/`;
+  browser = await chromium.launch({
+    executablePath: CHROMIUM,
+    headless: true,
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+      '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+  });
+  // a fresh profile per run: a new browser context
+  const context = await browser.newContext({ viewport: { width: 1400, height: 1000 } });
+  const page = await context.newPage();
+  page.on('pageerror', (e) => pageErrors.push(e));
+  const worldInfo = await (await fetch(base + 'api/world')).json();
+  await page.addInitScript((w) => { window.__world = w; }, worldInfo);
+  await page.goto(base);
+
+  step('participant id an');
+  // participant id and consent
+  await page.fill('[data-testid="participant-id"]', 'E2E01');
+  await page.check('[data-testid="consent"]');
+  await page.click('[data-testid="start"]');
+  await answerQuestionnaire(page, { trust: 7 });
+
+  step('specification: an');
+  // specification: an avoid zone, a one-way road with its direction, a speed zone that is then deleted
+  await page.waitForSelector('#specification:not([hidden])');
+  const W = worldInfo.width_m, H = worldInfo.height_m, [ox, oy] = worldInfo.origin;
+  const at = (fx, fy) => [ox + fx * W, oy + fy * H];
+  await page.click('[data-testid="tool-avoid"]');
+  for (const p of [at(0.40, 0.35), at(0.55, 0.35), at(0.55, 0.60), at(0.40, 0.60)]) await clickMap(page, p);
+  await page.keyboard.press('Enter');
+  await waitSaved(page);
+  await page.click('[data-testid="tool-one_way_road"]');
+  for (const p of [at(0.25, 0.05), at(0.75, 0.05), at(0.75, 0.22), at(0.25, 0.22)]) await clickMap(page, p);
+  await clickMap(page, at(0.25, 0.05));  // clicking the first corner closes the polygon
+  await clickMap(page, at(0.28, 0.13));
+  await clickMap(page, at(0.72, 0.13));
+  await waitSaved(page);
+  await page.click('[data-testid="tool-speed_limit"]');
+  for (const p of [at(0.05, 0.70), at(0.20, 0.70), at(0.12, 0.90)]) await clickMap(page, p);
+  await page.keyboard.press('Enter');
+  await waitSaved(page);
+  assert.equal(await page.locator('#rule-list li').count(), 3);
+  step('edit: select the ');
+  // edit: select the avoid zone, drag a corner, reverse the road, delete the speed zone
+  await page.click('[data-testid="tool-select"]');
+  await page.click('#rule-list li[data-rule="avoid1"]');
+  const corner = await screenPoint(page, '#spec-map', at(0.55, 0.60));
+  await page.mouse.move(corner.x, corner.y);
+  await page.mouse.down();
+  const moved = await screenPoint(page, '#spec-map', at(0.58, 0.65));
+  await page.mouse.move(moved.x, moved.y, { steps: 5 });
+  await page.mouse.up();
+  await waitSaved(page);
+  await page.click('#rule-list li[data-rule="oneway1"]');
+  await page.click('[data-testid="reverse"]');
+  await waitSaved(page);
+  await page.click('#rule-list li[data-rule="slow1"]');
+  await page.click('[data-testid="delete-rule"]');
+  await waitSaved(page);
+  assert.equal(await page.locator('#rule-list li').count(), 2);
+  step('an off-map or bro');
+  // an off-map or broken shape is refused by the server with a message (a self-crossing polygon)
+  await page.click('[data-testid="tool-avoid"]');
+  for (const p of [at(0.05, 0.05), at(0.30, 0.40), at(0.30, 0.05), at(0.05, 0.40)]) await clickMap(page, p);
+  await page.keyboard.press('Enter');
+  await page.waitForFunction(() => document.querySelector('#save-status').textContent === 'not saved');
+  assert.match(await page.textContent('[data-testid="error"]'), /polygon/);
+  await page.click('[data-testid="tool-select"]');
+  await page.click('#rule-list li[data-rule="avoid2"]');
+  await page.click('[data-testid="delete-rule"]');
+  await waitSaved(page);
+  step('the preview shows');
+  // the preview shows the initial-specification paths of the checked tasks
+  await page.waitForFunction(() => /→/.test(document.querySelector('#preview-status').textContent));
+  assert.ok(await page.locator('#spec-map .preview-path').count() >= 1);
+  await page.screenshot({ path: path.join(tmp, 'specification.png') });
+  await page.click('[data-testid="finish-spec"]');
+  await answerQuestionnaire(page, { how_well: 7, confidence: 8 });
+
+  step('interaction: two ');
+  // interaction: two answers, a restart, the rest; a server built without the learner says so
+  await page.waitForSelector('#interaction:not([hidden])');
+  await page.waitForSelector('#query-image[data-iteration="1"], #error:not([hidden])');
+  const error = await page.textContent('[data-testid="error"]');
+  if (/cannot go on/.test(error)) {
+    console.log(`SKIP: the drawing phase passed, but ${error}`);
+    process.exitCode = SKIP;
+    return;
+  }
+  await answerQuery(page, 1, 'B');
+  await answerQuery(page, 2, 'A');
+  await page.waitForSelector('#query-image[data-iteration="3"]');
+  await page.screenshot({ path: path.join(tmp, 'interaction.png') });
+  await stopServer();
+  server = await startServer(port);
+  await page.reload();
+  await answerQuery(page, 3, 'A');
+  await answerQuestionnaire(page, { how_well: 6, confidence: 7 });
+  const sus = {};
+  for (let i = 1; i <= 10; i++) sus[`sus_${i}`] = i % 2 ? 4 : 2;
+  await answerQuestionnaire(page, sus);
+  await page.waitForSelector('#done:not([hidden])');
+  assert.match(await page.textContent('[data-testid="sus-score"]'), /75/);
+
+  step('the rows, through');
+  // the rows, through the export
+  const out = path.join(tmp, 'export');
+  execFileSync(aplnav, ['study', 'export', '--db', db, '--out', out]);
+  const participants = readCsv(path.join(out, 'participants.csv'));
+  assert.equal(participants.length, 1);
+  assert.equal(participants[0].participant_id, 'E2E01');
+  assert.equal(participants[0].phase, 'done');
+  assert.equal(participants[0].rules, '2');
+  assert.equal(participants[0].answers, String(ITERATIONS));
+  assert.equal(participants[0]['trust.trust'], '7');
+  assert.equal(participants[0].sus_score, '75.0');
+  const answers = readCsv(path.join(out, 'answers.csv'));
+  assert.deepEqual(answers.map((a) => a.choice), ['B', 'A', 'A']);
+  assert.deepEqual(answers.map((a) => a.rating_b), ['4', '4', '4']);
+  assert.equal(answers[2].reason, 'reason for answer 3');
+  const rules = fs.readFileSync(path.join(out, 'rules', 'E2E01.yaml'), 'utf8');
+  assert.match(rules, /id: avoid1\n {4}type: avoid/);
+  assert.match(rules, /id: oneway1\n {4}type: one_way_road/);
+
+  console.log(`next-query latency after an answer (click to image shown), world ${path.basename(world)}: ` +
+    latencies.map((ms) => `${ms} ms`).join(', '));
+  assert.deepEqual(pageErrors, []);
+}
+
+try {
+  await main();
+  if (!process.exitCode) console.log('e2e: the study interface passed');
+} catch (e) {
+  console.error(e);
+  console.error(`e2e: failed; database and screenshots kept in ${tmp}`);
+  process.exitCode = 1;
+} finally {
+  step('closing the browser');
+  if (browser) await browser.close();
+  step('stopping the server');
+  await stopServer();
+  step('stopped');
+  if (process.exitCode !== 1 && !process.env.APLNAV_E2E_KEEP) fs.rmSync(tmp, { recursive: true, force: true });
+}

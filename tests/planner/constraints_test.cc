@@ -232,9 +232,9 @@ TEST_CASE("constraints: phi counts the edges of a path in each constraint") {
   add_move_pair(edges, 1, 2, 1.0);
   const LatticeGraph g = make_graph({{0, 0}, {1, 0}, {2, 0}}, edges);
   std::vector<Constraint> cs(2);
-  cs[0].id = "p";
+  cs[0].id = std::string("p");
   cs[0].edges = {0, 1, 4};  // both 0->1 edges and 1->2 full
-  cs[1].id = "q";
+  cs[1].id = std::string("q");
   cs[1].edges = {4};
   const ConstraintSet set = make_constraints(g.num_edges(), cs);
   REQUIRE(set.phi(std::vector<int>{0, 4}) == std::vector<int>{2, 1});

@@ -64,9 +64,16 @@ inline void add_move_pair(std::vector<Edge>& edges, int a, int b, double t) {
   }
 }
 
-inline std::string tiny_dir() { return std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny"; }
+// (appended step by step: GCC 12 warns falsely (-Wrestrict) about `std::string + literal` here)
+inline std::string tiny_dir() {
+  std::string dir = APLNAV_SOURCE_DIR;
+  dir.append("/worlds/tiny");
+  return dir;
+}
 inline std::string facility_rules(const std::string& name) {
-  return std::string(APLNAV_SOURCE_DIR) + "/worlds/facility/rules/" + name + ".yaml";
+  std::string path = APLNAV_SOURCE_DIR;
+  path.append("/worlds/facility/rules/").append(name).append(".yaml");
+  return path;
 }
 
 }  // namespace aplnav::planner::testing

@@ -1,0 +1,419 @@
+// World + robot -> MJCF.
+#include "sim/scene_builder.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+#include <Eigen/Geometry>
+
+#include "worlds/input_error.h"
+
+namespace aplnav::sim {
+namespace fs = std::filesystem;
+using models::DiffDriveRobot;
+using models::ShapeType;
+using models::TriangleMesh;
+using models::VisualShape;
+
+namespace {
+
+// numbers as MJCF attributes: shortest round-trip-ish text
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", std::abs(v) < 1e-12 ? 0.0 : v);
+  return buf;
+}
+std::string vec(const Eigen::Vector3d& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
+std::string quat(const Eigen::Matrix3d& r) {
+  const Eigen::Quaterniond q(r);
+  return num(q.w()) + " " + num(q.x()) + " " + num(q.y()) + " " + num(q.z());
+}
+std::string rgba(const std::array<double, 4>& c) {
+  return num(c[0]) + " " + num(c[1]) + " " + num(c[2]) + " " + num(c[3]);
+}
+std::string rgba(const Eigen::Vector4d& c) { return rgba(std::array<double, 4>{c[0], c[1], c[2], c[3]}); }
+
+// XML attribute text
+std::string esc(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::array<double, 4> area_colour(AreaKind kind) {
+  switch (kind) {
+    case AreaKind::kHighPedestrianTraffic: return {0.95, 0.75, 0.20, 0.35};
+    case AreaKind::kLoadingDock: return {0.30, 0.45, 0.90, 0.35};
+    case AreaKind::kStorage: return {0.55, 0.40, 0.25, 0.30};
+    case AreaKind::kRobotParkingCharging: return {0.20, 0.75, 0.75, 0.35};
+    case AreaKind::kHumanWorkArea: return {0.90, 0.45, 0.60, 0.35};
+    case AreaKind::kHumanBreakArea: return {0.60, 0.85, 0.40, 0.35};
+    case AreaKind::kAssemblyLine: return {0.45, 0.45, 0.50, 0.55};
+  }
+  return {0.5, 0.5, 0.5, 0.3};
+}
+
+bool is_axis_aligned_rectangle(const Polygon& p) {
+  if (p.points.size() != 4) return false;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const Vec2 d = p.points[(i + 1) % 4] - p.points[i];
+    if (std::abs(d.x()) > 1e-9 && std::abs(d.y()) > 1e-9) return false;
+  }
+  return p.area() > 0;
+}
+
+// converted meshes in out_dir/meshes, reused when the same source and scale were converted before
+class MeshCache {
+ public:
+  explicit MeshCache(std::string dir) : dir_(std::move(dir)) {}
+  const std::string& dir() const { return dir_; }
+
+  // the STL files (relative to dir) for a source mesh
+  std::vector<std::string> get(const std::string& source, const Eigen::Vector3d& scale) {
+    // key: path, size, modification time and scale
+    std::error_code ec;
+    const auto size = fs::file_size(source, ec);
+    const auto mtime = fs::last_write_time(source, ec).time_since_epoch().count();
+    std::ostringstream key;
+    key << fs::absolute(source).string() << '|' << size << '|' << mtime << '|' << scale.x() << ',' << scale.y()
+        << ',' << scale.z();
+    char hash[20];
+    std::snprintf(hash, sizeof hash, "%016zx", std::hash<std::string>{}(key.str()));
+    const std::string stem = fs::path(source).stem().string() + "_" + hash;
+
+    // reuse stem.stl or stem_0.stl, stem_1.stl, ...
+    std::vector<std::string> names;
+    if (fs::exists(fs::path(dir_) / (stem + ".stl"))) {
+      names.push_back(stem + ".stl");
+    } else {
+      for (int i = 0; fs::exists(fs::path(dir_) / (stem + "_" + std::to_string(i) + ".stl")); ++i) {
+        names.push_back(stem + "_" + std::to_string(i) + ".stl");
+      }
+    }
+    if (!names.empty()) return names;
+    models::MeshImportOptions opt;
+    opt.scale = scale;
+    for (const auto& p : models::convert_to_stl(source, opt, dir_, stem)) names.push_back(fs::path(p).filename().string());
+    return names;
+  }
+
+  // a generated mesh, written under a given name
+  std::string put(const TriangleMesh& mesh, const std::string& name) {
+    std::error_code ec;
+    fs::create_directories(dir_, ec);
+    models::write_binary_stl(mesh, (fs::path(dir_) / name).string());
+    return name;
+  }
+
+ private:
+  std::string dir_;
+};
+
+// MJCF text under construction: assets and bodies collected separately
+struct Mjcf {
+  std::ostringstream assets;
+  std::ostringstream world;
+  int mesh_count = 0;
+
+  std::string add_mesh_asset(const std::string& file) {
+    const std::string name = "mesh_" + std::to_string(mesh_count++);
+    assets << "    <mesh name=\"" << name << "\" file=\"" << esc(file) << "\"/>\n";
+    return name;
+  }
+};
+
+// a visual of the robot as geoms (mesh parts or a primitive)
+void emit_visual(Mjcf& x, MeshCache& cache, const VisualShape& s, const std::string& indent) {
+  const std::string common = " pos=\"" + vec(s.pose.translation()) + "\" quat=\"" + quat(s.pose.linear()) +
+                             "\" rgba=\"" + rgba(s.rgba) + "\" contype=\"0\" conaffinity=\"0\" group=\"1\"";
+  switch (s.type) {
+    case ShapeType::kBox:
+      x.world << indent << "<geom type=\"box\" size=\"" << vec(0.5 * s.size) << "\"" << common << "/>\n";
+      break;
+    case ShapeType::kCylinder:
+      x.world << indent << "<geom type=\"cylinder\" size=\"" << num(s.size.x()) << " " << num(0.5 * s.size.y())
+              << "\"" << common << "/>\n";
+      break;
+    case ShapeType::kSphere:
+      x.world << indent << "<geom type=\"sphere\" size=\"" << num(s.size.x()) << "\"" << common << "/>\n";
+      break;
+    case ShapeType::kMesh:
+      for (const auto& file : cache.get(s.mesh_path, s.mesh_scale)) {
+        const std::string name = x.add_mesh_asset(file);
+        x.world << indent << "<geom type=\"mesh\" mesh=\"" << name << "\"" << common << "/>\n";
+      }
+      break;
+  }
+}
+
+std::string inertial(const models::MassProperties& mp) {
+  const Eigen::Matrix3d& i = mp.inertia;
+  return "<inertial pos=\"" + vec(mp.com) + "\" mass=\"" + num(mp.mass_kg) + "\" fullinertia=\"" + num(i(0, 0)) + " " +
+         num(i(1, 1)) + " " + num(i(2, 2)) + " " + num(i(0, 1)) + " " + num(i(0, 2)) + " " + num(i(1, 2)) + "\"/>";
+}
+
+// a flat polygon: a box when it is an axis-aligned rectangle, else a prism mesh
+void emit_polygon(Mjcf& x, MeshCache& cache, const std::string& name, const Polygon& polygon,
+                  const std::array<double, 4>& colour, double z_top, int group) {
+  const double thickness = 0.002;
+  if (is_axis_aligned_rectangle(polygon)) {
+    const Vec2 lo = polygon.min_corner(), hi = polygon.max_corner();
+    const Vec2 c = 0.5 * (lo + hi), h = 0.5 * (hi - lo);
+    x.world << "    <geom name=\"" << esc(name) << "\" type=\"box\" pos=\"" << num(c.x()) << " " << num(c.y()) << " "
+            << num(z_top - 0.5 * thickness) << "\" size=\"" << num(h.x()) << " " << num(h.y()) << " "
+            << num(0.5 * thickness) << "\" rgba=\"" << rgba(colour) << "\" contype=\"0\" conaffinity=\"0\" group=\""
+            << group << "\"/>\n";
+    return;
+  }
+  const std::string file = cache.put(polygon_prism(polygon, z_top - thickness, z_top), "poly_" + std::to_string(x.mesh_count) + ".stl");
+  const std::string mesh = x.add_mesh_asset(file);
+  x.world << "    <geom name=\"" << esc(name) << "\" type=\"mesh\" mesh=\"" << mesh << "\" rgba=\"" << rgba(colour)
+          << "\" contype=\"0\" conaffinity=\"0\" group=\"" << group << "\"/>\n";
+}
+
+}  // namespace
+
+std::vector<CellRect> obstacle_rectangles(const World& world) {
+  return merge_cells(world.grid.width(), world.grid.height(),
+                     [&](int ix, int iy) { return world.obstacle(ix, iy); });
+}
+
+TriangleMesh polygon_prism(const Polygon& polygon, double z0, double z1) {
+  if (auto defect = polygon_defect(polygon)) throw InputError("cannot draw polygon: " + *defect);
+  // counter-clockwise vertex order
+  std::vector<Vec2> pts = polygon.points;
+  if (polygon.signed_area() < 0) std::reverse(pts.begin(), pts.end());
+  const int n = static_cast<int>(pts.size());
+  TriangleMesh mesh;
+  for (const auto& p : pts) mesh.vertices.emplace_back(float(p.x()), float(p.y()), float(z0));
+  for (const auto& p : pts) mesh.vertices.emplace_back(float(p.x()), float(p.y()), float(z1));
+
+  // ear clipping of the outline
+  std::vector<int> idx(n);
+  for (int i = 0; i < n; ++i) idx[i] = i;
+  auto cross = [](const Vec2& a, const Vec2& b, const Vec2& c) {
+    return (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+  };
+  std::vector<std::array<int, 3>> tris;
+  while (idx.size() > 3) {
+    bool clipped = false;
+    const int m = static_cast<int>(idx.size());
+    for (int k = 0; k < m; ++k) {
+      const int a = idx[(k + m - 1) % m], b = idx[k], c = idx[(k + 1) % m];
+      if (cross(pts[a], pts[b], pts[c]) <= 1e-12) continue;  // reflex or flat corner
+      bool inside = false;
+      for (int q : idx) {
+        if (q == a || q == b || q == c) continue;
+        if (cross(pts[a], pts[b], pts[q]) >= 0 && cross(pts[b], pts[c], pts[q]) >= 0 &&
+            cross(pts[c], pts[a], pts[q]) >= 0) {
+          inside = true;
+          break;
+        }
+      }
+      if (inside) continue;
+      tris.push_back({a, b, c});
+      idx.erase(idx.begin() + k);
+      clipped = true;
+      break;
+    }
+    if (!clipped) {
+      // collinear leftovers: drop a flat vertex
+      idx.erase(idx.begin());
+    }
+  }
+  if (idx.size() == 3) tris.push_back({idx[0], idx[1], idx[2]});
+
+  // bottom faces down, top faces up, sides outwards
+  for (const auto& t : tris) {
+    mesh.faces.push_back({t[0], t[2], t[1]});
+    mesh.faces.push_back({n + t[0], n + t[1], n + t[2]});
+  }
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    mesh.faces.push_back({i, j, n + j});
+    mesh.faces.push_back({i, n + j, n + i});
+  }
+  return mesh;
+}
+
+std::string build_mjcf(const World& world, const DiffDriveRobot& robot, const SceneOptions& options,
+                       const std::string& out_dir, SceneInfo* info_out) {
+  SceneInfo info;
+  info.mesh_dir = (fs::path(out_dir) / "meshes").string();
+  MeshCache cache(info.mesh_dir);
+  Mjcf x;
+  const OccupancyGrid& g = world.grid;
+  const double res = g.resolution();
+  const Vec2 lo = g.origin(), hi = g.origin() + Vec2(g.width_m(), g.height_m());
+  const Vec2 centre = 0.5 * (lo + hi);
+
+  // floor: a plane touched by wheels and caster only
+  x.world << "    <light name=\"sun\" directional=\"true\" castshadow=\"false\" pos=\"" << num(centre.x()) << " "
+          << num(centre.y()) << " 40\" dir=\"0.2 0.3 -1\" diffuse=\"0.7 0.7 0.7\"/>\n";
+  x.world << "    <geom name=\"floor\" type=\"plane\" pos=\"" << num(centre.x()) << " " << num(centre.y())
+          << " 0\" size=\"" << num(0.5 * (hi.x() - lo.x()) + 2) << " " << num(0.5 * (hi.y() - lo.y()) + 2)
+          << " 0.1\" material=\"floor\" contype=\"0\" conaffinity=\"" << kFloorBit << "\" group=\"0\"/>\n";
+  ++info.static_geoms;
+
+  // obstacles and walls: merged cell rectangles extruded to the obstacle height
+  const auto rects = obstacle_rectangles(world);
+  const double h = options.obstacle_height_m;
+  for (std::size_t i = 0; i < rects.size(); ++i) {
+    const CellRect& r = rects[i];
+    const Vec2 a = g.origin() + Vec2(r.ix0 * res, r.iy0 * res);
+    const Vec2 b = g.origin() + Vec2((r.ix1 + 1) * res, (r.iy1 + 1) * res);
+    x.world << "    <geom name=\"obstacle_" << i << "\" type=\"box\" pos=\"" << num(0.5 * (a.x() + b.x())) << " "
+            << num(0.5 * (a.y() + b.y())) << " " << num(0.5 * h) << "\" size=\"" << num(0.5 * (b.x() - a.x())) << " "
+            << num(0.5 * (b.y() - a.y())) << " " << num(0.5 * h)
+            << "\" material=\"obstacle\" contype=\"0\" conaffinity=\"" << kObstacleBit << "\" group=\"0\"/>\n";
+  }
+  info.obstacle_boxes = static_cast<int>(rects.size());
+  info.static_geoms += info.obstacle_boxes;
+
+  // areas: translucent floor patches, visual only
+  if (options.area_geoms) {
+    for (const Area& area : world.areas) {
+      emit_polygon(x, cache, "area_" + area.id, area.polygon, area_colour(area.kind), 0.002, 2);
+      ++info.area_geoms;
+    }
+  }
+  // overlays (rules): above the areas
+  for (std::size_t i = 0; i < options.overlays.size(); ++i) {
+    const Overlay& o = options.overlays[i];
+    emit_polygon(x, cache, "overlay_" + std::to_string(i) + "_" + o.name, o.polygon, o.rgba, o.z_m, 2);
+    ++info.overlay_geoms;
+  }
+  info.static_geoms += info.area_geoms + info.overlay_geoms;
+
+  // props: converted meshes; a colliding prop adds its bounding box as an obstacle
+  if (options.props) {
+    for (const Prop& p : load_props(world, options.packages)) {
+      const Eigen::Matrix3d rot = Eigen::AngleAxisd(p.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      const std::string placement = " pos=\"" + vec(p.position) + "\" quat=\"" + quat(rot) + "\"";
+      std::vector<std::string> files;
+      try {
+        files = cache.get(p.mesh_path, p.scale);
+      } catch (const InputError& e) {
+        throw InputError(world.world_yaml + ": prop '" + p.id + "': " + e.what());
+      }
+      for (std::size_t k = 0; k < files.size(); ++k) {
+        const std::string mesh = x.add_mesh_asset(files[k]);
+        x.world << "    <geom name=\"prop_" << esc(p.id) << "_" << k << "\" type=\"mesh\" mesh=\"" << mesh << "\""
+                << placement << " rgba=\"" << rgba(p.rgba) << "\" contype=\"0\" conaffinity=\"0\" group=\"1\"/>\n";
+        ++info.prop_geoms;
+      }
+      if (p.collide) {
+        models::MeshImportOptions opt;
+        opt.scale = p.scale;
+        const TriangleMesh m = models::import_mesh(p.mesh_path, opt);
+        const Eigen::Vector3d mn = m.min_corner().cast<double>(), mx = m.max_corner().cast<double>();
+        // the box is centred on the mesh's bounds, rotated with the prop
+        const Eigen::Vector3d c = p.position + rot * (0.5 * (mn + mx));
+        x.world << "    <geom name=\"prop_" << esc(p.id) << "_box\" type=\"box\" pos=\"" << vec(c) << "\" quat=\""
+                << quat(rot) << "\" size=\"" << vec(0.5 * (mx - mn)) << "\" contype=\"0\" conaffinity=\""
+                << kObstacleBit << "\" rgba=\"0 0 0 0\" group=\"3\"/>\n";
+        ++info.prop_geoms;
+      }
+    }
+  }
+  info.static_geoms += info.prop_geoms;
+
+  // the robot: base with a free joint, chassis for obstacle contacts, caster, two hinge wheels
+  const Eigen::Vector3d start = options.robot_start;
+  const Eigen::Matrix3d yaw = Eigen::AngleAxisd(start.z(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const double chassis_bottom = std::min(0.01, 0.25 * robot.wheel_radius_m);
+  const double chassis_top = std::max(robot.height_m, chassis_bottom + 0.02);
+  x.world << "    <body name=\"robot\" pos=\"" << num(start.x()) << " " << num(start.y()) << " 0\" quat=\"" << quat(yaw)
+          << "\">\n";
+  x.world << "      <freejoint name=\"robot_root\"/>\n";
+  x.world << "      " << inertial(robot.base_mass) << "\n";
+  x.world << "      <geom name=\"robot_chassis\" type=\"cylinder\" size=\"" << num(robot.footprint_radius_m) << " "
+          << num(0.5 * (chassis_top - chassis_bottom)) << "\" pos=\"0 0 " << num(0.5 * (chassis_top + chassis_bottom))
+          << "\" contype=\"" << kObstacleBit << "\" conaffinity=\"0\" rgba=\"0.2 0.6 1 0.15\" group=\"3\"/>\n";
+  x.world << "      <geom name=\"robot_caster\" type=\"sphere\" size=\"" << num(robot.caster_radius_m) << "\" pos=\""
+          << vec(robot.caster_B) << "\" condim=\"1\" priority=\"1\" contype=\"" << kFloorBit
+          << "\" conaffinity=\"0\" rgba=\"0.3 0.3 0.3 1\" group=\"3\"/>\n";
+  for (const VisualShape& s : robot.base_visuals) emit_visual(x, cache, s, "      ");
+
+  // wheel servo gain: effective inertia at the wheel over the time constant
+  const double r = robot.wheel_radius_m;
+  const double inertia_at_wheel = 0.5 * robot.mass_kg * r * r;
+  const double kv = inertia_at_wheel / options.actuator_time_constant_s;
+  const models::Wheel* wheels[2] = {&robot.left, &robot.right};
+  const char* side[2] = {"left", "right"};
+  for (int i = 0; i < 2; ++i) {
+    const models::Wheel& w = *wheels[i];
+    x.world << "      <body name=\"wheel_" << side[i] << "\" pos=\"" << vec(w.pose_B.translation()) << "\" quat=\""
+            << quat(w.pose_B.linear()) << "\">\n";
+    x.world << "        <joint name=\"wheel_" << side[i] << "\" type=\"hinge\" axis=\"" << vec(w.axis_W)
+            << "\" damping=\"0.001\"/>\n";
+    x.world << "        " << inertial(w.mass) << "\n";
+    x.world << "        <geom name=\"wheel_" << side[i] << "_contact\" type=\"sphere\" size=\"" << num(w.radius_m)
+            << "\" contype=\"" << kFloorBit << "\" conaffinity=\"0\" friction=\"1.2 0.01 0.001\" rgba=\"0.1 0.1 0.1 0.3\" group=\"3\"/>\n";
+    for (const VisualShape& s : w.visuals) emit_visual(x, cache, s, "        ");
+    x.world << "      </body>\n";
+  }
+  x.world << "    </body>\n";
+
+  // assemble
+  std::ostringstream out;
+  out << "<!-- generated by aplnav from world '" << esc(world.name) << "' and robot '" << esc(robot.name)
+      << "': floor, " << info.obstacle_boxes << " obstacle boxes (merged grid cells), " << info.area_geoms
+      << " areas, " << info.overlay_geoms << " overlays, " << info.prop_geoms << " prop geoms -->\n";
+  out << "<mujoco model=\"" << esc(world.name) << "_" << esc(robot.name) << "\">\n";
+  out << "  <compiler angle=\"radian\" meshdir=\"meshes\" autolimits=\"true\"/>\n";
+  out << "  <option timestep=\"" << num(options.timestep_s) << "\" integrator=\"implicit\"/>\n";
+  out << "  <statistic center=\"" << num(centre.x()) << " " << num(centre.y()) << " 0\" extent=\""
+      << num(std::max(hi.x() - lo.x(), hi.y() - lo.y())) << "\"/>\n";
+  out << "  <visual>\n    <global offwidth=\"1920\" offheight=\"1080\"/>\n    <quality shadowsize=\"2048\"/>\n"
+         "    <map znear=\"0.01\" zfar=\"500\"/>\n  </visual>\n";
+  out << "  <asset>\n";
+  out << "    <texture name=\"floor\" type=\"2d\" builtin=\"checker\" rgb1=\"0.82 0.82 0.80\" rgb2=\"0.76 0.76 0.74\" "
+         "width=\"64\" height=\"64\"/>\n";
+  out << "    <material name=\"floor\" texture=\"floor\" texrepeat=\"" << num(0.5 * (hi.x() - lo.x()) + 2) << " "
+      << num(0.5 * (hi.y() - lo.y()) + 2) << "\"/>\n";
+  out << "    <material name=\"obstacle\" rgba=\"0.35 0.37 0.42 1\"/>\n";
+  out << x.assets.str();
+  out << "  </asset>\n";
+  out << "  <worldbody>\n" << x.world.str() << "  </worldbody>\n";
+  out << "  <actuator>\n";
+  for (int i = 0; i < 2; ++i) {
+    out << "    <velocity name=\"wheel_" << side[i] << "\" joint=\"wheel_" << side[i] << "\" kv=\"" << num(kv)
+        << "\" ctrlrange=\"" << num(-robot.wheel_speed_limit_radps) << " " << num(robot.wheel_speed_limit_radps) << "\"";
+    if (robot.wheel_torque_limit_nm > 0) {
+      out << " forcerange=\"" << num(-robot.wheel_torque_limit_nm) << " " << num(robot.wheel_torque_limit_nm) << "\"";
+    }
+    out << "/>\n";
+  }
+  out << "  </actuator>\n</mujoco>\n";
+  if (info_out) *info_out = info;
+  return out.str();
+}
+
+SceneInfo write_scene(const World& world, const DiffDriveRobot& robot, const SceneOptions& options,
+                      const std::string& out_dir) {
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) throw InputError("cannot create scene folder '" + out_dir + "': " + ec.message());
+  SceneInfo info;
+  const std::string xml = build_mjcf(world, robot, options, out_dir, &info);
+  info.xml_path = (fs::path(out_dir) / "scene.xml").string();
+  std::ofstream out(info.xml_path);
+  out << xml;
+  if (!out) throw InputError("cannot write '" + info.xml_path + "'");
+  return info;
+}
+
+}  // namespace aplnav::sim

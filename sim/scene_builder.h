@@ -1,0 +1,72 @@
+// A world and a robot as one MJCF scene: floor, obstacles merged into boxes, walls with height, areas
+// and rule overlays as visual-only geoms, props through assimp, and the differential-drive robot with
+// hinge wheels, velocity actuators and a caster. The scene is written to a folder (scene.xml plus
+// meshes/) that MuJoCo's own tools open, e.g. `mujoco-simulate scene.xml`.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "models/mesh_import.h"
+#include "models/robot_model.h"
+#include "sim/props.h"
+#include "sim/rectangles.h"
+#include "worlds/world.h"
+
+namespace aplnav::sim {
+
+// A coloured polygon drawn flat on the floor (a traffic rule, a highlighted zone). Visual only.
+struct Overlay {
+  std::string name;
+  Polygon polygon;
+  std::array<double, 4> rgba{0.2, 0.8, 0.2, 0.4};
+  double z_m = 0.004;  // height of its top above the floor [m]
+};
+
+// Collision classes (contype/conaffinity bits): the wheels and caster touch only the floor, the chassis
+// only obstacles, so a chassis contact is a collision with an obstacle.
+inline constexpr int kFloorBit = 1;
+inline constexpr int kObstacleBit = 2;
+
+struct SceneOptions {
+  double timestep_s = 0.005;         // 200 Hz; the contact time constant is 0.02 s
+  double obstacle_height_m = 1.2;    // obstacles and walls are extruded to this height [m]
+  bool area_geoms = true;            // the world's areas as translucent floor patches
+  bool props = true;                 // world.yaml props
+  std::vector<Overlay> overlays;     // rules and other polygons
+  Eigen::Vector3d robot_start{0, 0, 0};  // x [m], y [m], yaw [rad] of frame B
+  double actuator_time_constant_s = 0.02;  // wheel velocity servo response
+  models::PackagePath packages = models::PackagePath::with_defaults();
+};
+
+struct SceneInfo {
+  std::string xml_path;      // the written scene.xml
+  std::string mesh_dir;      // its meshes/
+  int obstacle_boxes = 0;    // boxes from the grid (merged rectangles)
+  int area_geoms = 0;
+  int overlay_geoms = 0;
+  int prop_geoms = 0;
+  int static_geoms = 0;      // every geom in the worldbody
+};
+
+// Builds the MJCF text for `world` and `robot`, converting meshes into `out_dir`/meshes (reused when
+// already converted from the same source and scale).
+// @throws InputError for unreadable meshes (robot visuals, props) or an unwritable folder.
+std::string build_mjcf(const World& world, const models::DiffDriveRobot& robot, const SceneOptions& options,
+                       const std::string& out_dir, SceneInfo* info = nullptr);
+
+// build_mjcf written to `out_dir`/scene.xml.
+// @throws InputError as build_mjcf, or if the file cannot be written.
+SceneInfo write_scene(const World& world, const models::DiffDriveRobot& robot, const SceneOptions& options,
+                      const std::string& out_dir);
+
+// The obstacle rectangles of a world's grid (obstacle or unknown-as-obstacle cells).
+std::vector<CellRect> obstacle_rectangles(const World& world);
+
+// A closed prism over a simple polygon between heights z0 < z1 (ear-clipping triangulation), for
+// drawing polygons as meshes.
+// @throws InputError if the polygon is degenerate (see polygon_defect).
+models::TriangleMesh polygon_prism(const Polygon& polygon, double z0, double z1);
+
+}  // namespace aplnav::sim

@@ -1,0 +1,1 @@
+aplnav_test(${CMAKE_CURRENT_SOURCE_DIR}/simulation_test.cc DEPS aplnav_sim)

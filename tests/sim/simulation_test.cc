@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include "models/robot_model.h"
 #include "sim/scene_builder.h"
@@ -91,4 +92,76 @@ TEST_CASE("simulation: a facility path with a half-speed stretch runs on time, o
   CHECK(half_time == Approx(24.0).epsilon(0.10));
   CHECK(s.mujoco_warnings.empty());
   CHECK(guard.warnings().empty());
+}
+
+TEST_CASE("simulation: the TurtleBot3 Burger drives the tiny-world path to its goal") {
+  const std::string urdf =
+      std::string(APLNAV_SHARED_DATA_DIR) + "/robots/turtlebot3_burger/urdf/turtlebot3_burger.urdf";
+  if (!fs::exists(urdf)) {
+    WARN("shared data absent: " << urdf);
+    return;
+  }
+  MujocoMessageGuard guard;
+  models::RobotLoadOptions ropt;
+  ropt.packages.add_package("turtlebot3_description", fs::path(urdf).parent_path().parent_path().string());
+  ropt.fallback_wheel_speed_radps = 0.22 / 0.033;  // ROBOTIS: 0.22 m/s top speed; the URDF gives no limit
+  ropt.max_accel_mps2 = 0.5;
+  Fixture f = build(std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny", urdf, "burger", ropt);
+  Simulation sim(f.scene.xml_path, f.robot);
+  // planned at 80% of the top speed, half speed on the middle stretch
+  const double v = 0.8 * f.robot.max_speed_mps();
+  PlannedPath path = make_path({{1.2, 4.0}, {2.5, 1.6}, {5.0, 1.6}, {7.0, 1.6}, {9.0, 1.6}, {10.8, 3.0}},
+                               {v, v, 0.5 * v, v, v});
+  const RunResult r = sim.run(path);
+  print(r.summary);
+  const RunSummary& s = r.summary;
+  CHECK(s.outcome == Outcome::kReached);
+  CHECK(s.collisions == 0);
+  CHECK(s.executed_time_s <= 1.15 * s.planned_time_s);
+  CHECK(s.cross_track_max_m < f.robot.footprint_radius_m);
+  CHECK(s.segment_time_s[2] == Approx(2.0 / (0.5 * v)).epsilon(0.10));
+  CHECK(s.mujoco_warnings.empty());
+  CHECK(guard.warnings().empty());
+}
+
+TEST_CASE("simulation: driving into an obstacle is detected as a collision") {
+  MujocoMessageGuard guard;
+  Fixture f = build(std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny", models::default_robot_urdf(), "collide");
+  Simulation sim(f.scene.xml_path, f.robot);
+  // straight through the central block (x 5..7, y 2.5..5.5)
+  const PlannedPath path = make_path({{2.0, 4.0}, {10.0, 4.0}}, {1.0});
+  RunOptions opt;
+  opt.stop_on_collision = true;
+  const RunResult r = sim.run(path, opt);
+  print(r.summary);
+  CHECK(r.summary.outcome == Outcome::kCollision);
+  CHECK(r.summary.collisions == 1);
+  // the chassis touched the block's face at x = 5 - footprint radius
+  CHECK(r.trajectory.back().x_m == Approx(5.0 - f.robot.footprint_radius_m).margin(0.05));
+
+  // without stopping, the robot pushes against the block, makes no progress and is declared stuck
+  const RunResult stuck = sim.run(path);
+  print(stuck.summary);
+  CHECK(stuck.summary.outcome == Outcome::kStuck);
+  CHECK(stuck.summary.collisions >= 1);
+  CHECK(stuck.summary.collision_time_s > 1.0);
+  CHECK(guard.warnings().empty());
+}
+
+TEST_CASE("simulation: trajectory CSV round-trips and bad rows name their line") {
+  const std::string dir = scratch("csv");
+  std::vector<TrajectorySample> traj(3);
+  for (int i = 0; i < 3; ++i) {
+    traj[i].t_s = 0.02 * i;
+    traj[i].x_m = 1.5 + i;
+    traj[i].path_index = i;
+    traj[i].cross_track_m = 0.01 * i;
+  }
+  write_trajectory_csv(traj, dir + "/t.csv");
+  const auto back = read_trajectory_csv(dir + "/t.csv");
+  REQUIRE(back.size() == 3);
+  CHECK(back[2].x_m == Approx(3.5));
+  CHECK(back[2].path_index == 2);
+  std::ofstream(dir + "/bad.csv") << "t_s,x_m\n0,1,2\n";
+  REQUIRE_THROWS_WITH(read_trajectory_csv(dir + "/bad.csv"), Catch::Matchers::Contains("bad.csv:2"));
 }

@@ -11,6 +11,8 @@ add_dependencies(aplnav_test_main aplnav)
 add_subdirectory(worlds)
 add_subdirectory(planner)
 add_subdirectory(app)
+add_subdirectory(models)
+add_subdirectory(sim)
 
 # configuration stops with the Debian package to install when a dependency is missing
 add_test(NAME build/missing-dependency-names-its-debian-package

@@ -429,6 +429,7 @@ struct StudyServer::Impl {
       // only the participant's own queries are looked up: the id comes from the token
       const auto q = db.query(p.id, iteration, true);
       if (!q) throw HttpError{404, "no query " + std::to_string(iteration) + " for participant " + p.code};
+      if (q->image_png.empty()) throw HttpError{404, "query " + std::to_string(iteration) + " has no rendered image"};
       res.set_header("Cache-Control", "private, max-age=3600");
       res.set_content(std::string(q->image_png.begin(), q->image_png.end()), "image/png");
     }));

@@ -548,6 +548,15 @@ async function showInteraction(state) {
   const img = document.getElementById('query-image');
   img.removeAttribute('src');
   img.dataset.iteration = '';
+  const note = document.getElementById('image-note');
+  note.hidden = q.image !== false;
+  if (q.image === false) {
+    // this server renders no images: the paths are on the map below, and the page says so
+    img.hidden = true;
+    document.getElementById('query-map').dataset.iteration = String(q.iteration);
+    return undefined;
+  }
+  img.hidden = false;
   const res = await fetch(`/api/query/${q.iteration}/image`, { headers: { Authorization: 'Bearer ' + app.token } });
   if (res.ok) {
     if (app.imageUrl) URL.revokeObjectURL(app.imageUrl);

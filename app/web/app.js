@@ -511,6 +511,9 @@ function formatTime(s) {
 
 async function showInteraction(state) {
   show('interaction');
+  // data-shown names the iteration whose query is completely shown (image included)
+  const section = document.getElementById('interaction');
+  section.dataset.shown = '';
   const q = state.query;
   if (!q) {
     showError(state.unavailable ? 'The study cannot go on here: ' + state.unavailable : 'No query is open.');
@@ -553,7 +556,7 @@ async function showInteraction(state) {
   if (q.image === false) {
     // this server renders no images: the paths are on the map below, and the page says so
     img.hidden = true;
-    document.getElementById('query-map').dataset.iteration = String(q.iteration);
+    section.dataset.shown = String(q.iteration);
     return undefined;
   }
   img.hidden = false;
@@ -561,7 +564,7 @@ async function showInteraction(state) {
   if (res.ok) {
     if (app.imageUrl) URL.revokeObjectURL(app.imageUrl);
     app.imageUrl = URL.createObjectURL(await res.blob());
-    img.onload = () => { img.dataset.iteration = String(q.iteration); };
+    img.onload = () => { img.dataset.iteration = String(q.iteration); section.dataset.shown = String(q.iteration); };
     img.src = app.imageUrl;
   } else {
     showError('The query image could not be loaded.');

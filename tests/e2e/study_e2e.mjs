@@ -109,7 +109,7 @@ const pageErrors = [];
 
 async function answerQuery(page, k, choice) {
   // the query is shown once its image has loaded
-  await page.waitForSelector(`#query-image[data-iteration="${k}"]`);
+  await page.waitForSelector(`#interaction[data-shown="${k}"]`);
   assert.equal(await page.textContent('[data-testid="iteration"]'), `(${k} of at most ${ITERATIONS})`);
   for (const label of ['A', 'B']) {
     assert.match(await page.textContent(`[data-testid="time-${label}"]`), /\d/);
@@ -123,7 +123,7 @@ async function answerQuery(page, k, choice) {
   const t0 = Date.now();
   await page.click('[data-testid="submit-answer"]');
   if (k < ITERATIONS) {
-    await page.waitForSelector(`#query-image[data-iteration="${k + 1}"]`);
+    await page.waitForSelector(`#interaction[data-shown="${k + 1}"]`);
     latencies.push(Date.now() - t0);
   }
 }
@@ -213,7 +213,7 @@ async function main() {
   step('interaction: two ');
   // interaction: two answers, a restart, the rest; a server built without the learner says so
   await page.waitForSelector('#interaction:not([hidden])');
-  await page.waitForSelector('#query-image[data-iteration="1"], #error:not([hidden])');
+  await page.waitForSelector('#interaction[data-shown="1"], #error:not([hidden])');
   const error = await page.textContent('[data-testid="error"]');
   if (/cannot go on/.test(error)) {
     console.log(`SKIP: the drawing phase passed, but ${error}`);
@@ -222,7 +222,7 @@ async function main() {
   }
   await answerQuery(page, 1, 'B');
   await answerQuery(page, 2, 'A');
-  await page.waitForSelector('#query-image[data-iteration="3"]');
+  await page.waitForSelector('#interaction[data-shown="3"]');
   await page.screenshot({ path: path.join(tmp, 'interaction.png') });
   await stopServer();
   server = await startServer(port);

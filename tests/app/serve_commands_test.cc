@@ -1,0 +1,68 @@
+// `aplnav serve` and `aplnav study export`, run as a researcher runs them.
+#include <catch2/catch.hpp>
+
+#include <csignal>
+#include <cstdio>
+
+#include "app/study_db.h"
+#include "tests/test_util.h"
+
+// after Eigen: glibc's <resolv.h>, which httplib includes, defines a macro `_res` that Eigen uses
+#include <httplib.h>
+
+using aplnav::test::aplnav_binary;
+using aplnav::test::read_file;
+using aplnav::test::run;
+using aplnav::test::TempDir;
+
+TEST_CASE("aplnav serve: starts on a free loopback port, answers, and stops on SIGTERM") {
+  TempDir dir;
+  // start it in the background, note its pid, wait for the line saying where it listens
+  const std::string log = dir.file("serve.log");
+  const auto start = run(aplnav_binary() + " serve --world " + APLNAV_SOURCE_DIR + "/worlds/tiny --db " +
+                         dir.file("s.db") + " --port 0 > " + log + " 2>&1 & echo $!");
+  REQUIRE(start.exit_code == 0);
+  const int pid = std::stoi(start.output);
+  std::string out;
+  for (int i = 0; i < 200 && out.find("listening on") == std::string::npos; ++i) {
+    run("sleep 0.05");
+    out = read_file(log);
+  }
+  REQUIRE_THAT(out, Catch::Contains("listening on http://127.0.0.1:") && Catch::Contains("world tiny"));
+  const std::string port = out.substr(out.find("127.0.0.1:") + 10, out.find('/', out.find("127.0.0.1:")) -
+                                                                         out.find("127.0.0.1:") - 10);
+  httplib::Client client("127.0.0.1", std::stoi(port));
+  const auto world = client.Get("/api/world");
+  REQUIRE(world);
+  CHECK(world->status == 200);
+  CHECK_THAT(world->body, Catch::Contains("\"name\":\"tiny\""));
+  kill(pid, SIGTERM);
+  for (int i = 0; i < 100 && read_file(log).find("stopped") == std::string::npos; ++i) run("sleep 0.05");
+  CHECK_THAT(read_file(log), Catch::Contains("aplnav serve: stopped"));
+}
+
+TEST_CASE("aplnav serve: a database that cannot be opened is an error naming it, exit 2") {
+  TempDir dir;
+  const auto r = run(aplnav_binary() + " serve --world " + APLNAV_SOURCE_DIR + "/worlds/tiny --db " +
+                     dir.file("no/such/dir/s.db") + " --port 0");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("aplnav: error:") && Catch::Contains("no/such/dir/s.db"));
+  const auto bad_iterations = run(aplnav_binary() + " serve --world " + APLNAV_SOURCE_DIR + "/worlds/tiny --db " +
+                                  dir.file("s.db") + " --port 0 --iterations 21");
+  CHECK(bad_iterations.exit_code == 2);
+  CHECK_THAT(bad_iterations.output, Catch::Contains("1 to 20"));
+}
+
+TEST_CASE("aplnav study export: writes the files of a database and lists them") {
+  TempDir dir;
+  {
+    aplnav::study::StudyDb db(dir.file("s.db"));
+    db.create_participant("P01", "t", "tiny", 1, "trust");
+  }
+  const auto r = run(aplnav_binary() + " study export --db " + dir.file("s.db") + " --out " + dir.file("out"));
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Catch::Contains("exported 1 participant(s), 0 answer(s)") && Catch::Contains("participants.csv"));
+  CHECK_THAT(read_file(dir.file("out/participants.csv")), Catch::Contains("\nP01,tiny,1,trust,"));
+  const auto missing = run(aplnav_binary() + " study export --db " + dir.file("none.db") + " --out " + dir.file("o"));
+  CHECK(missing.exit_code != 0);
+}

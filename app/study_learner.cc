@@ -19,6 +19,37 @@ json path_json(const learning::Problem& problem, const planner::LatticeGraph& gr
 
 }  // namespace
 
+std::string session_header_record(const LearnerSettings& settings, std::uint64_t seed, const std::string& world) {
+  return json{{"type", "session"},
+              {"world", world},
+              {"policy", learning::to_string(settings.policy.kind)},
+              {"k", settings.policy.k},
+              {"i_max", settings.policy.i_max},
+              {"sample", settings.sample},
+              {"iterations", settings.iterations},
+              {"seed", std::to_string(seed)}}
+      .dump();
+}
+
+LearnerSettings settings_from_header(const std::string& record, const std::string& participant) {
+  try {
+    const json h = json::parse(record);
+    if (h.at("type") != "session") throw std::runtime_error("the first record is not the session header");
+    LearnerSettings s;
+    s.policy.kind = learning::policy_from_string(h.at("policy"));
+    s.policy.k = h.at("k");
+    s.policy.i_max = h.at("i_max");
+    s.sample = h.at("sample");
+    s.iterations = h.at("iterations");
+    return s;
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError("participant " + participant + ": the stored learning session header is unreadable (" +
+                     e.what() + ")");
+  }
+}
+
 std::string alternative_label(std::uint64_t participant_seed, int iteration) {
   std::mt19937_64 rng(participant_seed ^ (0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(iteration)));
   return (rng() & 1) ? "A" : "B";
@@ -159,6 +190,7 @@ std::optional<PreparedQuery> LearnerInteraction::next_query(const ParticipantRec
       prepared.image_png = renderer_->render_png(s.rules, prepared.info,
                                                  "query " + std::to_string(iteration) + ": " + task.name);
     }
+    if (iteration == 1) prepared.session_records.push_back(session_header_record(settings_, p.seed, world_.name));
     prepared.session_records.push_back(json{{"type", "query"},
                                             {"iteration", iteration},
                                             {"task", task.name},

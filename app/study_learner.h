@@ -68,6 +68,12 @@ std::unique_ptr<ReplayedSession> replay_session(const planner::LatticeGraph& gra
                                                 const std::vector<QueryRecord>& queries,
                                                 const std::vector<AnswerRecord>& answers);
 
+// The first session record the engine stores for each participant: the settings their session ran
+// with, so that an export rebuilds it the same way; and its reading.
+std::string session_header_record(const LearnerSettings& settings, std::uint64_t seed, const std::string& world);
+// @throws InputError naming the participant if the record is malformed.
+LearnerSettings settings_from_header(const std::string& record, const std::string& participant);
+
 // Whether the alternative of iteration `iteration` (1-based) is shown as path A or B: balanced at
 // random from the participant's seed, so that position does not favour either path.
 std::string alternative_label(std::uint64_t participant_seed, int iteration);

@@ -103,17 +103,30 @@ LearnerInteraction::LearnerInteraction(const World& world, const planner::Lattic
   metrics.global = false;
   baseline_ = planner::compute_baseline(graph_, metrics);
   worker_ = std::thread([this] { work(); });
+  // the renderer's context belongs to the worker thread, and its start-up is not a participant's wait
+  if (renderer_) {
+    try {
+      run([this] { renderer_->prepare(); });
+    } catch (...) {
+      stop_worker();
+      throw;
+    }
+  }
 }
 
-LearnerInteraction::~LearnerInteraction() {
-  // the sessions' GLPK problems are freed on the thread that made them
-  run([this] { sessions_.clear(); });
+void LearnerInteraction::stop_worker() {
   {
     std::lock_guard lock(queue_mutex_);
     stopping_ = true;
   }
   queue_cv_.notify_one();
   worker_.join();
+}
+
+LearnerInteraction::~LearnerInteraction() {
+  // the sessions' GLPK problems are freed on the thread that made them
+  run([this] { sessions_.clear(); });
+  stop_worker();
 }
 
 void LearnerInteraction::run(const std::function<void()>& job) {

@@ -32,6 +32,8 @@ namespace aplnav::study {
 class QueryImageRenderer {
  public:
   virtual ~QueryImageRenderer() = default;
+  // Called once on the thread that will render, before the first image (e.g. to make a GL context).
+  virtual void prepare() {}
   // The PNG of the query image: both paths (A and B with their points [m], durations and violated rule
   // ids), the start and goal, every rule. Thread-safe.
   virtual std::vector<std::uint8_t> render_png(const planner::RuleSet& rules, const nlohmann::json& query_info,
@@ -105,6 +107,7 @@ class LearnerInteraction : public InteractionEngine {
   // runs `job` on the worker thread and waits for it, rethrowing what it threw
   void run(const std::function<void()>& job);
   void work();
+  void stop_worker();
   std::thread worker_;
   std::mutex queue_mutex_;
   std::condition_variable queue_cv_;

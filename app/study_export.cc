@@ -61,20 +61,20 @@ ExportSummary export_study(StudyDb& db, const std::string& out_dir) {
   fs::create_directories(fs::path(out_dir) / "rules", ec);
   if (ec) throw InputError(out_dir + ": cannot create the export folder (" + ec.message() + ")");
 
-  auto participants_csv = open_out(fs::path(out_dir) / "participants.csv", summary.files);
+  auto responses_csv = open_out(fs::path(out_dir) / "responses.csv", summary.files);
   auto answers_csv = open_out(fs::path(out_dir) / "answers.csv", summary.files);
   auto questionnaires_csv = open_out(fs::path(out_dir) / "questionnaires.csv", summary.files);
 
-  // the questionnaire columns of participants.csv, in study order
+  // the questionnaire columns of responses.csv, in study order
   std::vector<std::pair<std::string, std::string>> q_columns;  // (questionnaire, item)
   for (const Questionnaire& q : all_questionnaires()) {
     if (q.name == "sus") continue;  // the SUS enters as its score
     for (const QuestionItem& it : q.items) q_columns.emplace_back(q.name, it.key);
   }
-  participants_csv << "participant_id,world,seed,phase,created_at,rules,rules_submitted_at,answers,"
+  responses_csv << "participant_id,world,seed,phase,created_at,rules,rules_submitted_at,answers,"
                       "alternatives_chosen,alpha_all,tasks_shown,alpha_tasks";
-  for (const auto& [q, item] : q_columns) participants_csv << "," << q << "." << item;
-  participants_csv << ",sus_score\n";
+  for (const auto& [q, item] : q_columns) responses_csv << "," << q << "." << item;
+  responses_csv << ",sus_score\n";
   answers_csv << "participant_id,iteration,task,alternative,choice,chose_alternative,time_a_s,time_b_s,"
                  "violated_a,violated_b,rating_a,rating_b,reason,query_at,answered_at,response_s,compute_ms\n";
   questionnaires_csv << "participant_id,questionnaire,item,value,answered_at\n";
@@ -147,7 +147,7 @@ ExportSummary export_study(StudyDb& db, const std::string& out_dir) {
     // alpha_all: share of answers choosing the alternative; alpha_tasks: share of the tasks shown in
     // which an alternative was chosen at least once (paper section 5.1)
     const std::size_t n = answers.size();
-    participants_csv << csv_field(p.code) << "," << csv_field(p.world) << "," << p.seed << "," << p.phase << ","
+    responses_csv << csv_field(p.code) << "," << csv_field(p.world) << "," << p.seed << "," << p.phase << ","
                      << p.created_at << "," << rule_count << "," << (rules ? rules->created_at : "") << "," << n
                      << "," << chosen_alternatives << ","
                      << (n ? fixed(static_cast<double>(chosen_alternatives) / n, 4) : "") << "," << tasks_shown.size()
@@ -156,10 +156,10 @@ ExportSummary export_study(StudyDb& db, const std::string& out_dir) {
                              ? std::string()
                              : fixed(static_cast<double>(tasks_alternative.size()) / tasks_shown.size(), 4));
     for (const auto& key : q_columns) {
-      participants_csv << ",";
-      if (const auto it = values.find(key); it != values.end()) participants_csv << it->second;
+      responses_csv << ",";
+      if (const auto it = values.find(key); it != values.end()) responses_csv << it->second;
     }
-    participants_csv << "," << (sus.size() == 10 ? fixed(sus_score(sus), 1) : "") << "\n";
+    responses_csv << "," << (sus.size() == 10 ? fixed(sus_score(sus), 1) : "") << "\n";
   }
   return summary;
 }

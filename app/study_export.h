@@ -18,7 +18,7 @@ struct ExportSummary {
 };
 
 // Writes into `out_dir` (created if needed):
-//   participants.csv   one row per participant: phase, questionnaire answers, SUS score, rule count,
+//   responses.csv      one row per participant: phase, questionnaire answers, SUS score, rule count,
 //                      answers, alpha_all and alpha_tasks (paper section 5.1)
 //   answers.csv        one row per answered query: task, both durations and violated rules, which
 //                      path was the alternative, the choice, both ratings, the reason, timestamps

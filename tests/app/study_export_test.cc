@@ -45,7 +45,7 @@ TEST_CASE("study export: participants, answers, questionnaires and rules are wri
   CHECK(summary.participants == 2);
   CHECK(summary.answers == 3);
 
-  const std::string participants = read_file(dir.file("out/participants.csv"));
+  const std::string participants = read_file(dir.file("out/responses.csv"));
   CHECK_THAT(participants,
              Catch::StartsWith("participant_id,world,seed,phase,created_at,rules,rules_submitted_at,answers,"
                                "alternatives_chosen,alpha_all,tasks_shown,alpha_tasks,trust.trust,"

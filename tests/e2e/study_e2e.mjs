@@ -239,7 +239,7 @@ async function main() {
   // the rows, through the export
   const out = path.join(tmp, 'export');
   execFileSync(aplnav, ['study', 'export', '--db', db, '--out', out]);
-  const participants = readCsv(path.join(out, 'participants.csv'));
+  const participants = readCsv(path.join(out, 'responses.csv'));
   assert.equal(participants.length, 1);
   assert.equal(participants[0].participant_id, 'E2E01');
   assert.equal(participants[0].phase, 'done');

@@ -105,11 +105,24 @@ function readCsv(file) {
 const T0 = Date.now();
 const step = (m) => { if (process.env.APLNAV_E2E_DEBUG) console.log(`${((Date.now() - T0) / 1000).toFixed(1)} s: ${m}`); };
 const latencies = [];
+const chosen = [];
 const pageErrors = [];
 
-async function answerQuery(page, k, choice) {
+// Which side shows the alternative: the page does not tell the participant, the API tells the test.
+async function alternativeOf(page) {
+  const state = await page.evaluate(() => fetch('/api/state', {
+    headers: { Authorization: 'Bearer ' + localStorage.getItem('aplnav_token') },
+  }).then((r) => r.json()));
+  return state.query.alternative;
+}
+
+// Answers query k, choosing the alternative or the current best path.
+async function answerQuery(page, k, takeAlternative) {
   // the query is shown once its image has loaded
   await page.waitForSelector(`#interaction[data-shown="${k}"]`);
+  const alternative = await alternativeOf(page);
+  const choice = takeAlternative ? alternative : (alternative === 'A' ? 'B' : 'A');
+  chosen.push(choice);
   assert.equal(await page.textContent('[data-testid="iteration"]'), `(${k} of at most ${ITERATIONS})`);
   for (const label of ['A', 'B']) {
     assert.match(await page.textContent(`[data-testid="time-${label}"]`), /\d/);
@@ -220,14 +233,14 @@ async function main() {
     process.exitCode = SKIP;
     return;
   }
-  await answerQuery(page, 1, 'B');
-  await answerQuery(page, 2, 'A');
+  await answerQuery(page, 1, true);
+  await answerQuery(page, 2, false);
   await page.waitForSelector('#interaction[data-shown="3"]');
   await page.screenshot({ path: path.join(tmp, 'interaction.png') });
   await stopServer();
   server = await startServer(port);
   await page.reload();
-  await answerQuery(page, 3, 'A');
+  await answerQuery(page, 3, false);
   await answerQuestionnaire(page, { how_well: 6, confidence: 7 });
   const sus = {};
   for (let i = 1; i <= 10; i++) sus[`sus_${i}`] = i % 2 ? 4 : 2;
@@ -238,7 +251,14 @@ async function main() {
   step('the rows, through');
   // the rows, through the export
   const out = path.join(tmp, 'export');
-  execFileSync(aplnav, ['study', 'export', '--db', db, '--out', out]);
+  execFileSync(aplnav, ['study', 'export', '--db', db, '--out', out, '--world', world]);
+  const study = readCsv(path.join(out, 'participants.csv'));  // the synthetic study's format
+  assert.equal(study.length, 1);
+  assert.equal(study[0].n_rules, '2');
+  assert.equal(study[0].iterations, String(ITERATIONS));
+  assert.equal(study[0].accepted, '1');
+  assert.equal(study[0].alpha_all, '0.333333');
+  assert.match(fs.readFileSync(path.join(out, 'results.txt'), 'utf8'), /1 participant/);
   const participants = readCsv(path.join(out, 'responses.csv'));
   assert.equal(participants.length, 1);
   assert.equal(participants[0].participant_id, 'E2E01');
@@ -248,7 +268,8 @@ async function main() {
   assert.equal(participants[0]['trust.trust'], '7');
   assert.equal(participants[0].sus_score, '75.0');
   const answers = readCsv(path.join(out, 'answers.csv'));
-  assert.deepEqual(answers.map((a) => a.choice), ['B', 'A', 'A']);
+  assert.deepEqual(answers.map((a) => a.choice), chosen);
+  assert.deepEqual(answers.map((a) => a.chose_alternative), ['1', '0', '0']);
   assert.deepEqual(answers.map((a) => a.rating_b), ['4', '4', '4']);
   assert.equal(answers[2].reason, 'reason for answer 3');
   const rules = fs.readFileSync(path.join(out, 'rules', 'E2E01.yaml'), 'utf8');

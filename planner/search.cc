@@ -2,6 +2,7 @@
 #include "planner/search.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -62,131 +63,142 @@ void EdgeCosts::finish(const LatticeGraph& graph) {
     max_cost = std::max(max_cost, c);
   }
 
-  // the cheaper parallel edge of each move
+  // the cheaper parallel edge of each move (the full-speed one on ties)
   const std::size_t moves = edge_cost_.size() / 2;
-  best_half_.resize(moves);
-  for (std::size_t m = 0; m < moves; ++m) best_half_[m] = edge_cost_[2 * m + 1] < edge_cost_[2 * m] ? 1 : 0;
-
-  // quantum: 1 ns unless a path over every vertex could overflow 62 bits
-  const double limit = std::ldexp(1.0, 62);
-  const double vertices = std::max(1, graph.num_vertices());
-  quantum_s_ = std::max(1e-9, max_cost * vertices / limit);
-  move_cost_q_.resize(moves);
+  moves_.resize(moves);
+  move_time_.resize(moves);
   for (std::size_t m = 0; m < moves; ++m) {
-    const double c = edge_cost_[2 * m + best_half_[m]];
-    move_cost_q_[m] = std::max<std::int64_t>(1, std::llround(c / quantum_s_));
+    const int e = static_cast<int>(2 * m) + (edge_cost_[2 * m + 1] < edge_cost_[2 * m] ? 1 : 0);
+    moves_[m].edge = e;
+    moves_[m].target = graph.move_target(static_cast<int>(m));
+    move_time_[m] = graph.edges()[static_cast<std::size_t>(e)].time_s;
+  }
+
+  // key layout: cost quanta in the high bits, the edge count in the low hop_bits (a path has fewer
+  // edges than the graph has vertices); the quantum keeps any simple path's cost within the high bits
+  const auto vertices = static_cast<std::uint64_t>(std::max(1, graph.num_vertices()));
+  hop_bits_ = std::max(1, static_cast<int>(std::bit_width(vertices)));
+  const double cost_limit = std::ldexp(1.0, 62 - hop_bits_);
+  quantum_s_ = std::max(1e-9, max_cost * static_cast<double>(vertices) / cost_limit);
+  for (std::size_t m = 0; m < moves; ++m) {
+    const double c = edge_cost_[static_cast<std::size_t>(moves_[m].edge)];
+    const auto q = static_cast<std::uint64_t>(std::max<long long>(1, std::llround(c / quantum_s_)));
+    moves_[m].key = (q << hop_bits_) + 1;
   }
 }
 
 void SearchWorkspace::reset(int num_vertices) {
   const std::size_t n = static_cast<std::size_t>(num_vertices);
-  if (dist_.size() != n) {
-    dist_.assign(n, 0);
-    hops_.assign(n, 0);
+  if (key_.size() != n) {
     parent_.assign(n, -1);
     time_.assign(n, 0.0);
-    stamp_.assign(n, 0);
-    done_.assign(n, 0);
-    epoch_ = 0;
   }
-  if (++epoch_ == 0) {  // wrapped: clear the stamps
-    std::fill(stamp_.begin(), stamp_.end(), 0);
-    std::fill(done_.begin(), done_.end(), 0);
-    epoch_ = 1;
-  }
+  key_.assign(n, kUnreached);
   heap_.clear();
   settled_.clear();
 }
 
 namespace {
 
-// heap order: (cost, hops, vertex) ascending
-inline bool before(std::int64_t ca, int ha, int va, std::int64_t cb, int hb, int vb) {
-  if (ca != cb) return ca < cb;
-  if (ha != hb) return ha < hb;
-  return va < vb;
+using Item = SearchWorkspace::HeapItem;
+
+// heap entries: (key << 32) | vertex, ordered by (cost, edges, vertex id) in one comparison
+inline Item make_item(std::uint64_t key, int vertex) {
+  return (static_cast<Item>(key) << 32) | static_cast<std::uint32_t>(vertex);
+}
+inline std::uint64_t item_key(Item item) { return static_cast<std::uint64_t>(item >> 32); }
+inline int item_vertex(Item item) { return static_cast<int>(static_cast<std::uint32_t>(item)); }
+// a < b as 0 or 1 without branches (the order of heap children is unpredictable)
+inline std::size_t less(Item a, Item b) {
+  const auto ah = static_cast<std::uint64_t>(a >> 64), al = static_cast<std::uint64_t>(a);
+  const auto bh = static_cast<std::uint64_t>(b >> 64), bl = static_cast<std::uint64_t>(b);
+  return static_cast<std::size_t>(ah < bh) | (static_cast<std::size_t>(ah == bh) & static_cast<std::size_t>(al < bl));
 }
 
 }  // namespace
 
 void run_dijkstra(const LatticeGraph& graph, const EdgeCosts& costs, int source, int target, SearchWorkspace& ws) {
-  using Item = SearchWorkspace::HeapItem;
   ws.reset(graph.num_vertices());
-  const std::uint32_t epoch = ws.epoch_;
-  std::int64_t* dist = ws.dist_.data();
-  int* hops = ws.hops_.data();
-  int* parent = ws.parent_.data();
-  double* time = ws.time_.data();
-  std::uint32_t* stamp = ws.stamp_.data();
-  std::uint32_t* done = ws.done_.data();
-  const int* offsets = graph.move_offsets().data();
-  const int* targets = graph.move_targets().data();
-  const Edge* edges = graph.edges().data();
+  ws.hop_bits_ = costs.hop_bits();
+  std::uint64_t* const key = ws.key_.data();
+  int* const parent = ws.parent_.data();
+  double* const time = ws.time_.data();
+  const int* const offsets = graph.move_offsets().data();
+  const EdgeCosts::Move* const moves = costs.moves().data();
+  const double* const move_time = costs.move_times().data();
+  std::vector<int>& settled = ws.settled_;
   std::vector<Item>& heap = ws.heap_;
 
-  auto push = [&heap](Item item) {
-    // sift up
-    std::size_t i = heap.size();
-    heap.push_back(item);
+  // a 4-ary min-heap with lazy deletion: a vertex is pushed on every improvement, stale entries are
+  // skipped when popped (their key no longer equals the vertex's key). Children are compared
+  // branch-free, and a pop moves the hole down to a leaf along the smallest children before placing
+  // the last item (bottom-up), which saves a comparison and an unpredictable branch per level.
+  auto sift_up = [&heap](std::size_t i, Item item) {
+    Item* const h = heap.data();
     while (i > 0) {
-      const std::size_t p = (i - 1) / 2;
-      if (!before(item.cost, item.hops, item.vertex, heap[p].cost, heap[p].hops, heap[p].vertex)) break;
-      heap[i] = heap[p];
+      const std::size_t p = (i - 1) >> 2;
+      if (!(item < h[p])) break;
+      h[i] = h[p];
       i = p;
     }
-    heap[i] = item;
+    h[i] = item;
   };
-  auto pop = [&heap]() {
+  auto push = [&](Item item) {
+    heap.push_back(item);
+    sift_up(heap.size() - 1, item);
+  };
+  auto pop = [&]() {
     const Item top = heap.front();
     const Item last = heap.back();
     heap.pop_back();
     const std::size_t n = heap.size();
     if (n > 0) {
-      // sift down
+      Item* const h = heap.data();
       std::size_t i = 0;
       for (;;) {
-        std::size_t c = 2 * i + 1;
-        if (c >= n) break;
-        if (c + 1 < n && before(heap[c + 1].cost, heap[c + 1].hops, heap[c + 1].vertex, heap[c].cost, heap[c].hops,
-                                heap[c].vertex)) {
-          ++c;
-        }
-        if (!before(heap[c].cost, heap[c].hops, heap[c].vertex, last.cost, last.hops, last.vertex)) break;
-        heap[i] = heap[c];
-        i = c;
+        const std::size_t c = 4 * i + 1;
+        if (c + 4 > n) break;
+        const std::size_t b01 = c + less(h[c + 1], h[c]);
+        const std::size_t b23 = c + 2 + less(h[c + 3], h[c + 2]);
+        const std::size_t best = b01 ^ ((b01 ^ b23) & (std::size_t{0} - less(h[b23], h[b01])));
+        h[i] = h[best];
+        i = best;
       }
-      heap[i] = last;
+      // a node with fewer than four children
+      const std::size_t c = 4 * i + 1;
+      if (c < n) {
+        std::size_t best = c;
+        for (std::size_t j = c + 1; j < n; ++j) best = h[j] < h[best] ? j : best;
+        h[i] = h[best];
+        i = best;
+      }
+      sift_up(i, last);
     }
     return top;
   };
 
-  stamp[source] = epoch;
-  dist[source] = 0;
-  hops[source] = 0;
+  key[source] = 0;
   parent[source] = -1;
   time[source] = 0.0;
-  push({0, 0, source});
+  push(make_item(0, source));
   while (!heap.empty()) {
     const Item item = pop();
-    const int u = item.vertex;
-    if (done[u] == epoch) continue;
-    if (item.cost != dist[u] || item.hops != hops[u]) continue;  // stale entry
-    done[u] = epoch;
-    ws.settled_.push_back(u);
+    const int u = item_vertex(item);
+    const std::uint64_t key_u = item_key(item);
+    if (key_u != key[u]) continue;  // stale: u was improved after this push
+    settled.push_back(u);
     if (u == target) break;
-    const int h = item.hops + 1;
+
+    // relax the moves of u (settled vertices never improve: costs are positive)
+    const double time_u = time[u];
     for (int m = offsets[u], end = offsets[u + 1]; m < end; ++m) {
-      const int v = targets[m];
-      if (done[v] == epoch) continue;
-      const std::int64_t c = item.cost + costs.move_cost_q(m);
-      if (stamp[v] == epoch && !(c < dist[v] || (c == dist[v] && h < hops[v]))) continue;
-      stamp[v] = epoch;
-      dist[v] = c;
-      hops[v] = h;
-      const int e = costs.best_edge(m);
-      parent[v] = e;
-      time[v] = time[u] + edges[e].time_s;
-      push({c, h, v});
+      const EdgeCosts::Move& move = moves[m];
+      const std::uint64_t k = key_u + move.key;
+      if (k >= key[move.target]) continue;
+      key[move.target] = k;
+      parent[move.target] = move.edge;
+      time[move.target] = time_u + move_time[m];
+      push(make_item(k, move.target));
     }
   }
 }

@@ -7,9 +7,11 @@
 // cost the one with fewer edges wins; of equal cost and length, the one found first in the fixed
 // order (vertices pop in ascending (cost, edges, vertex id), moves are relaxed in CSR order, the
 // full-speed edge wins over the half-speed one). Costs are compared as integers: each edge cost is
-// rounded to a multiple of a quantum (1 ns, coarser only when needed to keep path sums exact in 62
-// bits), so mathematically equal paths tie exactly whatever the order of summation. The path found is
-// optimal for the rounded costs; for the exact costs it is within (edges * quantum / 2) of optimal.
+// rounded to a multiple of a quantum, so mathematically equal paths tie exactly whatever the order of
+// summation. The quantum is 1 ns unless the largest edge cost times the vertex count would not fit the
+// key's cost bits (62 minus the bits of the edge count), then just coarse enough (about 1 us for
+// the facility with penalties at u). The path found is optimal for the rounded costs; for the exact
+// costs it is within (edges * quantum / 2) of optimal.
 #pragma once
 
 #include <cstdint>
@@ -39,11 +41,25 @@ class EdgeCosts {
 
   double edge_cost(int e) const { return edge_cost_[static_cast<std::size_t>(e)]; }  // [s]
   // The cheaper edge of move m (the full-speed one, 2m, on ties).
-  int best_edge(int m) const { return 2 * m + best_half_[static_cast<std::size_t>(m)]; }
+  int best_edge(int m) const { return moves_[static_cast<std::size_t>(m)].edge; }
   // Cost of the cheaper edge of move m [s].
   double move_cost(int m) const { return edge_cost_[static_cast<std::size_t>(best_edge(m))]; }
   // Rounded cost of move m in quanta (> 0).
-  std::int64_t move_cost_q(int m) const { return move_cost_q_[static_cast<std::size_t>(m)]; }
+  std::int64_t move_cost_q(int m) const {
+    return static_cast<std::int64_t>(moves_[static_cast<std::size_t>(m)].key >> hop_bits_);
+  }
+  // What the search reads per move, interleaved for locality: the key (rounded cost << hop_bits) + 1,
+  // so that adding keys adds costs and edge counts at once and comparing keys compares
+  // (cost, edges) lexicographically; the target vertex; the cheaper edge.
+  struct Move {
+    std::uint64_t key;
+    int target;
+    int edge;
+  };
+  const std::vector<Move>& moves() const { return moves_; }
+  // t(e) of the cheaper edge of each move [s].
+  const std::vector<double>& move_times() const { return move_time_; }
+  int hop_bits() const { return hop_bits_; }
   double quantum_s() const { return quantum_s_; }
   int num_edges() const { return static_cast<int>(edge_cost_.size()); }
   const std::vector<double>& weights() const { return w_; }  // the w assigned ({} for edge weights)
@@ -53,8 +69,9 @@ class EdgeCosts {
 
   std::vector<double> w_;
   std::vector<double> edge_cost_;
-  std::vector<std::uint8_t> best_half_;
-  std::vector<std::int64_t> move_cost_q_;
+  std::vector<Move> moves_;
+  std::vector<double> move_time_;
+  int hop_bits_ = 1;
   double quantum_s_ = 1e-9;
 };
 
@@ -74,11 +91,14 @@ class SearchWorkspace {
  public:
   SearchWorkspace() = default;
 
-  // After shortest_path_tree(): whether v was reached, and its optimal cost, duration and edge count.
-  bool reached(int v) const { return stamp_[static_cast<std::size_t>(v)] == epoch_; }
+  // After a search: whether v was reached, and its cost, duration and edge count. These are final for
+  // the settled vertices (every vertex after shortest_path_tree(), the target after shortest_path()).
+  bool reached(int v) const { return key_[static_cast<std::size_t>(v)] != kUnreached; }
   double time_s(int v) const { return time_[static_cast<std::size_t>(v)]; }
-  std::int64_t cost_q(int v) const { return dist_[static_cast<std::size_t>(v)]; }
-  int hops(int v) const { return hops_[static_cast<std::size_t>(v)]; }
+  std::int64_t cost_q(int v) const { return static_cast<std::int64_t>(key_[static_cast<std::size_t>(v)] >> hop_bits_); }
+  int hops(int v) const {
+    return static_cast<int>(key_[static_cast<std::size_t>(v)] & ((std::uint64_t{1} << hop_bits_) - 1));
+  }
   // The edge through which v was reached, -1 for the source.
   int parent_edge(int v) const { return parent_[static_cast<std::size_t>(v)]; }
   // Vertices settled by the last search, in settling order.
@@ -87,24 +107,21 @@ class SearchWorkspace {
   // A cost buffer the convenience overloads use, so that they allocate nothing after the first call.
   EdgeCosts costs;
 
+  // An entry of the search's heap (internal): (key << 32) | vertex, so that one integer comparison
+  // orders by (cost, edges, vertex id).
+  __extension__ typedef unsigned __int128 HeapItem;
+
  private:
   friend void run_dijkstra(const LatticeGraph&, const EdgeCosts&, int, int, SearchWorkspace&);
-  struct HeapItem {
-    std::int64_t cost;
-    int hops;
-    int vertex;
-  };
   void reset(int num_vertices);
 
-  std::vector<std::int64_t> dist_;
-  std::vector<int> hops_;
+  static constexpr std::uint64_t kUnreached = ~std::uint64_t{0};
+  std::vector<std::uint64_t> key_;
   std::vector<int> parent_;
   std::vector<double> time_;
-  std::vector<std::uint32_t> stamp_;
-  std::vector<std::uint32_t> done_;
   std::vector<HeapItem> heap_;
   std::vector<int> settled_;
-  std::uint32_t epoch_ = 0;
+  int hop_bits_ = 1;
 };
 
 // Dijkstra from source until target is settled (target -1: every vertex). Results in `workspace`.

@@ -113,7 +113,9 @@ std::vector<Offset> lattice_moves(int connectivity) {
 
 // Fills move offsets and targets, totals, from edges already in CSR move order.
 void index_edges(std::vector<Edge>& edges, int num_vertices, std::vector<int>& move_offset,
-                 std::vector<int>& move_target, double& total, double& min_time) {
+                 std::vector<int>& move_target, std::vector<double>& edge_time, double& total, double& min_time) {
+  edge_time.resize(edges.size());
+  for (std::size_t e = 0; e < edges.size(); ++e) edge_time[e] = edges[e].time_s;
   move_offset.assign(static_cast<std::size_t>(num_vertices) + 1, 0);
   move_target.resize(edges.size() / 2);
   total = 0.0;
@@ -153,7 +155,7 @@ int LatticeGraph::nearest_vertex(const Vec2& p) const {
 
 std::size_t LatticeGraph::memory_bytes() const {
   std::size_t bytes = sizeof(*this);
-  bytes += positions_.capacity() * sizeof(Vec2) + edges_.capacity() * sizeof(Edge);
+  bytes += positions_.capacity() * sizeof(Vec2) + edges_.capacity() * sizeof(Edge) + edge_time_.capacity() * sizeof(double);
   bytes += (move_offset_.capacity() + move_target_.capacity() + area_vertex_.capacity()) * sizeof(int);
   bytes += tasks_.capacity() * sizeof(GraphTask);
   for (const auto& s : area_ids_) bytes += sizeof(s) + s.capacity();
@@ -288,7 +290,7 @@ LatticeGraph build_lattice_graph(const World& world, const LatticeOptions& optio
       g.edges_.push_back({vertex_of[a], vertex_of[b], len, v_half, len / v_half, Speed::kHalf});
     }
   }
-  index_edges(g.edges_, g.num_vertices(), g.move_offset_, g.move_target_, g.total_time_s_, g.min_time_s_);
+  index_edges(g.edges_, g.num_vertices(), g.move_offset_, g.move_target_, g.edge_time_, g.total_time_s_, g.min_time_s_);
   int free_total = 0;
   for (const int sz : sizes) free_total += sz;
   g.dropped_vertices_ = free_total - sizes[static_cast<std::size_t>(keep)];
@@ -361,7 +363,7 @@ LatticeGraph make_graph(std::vector<Vec2> positions, const std::vector<Edge>& ed
       g.map_max_ = g.map_max_.cwiseMax(p);
     }
   }
-  index_edges(g.edges_, n, g.move_offset_, g.move_target_, g.total_time_s_, g.min_time_s_);
+  index_edges(g.edges_, n, g.move_offset_, g.move_target_, g.edge_time_, g.total_time_s_, g.min_time_s_);
   return g;
 }
 

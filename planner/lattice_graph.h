@@ -46,7 +46,7 @@ struct GraphTask {
 };
 
 // Layout invariants that callers may rely on (and the search does):
-//  - vertices are numbered row-major over the lattice (y, then x, both ascending): the fixed order
+//  - vertices are numbered row-major over the lattice (y, then x, both ascending), a fixed order
 //    that breaks ties between equal paths;
 //  - edges are grouped into moves: edges 2m and 2m+1 are the full- and half-speed edges of move m,
 //    with the same `from`, `to` and length;
@@ -67,6 +67,8 @@ class LatticeGraph {
   const std::vector<Vec2>& positions() const { return positions_; }
   const Edge& edge(int e) const { return edges_[static_cast<std::size_t>(e)]; }
   const std::vector<Edge>& edges() const { return edges_; }
+  // t(e) of every edge, flat [s].
+  const std::vector<double>& edge_times() const { return edge_time_; }
 
   // CSR adjacency over moves (see the invariants above).
   int move_begin(int v) const { return move_offset_[static_cast<std::size_t>(v)]; }
@@ -112,6 +114,7 @@ class LatticeGraph {
   LatticeOptions options_;
   std::vector<Vec2> positions_;
   std::vector<Edge> edges_;
+  std::vector<double> edge_time_;
   std::vector<int> move_offset_;  // size num_vertices + 1
   std::vector<int> move_target_;  // size num_moves
   std::vector<GraphTask> tasks_;

@@ -1,4 +1,4 @@
-// Dijkstra on t(e) + w(e) with integer costs and (cost, edges, vertex) ordering.
+// Dijkstra on t(e) + w(e) with integer keys ordering by (cost, edges), and the cost preparation.
 #include "planner/search.h"
 
 #include <algorithm>
@@ -25,15 +25,12 @@ void EdgeCosts::assign(const LatticeGraph& graph, const ConstraintSet& constrain
                                 std::to_string(graph.num_edges()));
   }
   w_.assign(w.begin(), w.end());
-  const std::size_t n = static_cast<std::size_t>(graph.num_edges());
-  edge_cost_.resize(n);
-  const bool any = constraints.size() > 0;
-  for (std::size_t e = 0; e < n; ++e) {
-    double c = graph.edges()[e].time_s;
-    if (any) {
-      for (const int k : constraints.constraints_of_edge(static_cast<int>(e))) c += w[static_cast<std::size_t>(k)];
-    }
-    edge_cost_[e] = c;
+  // c(e) = t(e) plus the weights of the constraints containing e, added in ascending constraint order
+  edge_cost_.assign(graph.edge_times().begin(), graph.edge_times().end());
+  double* const cost = edge_cost_.data();
+  for (int k = 0; k < constraints.size(); ++k) {
+    const double wk = w[static_cast<std::size_t>(k)];
+    for (const int e : constraints[k].edges) cost[e] += wk;
   }
   finish(graph);
 }
@@ -50,28 +47,37 @@ void EdgeCosts::assign_edge_weights(const LatticeGraph& graph, std::span<const d
 }
 
 void EdgeCosts::finish(const LatticeGraph& graph) {
-  // every cost must be finite and positive for Dijkstra
+  const std::size_t moves = edge_cost_.size() / 2;
+  moves_.resize(moves);
+  move_time_.resize(moves);
+  const double* const cost = edge_cost_.data();
+  const double* const times = graph.edge_times().data();
+  const int* const targets = graph.move_targets().data();
+
+  // per move the cheaper parallel edge (the full-speed one on ties); every cost must be finite and
+  // positive for Dijkstra
   double max_cost = 0.0;
-  for (std::size_t e = 0; e < edge_cost_.size(); ++e) {
-    const double c = edge_cost_[e];
-    if (!(c > 0.0) || !std::isfinite(c)) {
+  bool valid = true;
+  for (std::size_t m = 0; m < moves; ++m) {
+    const double full = cost[2 * m], half = cost[2 * m + 1];
+    valid &= full > 0.0 && half > 0.0 && full <= std::numeric_limits<double>::max() &&
+             half <= std::numeric_limits<double>::max();
+    const bool use_half = half < full;
+    const std::size_t e = 2 * m + (use_half ? 1 : 0);
+    moves_[m].edge = static_cast<int>(e);
+    moves_[m].target = targets[m];
+    move_time_[m] = times[e];
+    max_cost = std::max(max_cost, use_half ? half : full);
+  }
+  if (!valid) {
+    for (std::size_t e = 0; e < edge_cost_.size(); ++e) {
+      const double c = cost[e];
+      if (c > 0.0 && std::isfinite(c)) continue;
       const Edge& edge = graph.edges()[e];
       throw std::invalid_argument("EdgeCosts: edge " + std::to_string(e) + " (" + std::to_string(edge.from) + "->" +
                                   std::to_string(edge.to) + ") gets cost " + std::to_string(c) +
                                   " <= 0 or not finite: the weights lie outside their bounds");
     }
-    max_cost = std::max(max_cost, c);
-  }
-
-  // the cheaper parallel edge of each move (the full-speed one on ties)
-  const std::size_t moves = edge_cost_.size() / 2;
-  moves_.resize(moves);
-  move_time_.resize(moves);
-  for (std::size_t m = 0; m < moves; ++m) {
-    const int e = static_cast<int>(2 * m) + (edge_cost_[2 * m + 1] < edge_cost_[2 * m] ? 1 : 0);
-    moves_[m].edge = e;
-    moves_[m].target = graph.move_target(static_cast<int>(m));
-    move_time_[m] = graph.edges()[static_cast<std::size_t>(e)].time_s;
   }
 
   // key layout: cost quanta in the high bits, the edge count in the low hop_bits (a path has fewer
@@ -80,10 +86,11 @@ void EdgeCosts::finish(const LatticeGraph& graph) {
   hop_bits_ = std::max(1, static_cast<int>(std::bit_width(vertices)));
   const double cost_limit = std::ldexp(1.0, 62 - hop_bits_);
   quantum_s_ = std::max(1e-9, max_cost * static_cast<double>(vertices) / cost_limit);
+  const double per_quantum = 1.0 / quantum_s_;
   for (std::size_t m = 0; m < moves; ++m) {
-    const double c = edge_cost_[static_cast<std::size_t>(moves_[m].edge)];
-    const auto q = static_cast<std::uint64_t>(std::max<long long>(1, std::llround(c / quantum_s_)));
-    moves_[m].key = (q << hop_bits_) + 1;
+    // round to the nearest quantum (costs are positive), at least one
+    const auto q = static_cast<std::uint64_t>(cost[moves_[m].edge] * per_quantum + 0.5);
+    moves_[m].key = ((q > 0 ? q : 1) << hop_bits_) + 1;
   }
 }
 
@@ -92,6 +99,7 @@ void SearchWorkspace::reset(int num_vertices) {
   if (key_.size() != n) {
     parent_.assign(n, -1);
     time_.assign(n, 0.0);
+    heap_pos_.assign(n, -1);
   }
   key_.assign(n, kUnreached);
   heap_.clear();
@@ -102,17 +110,13 @@ namespace {
 
 using Item = SearchWorkspace::HeapItem;
 
-// heap entries: (key << 32) | vertex, ordered by (cost, edges, vertex id) in one comparison
-inline Item make_item(std::uint64_t key, int vertex) {
-  return (static_cast<Item>(key) << 32) | static_cast<std::uint32_t>(vertex);
-}
-inline std::uint64_t item_key(Item item) { return static_cast<std::uint64_t>(item >> 32); }
-inline int item_vertex(Item item) { return static_cast<int>(static_cast<std::uint32_t>(item)); }
+// heap entries, ordered by key: (cost, edges)
+inline Item make_item(std::uint64_t key, int vertex) { return Item{key, static_cast<std::uint64_t>(vertex)}; }
+inline std::uint64_t item_key(Item item) { return item.key; }
+inline int item_vertex(Item item) { return static_cast<int>(item.vertex); }
 // a < b as 0 or 1 without branches (the order of heap children is unpredictable)
 inline std::size_t less(Item a, Item b) {
-  const auto ah = static_cast<std::uint64_t>(a >> 64), al = static_cast<std::uint64_t>(a);
-  const auto bh = static_cast<std::uint64_t>(b >> 64), bl = static_cast<std::uint64_t>(b);
-  return static_cast<std::size_t>(ah < bh) | (static_cast<std::size_t>(ah == bh) & static_cast<std::size_t>(al < bl));
+  return static_cast<std::size_t>(a.key < b.key);
 }
 
 }  // namespace
@@ -128,24 +132,31 @@ void run_dijkstra(const LatticeGraph& graph, const EdgeCosts& costs, int source,
   const double* const move_time = costs.move_times().data();
   std::vector<int>& settled = ws.settled_;
   std::vector<Item>& heap = ws.heap_;
+  int* const pos = ws.heap_pos_.data();
 
-  // a 4-ary min-heap with lazy deletion: a vertex is pushed on every improvement, stale entries are
-  // skipped when popped (their key no longer equals the vertex's key). Children are compared
-  // branch-free, and a pop moves the hole down to a leaf along the smallest children before placing
-  // the last item (bottom-up), which saves a comparison and an unpredictable branch per level.
-  auto sift_up = [&heap](std::size_t i, Item item) {
+  // an indexed 4-ary min-heap with decrease-key: each queued vertex has one entry, pos[] finds it.
+  // Children are compared branch-free, and a pop moves the hole down to a leaf along the smallest
+  // children before placing the last item (bottom-up), saving a comparison and an unpredictable
+  // branch per level.
+  auto sift_up = [&heap, pos](std::size_t i, Item item) {
     Item* const h = heap.data();
     while (i > 0) {
       const std::size_t p = (i - 1) >> 2;
       if (!(item < h[p])) break;
       h[i] = h[p];
+      pos[item_vertex(h[i])] = static_cast<int>(i);
       i = p;
     }
     h[i] = item;
+    pos[item_vertex(item)] = static_cast<int>(i);
   };
-  auto push = [&](Item item) {
-    heap.push_back(item);
-    sift_up(heap.size() - 1, item);
+  auto push = [&](Item item, bool queued) {
+    if (queued) {
+      sift_up(static_cast<std::size_t>(pos[item_vertex(item)]), item);
+    } else {
+      heap.push_back(item);
+      sift_up(heap.size() - 1, item);
+    }
   };
   auto pop = [&]() {
     const Item top = heap.front();
@@ -162,6 +173,7 @@ void run_dijkstra(const LatticeGraph& graph, const EdgeCosts& costs, int source,
         const std::size_t b23 = c + 2 + less(h[c + 3], h[c + 2]);
         const std::size_t best = b01 ^ ((b01 ^ b23) & (std::size_t{0} - less(h[b23], h[b01])));
         h[i] = h[best];
+        pos[item_vertex(h[i])] = static_cast<int>(i);
         i = best;
       }
       // a node with fewer than four children
@@ -170,6 +182,7 @@ void run_dijkstra(const LatticeGraph& graph, const EdgeCosts& costs, int source,
         std::size_t best = c;
         for (std::size_t j = c + 1; j < n; ++j) best = h[j] < h[best] ? j : best;
         h[i] = h[best];
+        pos[item_vertex(h[i])] = static_cast<int>(i);
         i = best;
       }
       sift_up(i, last);
@@ -180,25 +193,33 @@ void run_dijkstra(const LatticeGraph& graph, const EdgeCosts& costs, int source,
   key[source] = 0;
   parent[source] = -1;
   time[source] = 0.0;
-  push(make_item(0, source));
+  push(make_item(0, source), false);
   while (!heap.empty()) {
     const Item item = pop();
     const int u = item_vertex(item);
     const std::uint64_t key_u = item_key(item);
-    if (key_u != key[u]) continue;  // stale: u was improved after this push
     settled.push_back(u);
     if (u == target) break;
 
     // relax the moves of u (settled vertices never improve: costs are positive)
     const double time_u = time[u];
-    for (int m = offsets[u], end = offsets[u + 1]; m < end; ++m) {
+    auto relax = [&](int m) {
       const EdgeCosts::Move& move = moves[m];
       const std::uint64_t k = key_u + move.key;
-      if (k >= key[move.target]) continue;
+      const std::uint64_t old = key[move.target];
+      if (k >= old) return;
       key[move.target] = k;
       parent[move.target] = move.edge;
       time[move.target] = time_u + move_time[m];
-      push(make_item(k, move.target));
+      push(make_item(k, move.target), old != SearchWorkspace::kUnreached);
+    };
+    const int m0 = offsets[u], end = offsets[u + 1];
+    if (end - m0 == 16) {
+      // the common case of a lattice vertex in open space, unrolled (a loop exit per vertex less)
+#pragma GCC unroll 16
+      for (int j = 0; j < 16; ++j) relax(m0 + j);
+    } else {
+      for (int m = m0; m < end; ++m) relax(m);
     }
   }
 }

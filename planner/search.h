@@ -3,15 +3,20 @@
 // immutable cost of every edge for one weight vector (shareable between threads), SearchWorkspace is
 // the mutable per-thread scratch memory (reuse one per thread: no allocation per query).
 //
-// Ties. The search compares paths by (cost, number of edges, fixed order): of two paths with equal
-// cost the one with fewer edges wins; of equal cost and length, the one found first in the fixed
-// order (vertices pop in ascending (cost, edges, vertex id), moves are relaxed in CSR order, the
-// full-speed edge wins over the half-speed one). Costs are compared as integers: each edge cost is
-// rounded to a multiple of a quantum, so mathematically equal paths tie exactly whatever the order of
-// summation. The quantum is 1 ns unless the largest edge cost times the vertex count would not fit the
-// key's cost bits (62 minus the bits of the edge count), then just coarse enough (about 1 us for
-// the facility with penalties at u). The path found is optimal for the rounded costs; for the exact
-// costs it is within (edges * quantum / 2) of optimal.
+// Ties. The search compares paths by (cost, number of edges): of two paths with equal cost the one
+// with fewer edges wins. Paths equal in both are decided by a fixed order: the deterministic order of
+// the search itself (moves relaxed in CSR order, i.e. by heading; the first-found of equally good
+// parents kept; the full-speed edge before the half-speed one; the heap's order among equal keys),
+// so the result is a function of the graph and the weights only, the same on every call, thread and
+// machine. Costs are compared as integers: each edge cost is rounded to a multiple of a quantum, so
+// mathematically equal paths tie exactly whatever the order of summation. The quantum is 1 ns unless
+// the largest edge cost times the vertex count would not fit the key's cost bits (62 minus the bits
+// of the edge count), then just coarse enough (about 1 us for the facility with penalties at u).
+// The path found is optimal for the rounded costs; for the exact costs it is within
+// (edges * quantum / 2) of optimal.
+//
+// Speed: one single-source search on the facility (3173 vertices, 84796 edges) takes about 0.2 ms of
+// CPU, preparing the costs of a new weight vector about 0.15 ms (bench/planner_bench.cc).
 #pragma once
 
 #include <cstdint>
@@ -107,9 +112,12 @@ class SearchWorkspace {
   // A cost buffer the convenience overloads use, so that they allocate nothing after the first call.
   EdgeCosts costs;
 
-  // An entry of the search's heap (internal): (key << 32) | vertex, so that one integer comparison
-  // orders by (cost, edges, vertex id).
-  __extension__ typedef unsigned __int128 HeapItem;
+  // An entry of the search's heap (internal), ordered by key alone.
+  struct HeapItem {
+    std::uint64_t key;
+    std::uint64_t vertex;
+    bool operator<(const HeapItem& o) const { return key < o.key; }
+  };
 
  private:
   friend void run_dijkstra(const LatticeGraph&, const EdgeCosts&, int, int, SearchWorkspace&);
@@ -120,6 +128,7 @@ class SearchWorkspace {
   std::vector<int> parent_;
   std::vector<double> time_;
   std::vector<HeapItem> heap_;
+  std::vector<int> heap_pos_;  // index of each queued vertex in heap_
   std::vector<int> settled_;
   int hop_bits_ = 1;
 };

@@ -1,0 +1,136 @@
+// The `aplnav plan`, `aplnav metrics` and `aplnav graph export` commands, run as a user runs them
+// (app/plan_commands.cc; kept with the planner's tests).
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <queue>
+
+#include "tests/test_util.h"
+
+using aplnav::test::aplnav_binary;
+using aplnav::test::run;
+using aplnav::test::TempDir;
+using Catch::Matchers::Contains;
+
+namespace {
+
+std::string tiny() {
+  std::string dir = APLNAV_SOURCE_DIR;
+  dir.append("/worlds/tiny");
+  return dir;
+}
+
+nlohmann::json run_json(const std::string& args) {
+  const auto r = run(aplnav_binary() + " " + args);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  // warnings go to stderr, which run() merges: the JSON starts at the first '{'
+  return nlohmann::json::parse(r.output.substr(r.output.find('{')));
+}
+
+}  // namespace
+
+TEST_CASE("aplnav plan --json: the path, its time from its points and speeds, phi and violations") {
+  const auto j = run_json("plan --world " + tiny() + " --from west --to east --json");
+  REQUIRE(j["from"] == "west");
+  const auto& pts = j["points"];
+  REQUIRE(pts.size() == j["vertices"].size());
+  double t = 0.0;
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+    const double len = std::hypot(pts[i + 1][0].get<double>() - pts[i][0].get<double>(),
+                                  pts[i + 1][1].get<double>() - pts[i][1].get<double>());
+    t += len / pts[i][2].get<double>();
+  }
+  REQUIRE(j["time_s"].get<double>() == Approx(t).epsilon(1e-9));
+  REQUIRE(j["violated"].empty());  // the tiny rules can all be kept from west to east
+  REQUIRE(!j["roads"].empty());
+  const auto base = run_json("plan --world " + tiny() + " --from west --to east --weights base --json");
+  REQUIRE(base["time_s"].get<double>() < j["time_s"].get<double>());
+  REQUIRE(base["cost"].get<double>() == Approx(base["time_s"].get<double>()));
+}
+
+TEST_CASE("aplnav plan: text output, and bad input exits 2 naming the problem") {
+  const auto r = run(aplnav_binary() + " plan --world " + tiny() + " --from north --to west");
+  REQUIRE(r.exit_code == 0);
+  REQUIRE_THAT(r.output, Contains("plan north -> west") && Contains("violates") && Contains("roads"));
+
+  const auto area = run(aplnav_binary() + " plan --world " + tiny() + " --from nowhere --to west");
+  REQUIRE(area.exit_code == 2);
+  REQUIRE_THAT(area.output, Contains("aplnav: error:") && Contains("no area 'nowhere'") && Contains("east"));
+
+  TempDir dir;
+  const std::string bad = dir.write("rules.yaml", "rules:\n  - {id: r1, type: one_way_road, polygon: [[1, 1], [3, 1], [3, 3]]}\n");
+  const auto rules = run(aplnav_binary() + " plan --world " + tiny() + " --rules " + bad + " --from west --to east");
+  REQUIRE(rules.exit_code == 2);
+  REQUIRE_THAT(rules.output, Contains("rules.yaml:2") && Contains("rule 'r1'") && Contains("without direction"));
+
+  const std::string hidden = dir.write("hidden.yaml", "rules:\n  - {id: inside_block, type: avoid, polygon: [[5.5, 3], [6.5, 3], [6.5, 5]]}\n");
+  const auto warn = run(aplnav_binary() + " plan --world " + tiny() + " --rules " + hidden + " --from west --to east");
+  REQUIRE(warn.exit_code == 0);
+  REQUIRE_THAT(warn.output, Contains("warning") && Contains("rule 'inside_block'") && Contains("covers no edge"));
+
+  const std::string weights = dir.write("w.json", R"({"weights": {"south_road.reward": 1}})");
+  const auto w = run(aplnav_binary() + " plan --world " + tiny() + " --weights " + weights + " --from west --to east");
+  REQUIRE(w.exit_code == 2);
+  REQUIRE_THAT(w.output, Contains("south_road.reward") && Contains("outside its bounds"));
+}
+
+TEST_CASE("aplnav metrics --json: the three ratios, 1 for the base specification") {
+  const auto j = run_json("metrics --world " + tiny() + " --json");
+  for (const char* key : {"entropy_ratio", "time_ratio_task", "time_ratio_global"}) REQUIRE(j.contains(key));
+  REQUIRE(j["entropy_ratio"].get<double>() < 1.0);
+  REQUIRE(j["time_ratio_task"].get<double>() > 1.0);
+  const auto base = run_json("metrics --world " + tiny() + " --weights base --json");
+  REQUIRE(base["entropy_ratio"].get<double>() == 1.0);
+  REQUIRE(base["time_ratio_task"].get<double>() == 1.0);
+  REQUIRE(base["time_ratio_global"].get<double>() == 1.0);
+  const auto text = run(aplnav_binary() + " metrics --world " + tiny());
+  REQUIRE_THAT(text.output, Contains("entropy_ratio") && Contains("time_ratio_task") && Contains("time_ratio_global"));
+}
+
+TEST_CASE("aplnav graph export: an independent Dijkstra on the exported JSON reproduces plan's cost") {
+  TempDir dir;
+  const auto r = run(aplnav_binary() + " graph export --world " + tiny() + " -o " + dir.file("g.json"));
+  REQUIRE(r.exit_code == 0);
+  const auto g = nlohmann::json::parse(aplnav::test::read_file(dir.file("g.json")));
+  REQUIRE(g["tasks"].size() == 6);
+  // initial weights: penalties at upper, rewards at lower
+  std::map<std::string, double> w;
+  for (const auto& c : g["constraints"]) {
+    w[c["id"]] = c["kind"] == "penalty" ? c["upper"].get<double>() : c["lower"].get<double>();
+    REQUIRE(c["lower"].get<double>() <= c["upper"].get<double>());
+  }
+  const std::size_t n = g["vertices"].size();
+  std::vector<std::vector<std::pair<std::size_t, double>>> adj(n);
+  for (const auto& e : g["edges"]) {
+    double c = e["time_s"].get<double>();
+    for (const auto& id : e["constraints"]) c += w.at(id.get<std::string>());
+    REQUIRE(c > 0.0);
+    adj[e["from"].get<std::size_t>()].emplace_back(e["to"].get<std::size_t>(), c);
+  }
+  for (const auto& task : g["tasks"]) {
+    const std::size_t s = task["from"], t = task["to"];
+    std::vector<double> dist(n, 1e300);
+    using Item = std::pair<double, std::size_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
+    dist[s] = 0.0;
+    pq.push({0.0, s});
+    while (!pq.empty()) {
+      const auto [d, u] = pq.top();
+      pq.pop();
+      if (d > dist[u]) continue;
+      for (const auto& [v, c] : adj[u]) {
+        if (d + c < dist[v]) {
+          dist[v] = d + c;
+          pq.push({dist[v], v});
+        }
+      }
+    }
+    const std::string name = task["name"];
+    const auto arrow = name.find("->");
+    const auto p = run_json("plan --world " + tiny() + " --from " + name.substr(0, arrow) + " --to " + name.substr(arrow + 2) + " --json");
+    REQUIRE(p["source"] == s);
+    REQUIRE(p["target"] == t);
+    REQUIRE(p["cost"].get<double>() == Approx(dist[t]).epsilon(1e-9));
+  }
+}

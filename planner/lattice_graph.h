@@ -46,8 +46,7 @@ struct GraphTask {
 };
 
 // Layout invariants that callers may rely on (and the search does):
-//  - vertices are numbered row-major over the lattice (y, then x, both ascending), a fixed order
-//    that breaks ties between equal paths;
+//  - vertices are numbered row-major over the lattice (y, then x, both ascending);
 //  - edges are grouped into moves: edges 2m and 2m+1 are the full- and half-speed edges of move m,
 //    with the same `from`, `to` and length;
 //  - the moves of vertex v are [move_begin(v), move_end(v)) (CSR), so its out-edges are

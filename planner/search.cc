@@ -48,11 +48,9 @@ void EdgeCosts::assign_edge_weights(const LatticeGraph& graph, std::span<const d
 
 void EdgeCosts::finish(const LatticeGraph& graph) {
   const std::size_t moves = edge_cost_.size() / 2;
-  moves_.resize(moves);
-  move_time_.resize(moves);
+  const int n = graph.num_vertices();
+  best_edge_.resize(moves);
   const double* const cost = edge_cost_.data();
-  const double* const times = graph.edge_times().data();
-  const int* const targets = graph.move_targets().data();
 
   // per move the cheaper parallel edge (the full-speed one on ties); every cost must be finite and
   // positive for Dijkstra
@@ -63,10 +61,7 @@ void EdgeCosts::finish(const LatticeGraph& graph) {
     valid &= full > 0.0 && half > 0.0 && full <= std::numeric_limits<double>::max() &&
              half <= std::numeric_limits<double>::max();
     const bool use_half = half < full;
-    const std::size_t e = 2 * m + (use_half ? 1 : 0);
-    moves_[m].edge = static_cast<int>(e);
-    moves_[m].target = targets[m];
-    move_time_[m] = times[e];
+    best_edge_[m] = static_cast<int>(2 * m) + (use_half ? 1 : 0);
     max_cost = std::max(max_cost, use_half ? half : full);
   }
   if (!valid) {
@@ -82,26 +77,48 @@ void EdgeCosts::finish(const LatticeGraph& graph) {
 
   // key layout: cost quanta in the high bits, the edge count in the low hop_bits (a path has fewer
   // edges than the graph has vertices); the quantum keeps any simple path's cost within the high bits
-  const auto vertices = static_cast<std::uint64_t>(std::max(1, graph.num_vertices()));
+  const auto vertices = static_cast<std::uint64_t>(std::max(1, n));
   hop_bits_ = std::max(1, static_cast<int>(std::bit_width(vertices)));
   const double cost_limit = std::ldexp(1.0, 62 - hop_bits_);
   quantum_s_ = std::max(1e-9, max_cost * static_cast<double>(vertices) / cost_limit);
   const double per_quantum = 1.0 / quantum_s_;
-  for (std::size_t m = 0; m < moves; ++m) {
-    // round to the nearest quantum (costs are positive), at least one
-    const auto q = static_cast<std::uint64_t>(cost[moves_[m].edge] * per_quantum + 0.5);
-    moves_[m].key = ((q > 0 ? q : 1) << hop_bits_) + 1;
+
+  // the padded slot table of the search
+  int stride = 0;
+  for (int u = 0; u < n; ++u) stride = std::max(stride, graph.move_end(u) - graph.move_begin(u));
+  stride_ = stride;
+  slots_.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(stride));
+  slot_time_.resize(slots_.size());
+  const double* const times = graph.edge_times().data();
+  const int* const targets = graph.move_targets().data();
+  for (int u = 0; u < n; ++u) {
+    const int begin = graph.move_begin(u), end = graph.move_end(u);
+    Slot* const row = slots_.data() + static_cast<std::size_t>(u) * static_cast<std::size_t>(stride);
+    double* const row_time = slot_time_.data() + static_cast<std::size_t>(u) * static_cast<std::size_t>(stride);
+    for (int m = begin; m < end; ++m) {
+      // round to the nearest quantum (costs are positive), at least one
+      const int e = best_edge_[static_cast<std::size_t>(m)];
+      const auto q = static_cast<std::uint64_t>(cost[e] * per_quantum + 0.5);
+      row[m - begin] = {((q > 0 ? q : 1) << hop_bits_) + 1, targets[m], e};
+      row_time[m - begin] = times[e];
+    }
+    for (int j = end - begin; j < stride; ++j) {
+      row[j] = {1, n, -1};
+      row_time[j] = 0.0;
+    }
   }
 }
 
 void SearchWorkspace::reset(int num_vertices) {
   const std::size_t n = static_cast<std::size_t>(num_vertices);
-  if (key_.size() != n) {
-    parent_.assign(n, -1);
-    time_.assign(n, 0.0);
-    heap_pos_.assign(n, -1);
+  if (key_.size() != n + 1) {
+    parent_.assign(n + 1, -1);
+    time_.assign(n + 1, 0.0);
+    heap_pos_.assign(n + 1, -1);
   }
-  key_.assign(n, kUnreached);
+  // one more entry: the sentinel vertex the padding slots point at, whose key 0 is never improved
+  key_.assign(n + 1, kUnreached);
+  key_[n] = 0;
   heap_.clear();
   settled_.clear();
 }
@@ -127,9 +144,9 @@ void run_dijkstra(const LatticeGraph& graph, const EdgeCosts& costs, int source,
   std::uint64_t* const key = ws.key_.data();
   int* const parent = ws.parent_.data();
   double* const time = ws.time_.data();
-  const int* const offsets = graph.move_offsets().data();
-  const EdgeCosts::Move* const moves = costs.moves().data();
-  const double* const move_time = costs.move_times().data();
+  const EdgeCosts::Slot* const slots = costs.slots().data();
+  const double* const slot_time = costs.slot_times().data();
+  const std::size_t stride = static_cast<std::size_t>(costs.stride());
   std::vector<int>& settled = ws.settled_;
   std::vector<Item>& heap = ws.heap_;
   int* const pos = ws.heap_pos_.data();
@@ -201,25 +218,29 @@ void run_dijkstra(const LatticeGraph& graph, const EdgeCosts& costs, int source,
     settled.push_back(u);
     if (u == target) break;
 
-    // relax the moves of u (settled vertices never improve: costs are positive)
+    // relax the moves of u (settled vertices never improve: costs are positive); every vertex has
+    // `stride` slots, so the loop has a fixed length (unrolled for the 16- and 8-connected lattices)
     const double time_u = time[u];
-    auto relax = [&](int m) {
-      const EdgeCosts::Move& move = moves[m];
-      const std::uint64_t k = key_u + move.key;
-      const std::uint64_t old = key[move.target];
+    const EdgeCosts::Slot* const row = slots + static_cast<std::size_t>(u) * stride;
+    const double* const row_time = slot_time + static_cast<std::size_t>(u) * stride;
+    auto relax = [&](std::size_t j) {
+      const EdgeCosts::Slot& slot = row[j];
+      const std::uint64_t k = key_u + slot.key;
+      const std::uint64_t old = key[slot.target];
       if (k >= old) return;
-      key[move.target] = k;
-      parent[move.target] = move.edge;
-      time[move.target] = time_u + move_time[m];
-      push(make_item(k, move.target), old != SearchWorkspace::kUnreached);
+      key[slot.target] = k;
+      parent[slot.target] = slot.edge;
+      time[slot.target] = time_u + row_time[j];
+      push(make_item(k, slot.target), old != SearchWorkspace::kUnreached);
     };
-    const int m0 = offsets[u], end = offsets[u + 1];
-    if (end - m0 == 16) {
-      // the common case of a lattice vertex in open space, unrolled (a loop exit per vertex less)
+    if (stride == 16) {
 #pragma GCC unroll 16
-      for (int j = 0; j < 16; ++j) relax(m0 + j);
+      for (std::size_t j = 0; j < 16; ++j) relax(j);
+    } else if (stride == 8) {
+#pragma GCC unroll 8
+      for (std::size_t j = 0; j < 8; ++j) relax(j);
     } else {
-      for (int m = m0; m < end; ++m) relax(m);
+      for (std::size_t j = 0; j < stride; ++j) relax(j);
     }
   }
 }

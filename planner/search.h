@@ -46,36 +46,43 @@ class EdgeCosts {
 
   double edge_cost(int e) const { return edge_cost_[static_cast<std::size_t>(e)]; }  // [s]
   // The cheaper edge of move m (the full-speed one, 2m, on ties).
-  int best_edge(int m) const { return moves_[static_cast<std::size_t>(m)].edge; }
+  int best_edge(int m) const { return best_edge_[static_cast<std::size_t>(m)]; }
   // Cost of the cheaper edge of move m [s].
   double move_cost(int m) const { return edge_cost_[static_cast<std::size_t>(best_edge(m))]; }
-  // Rounded cost of move m in quanta (> 0).
+  // Rounded cost of move m in quanta (> 0), as the search compares it.
   std::int64_t move_cost_q(int m) const {
-    return static_cast<std::int64_t>(moves_[static_cast<std::size_t>(m)].key >> hop_bits_);
+    const auto q = static_cast<std::int64_t>(move_cost(m) / quantum_s_ + 0.5);
+    return q > 0 ? q : 1;
   }
-  // What the search reads per move, interleaved for locality: the key (rounded cost << hop_bits) + 1,
-  // so that adding keys adds costs and edge counts at once and comparing keys compares
-  // (cost, edges) lexicographically; the target vertex; the cheaper edge.
-  struct Move {
-    std::uint64_t key;
-    int target;
-    int edge;
-  };
-  const std::vector<Move>& moves() const { return moves_; }
-  // t(e) of the cheaper edge of each move [s].
-  const std::vector<double>& move_times() const { return move_time_; }
   int hop_bits() const { return hop_bits_; }
   double quantum_s() const { return quantum_s_; }
   int num_edges() const { return static_cast<int>(edge_cost_.size()); }
   const std::vector<double>& weights() const { return w_; }  // the w assigned ({} for edge weights)
+
+  // What the search reads (internal). Every vertex u owns `stride` slots from u * stride: its moves in
+  // CSR order, then padding that points at the sentinel vertex num_vertices (which never improves).
+  // A slot holds the key (rounded cost << hop_bits) + 1, so that adding keys adds costs and edge
+  // counts at once and comparing keys compares (cost, edges) lexicographically; the target vertex;
+  // the cheaper edge.
+  struct Slot {
+    std::uint64_t key;
+    int target;
+    int edge;
+  };
+  const std::vector<Slot>& slots() const { return slots_; }
+  // t(e) of each slot's edge [s].
+  const std::vector<double>& slot_times() const { return slot_time_; }
+  int stride() const { return stride_; }
 
  private:
   void finish(const LatticeGraph& graph);
 
   std::vector<double> w_;
   std::vector<double> edge_cost_;
-  std::vector<Move> moves_;
-  std::vector<double> move_time_;
+  std::vector<int> best_edge_;
+  std::vector<Slot> slots_;
+  std::vector<double> slot_time_;
+  int stride_ = 0;
   int hop_bits_ = 1;
   double quantum_s_ = 1e-9;
 };

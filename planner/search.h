@@ -15,8 +15,8 @@
 // The path found is optimal for the rounded costs; for the exact costs it is within
 // (edges * quantum / 2) of optimal.
 //
-// Speed: one single-source search on the facility (3173 vertices, 84796 edges) takes about 0.2 ms of
-// CPU, preparing the costs of a new weight vector about 0.15 ms (bench/planner_bench.cc).
+// Speed: one single-source search on the facility (3173 vertices, 84796 edges) takes about 0.17 ms
+// of CPU, preparing the costs of a new weight vector about 0.16 ms (bench/planner_bench.cc).
 #pragma once
 
 #include <cstdint>

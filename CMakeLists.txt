@@ -23,6 +23,8 @@ enable_testing()
 # worlds -> planner -> learning; worlds, models -> sim -> render; everything -> app
 add_subdirectory(worlds)
 add_subdirectory(planner)
+add_subdirectory(models)
+add_subdirectory(sim)
 add_subdirectory(app)
 add_subdirectory(tests)
 add_subdirectory(bench)

@@ -1,0 +1,1 @@
+aplnav_test(simulation_test.cc DEPS aplnav_sim)

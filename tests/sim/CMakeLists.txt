@@ -1,1 +1,7 @@
+aplnav_test(mujoco_handles_test.cc DEPS aplnav_sim)
+aplnav_test(rectangles_test.cc DEPS aplnav_sim)
+aplnav_test(props_test.cc DEPS aplnav_sim)
+aplnav_test(scene_builder_test.cc DEPS aplnav_sim)
+aplnav_test(path_tracker_test.cc DEPS aplnav_sim)
 aplnav_test(simulation_test.cc DEPS aplnav_sim)
+aplnav_test(sim_commands_test.cc DEPS aplnav_sim nlohmann_json::nlohmann_json)

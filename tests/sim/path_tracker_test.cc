@@ -1,0 +1,123 @@
+// The path tracker on an ideal unicycle plant: it follows, respects limits, plans speeds, stops, and
+// notices when it does not move.
+#include "sim/path_tracker.h"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "worlds/input_error.h"
+
+using namespace aplnav;
+using namespace aplnav::sim;
+using Catch::Matchers::Contains;
+
+namespace {
+
+models::DiffDriveRobot test_robot() {
+  models::DiffDriveRobot r;
+  r.wheel_radius_m = 0.1;
+  r.track_width_m = 0.4;
+  r.footprint_radius_m = 0.3;
+  r.wheel_speed_limit_radps = 15;  // 1.5 m/s
+  r.max_accel_mps2 = 1.0;
+  return r;
+}
+
+PlannedPath l_path() {
+  PlannedPath p;
+  p.points = {{0, 0}, {5, 0}, {5, 5}, {5, 10}};
+  p.segment_speed_mps = {1.0, 0.5, 1.0};
+  return p;
+}
+
+struct Drive {
+  double time_s = 0;
+  double max_cross_track = 0;
+  double max_wheel = 0;
+  double max_wheel_change = 0;
+  double speed_mid_half = 0;  // measured at y = 2.5 on the half-speed segment
+  TrackerStatus status = TrackerStatus::kTracking;
+  RobotPose pose;
+};
+
+// integrates the commanded wheel rates exactly (no slip, no lag)
+Drive drive(const models::DiffDriveRobot& robot, const PlannedPath& path, bool frozen = false) {
+  PathTracker tracker(robot, path, default_tracker_params(robot));
+  Drive out;
+  RobotPose& p = out.pose;
+  const double dt = 0.005;
+  double last_l = 0, last_r = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const TrackerCommand c = tracker.update(p, out.time_s, dt);
+    out.status = c.status;
+    if (c.status == TrackerStatus::kStuck) break;
+    if (c.status == TrackerStatus::kReached && std::abs(c.left_radps) + std::abs(c.right_radps) < 1e-12) break;
+    out.max_cross_track = std::max(out.max_cross_track, c.cross_track_m);
+    out.max_wheel = std::max({out.max_wheel, std::abs(c.left_radps), std::abs(c.right_radps)});
+    out.max_wheel_change = std::max({out.max_wheel_change, std::abs(c.left_radps - last_l), std::abs(c.right_radps - last_r)});
+    last_l = c.left_radps;
+    last_r = c.right_radps;
+    if (!frozen) {
+      const double v = 0.5 * robot.wheel_radius_m * (c.left_radps + c.right_radps);
+      const double w = robot.wheel_radius_m * (c.right_radps - c.left_radps) / robot.track_width_m;
+      p.x_m += v * std::cos(p.theta_rad) * dt;
+      p.y_m += v * std::sin(p.theta_rad) * dt;
+      p.theta_rad += w * dt;
+      if (std::abs(p.y_m - 2.5) < 0.01 && p.x_m > 4) out.speed_mid_half = v;
+    }
+    out.time_s += dt;
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("path tracker: an L-shaped path is followed to the goal on time and close to the line") {
+  const auto robot = test_robot();
+  const Drive d = drive(robot, l_path());
+  CHECK(d.status == TrackerStatus::kReached);
+  CHECK(std::hypot(d.pose.x_m - 5, d.pose.y_m - 10) <= default_tracker_params(robot).goal_tolerance_m);
+  CHECK(d.max_cross_track < 0.3);
+  CHECK(d.time_s <= 1.15 * l_path().planned_time_s());
+  CHECK(d.speed_mid_half == Approx(0.5).margin(0.01));
+}
+
+TEST_CASE("path tracker: wheel speed and acceleration limits hold at every step") {
+  const auto robot = test_robot();
+  const Drive d = drive(robot, l_path());
+  CHECK(d.max_wheel <= robot.wheel_speed_limit_radps + 1e-9);
+  CHECK(d.max_wheel_change <= robot.max_accel_mps2 / robot.wheel_radius_m * 0.005 + 1e-9);
+}
+
+TEST_CASE("path tracker: planned speeds above the robot's top speed are capped by the wheel limit") {
+  auto robot = test_robot();
+  robot.wheel_speed_limit_radps = 5;  // 0.5 m/s
+  PlannedPath p;
+  p.points = {{0, 0}, {10, 0}};
+  p.segment_speed_mps = {2.0};
+  const Drive d = drive(robot, p);
+  CHECK(d.status == TrackerStatus::kReached);
+  CHECK(d.max_wheel <= 5 + 1e-9);
+}
+
+TEST_CASE("path tracker: a robot that does not move is declared stuck") {
+  const auto robot = test_robot();
+  const Drive d = drive(robot, l_path(), /*frozen=*/true);
+  CHECK(d.status == TrackerStatus::kStuck);
+  CHECK(d.time_s == Approx(default_tracker_params(robot).stuck_time_s).margin(0.1));
+}
+
+TEST_CASE("path tracker: invalid paths are rejected with what is wrong") {
+  PlannedPath p;
+  p.points = {{0, 0}};
+  CHECK_THROWS_WITH(validate_path(p), Contains("at least a start and a goal"));
+  p.points = {{0, 0}, {1, 0}};
+  CHECK_THROWS_WITH(validate_path(p), Contains("one speed per segment"));
+  p.segment_speed_mps = {0.0};
+  CHECK_THROWS_WITH(validate_path(p), Contains("positive"));
+  p.points = {{1, 1}, {1, 1}};
+  p.segment_speed_mps = {1.0};
+  CHECK_THROWS_WITH(validate_path(p), Contains("zero length"));
+  CHECK(l_path().planned_time_s() == Approx(5 + 10 + 5));
+  CHECK(l_path().length_m() == Approx(15));
+}

@@ -1,0 +1,163 @@
+// World + robot -> MJCF: what the scene holds, that MuJoCo compiles it, props through assimp.
+#include "sim/scene_builder.h"
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+
+#include "sim/mujoco_handles.h"
+#include "tests/test_util.h"
+#include "worlds/input_error.h"
+
+namespace fs = std::filesystem;
+using namespace aplnav;
+using namespace aplnav::sim;
+using aplnav::test::TempDir;
+
+namespace {
+
+int count_geoms(const mjModel& m, const std::string& prefix) {
+  int n = 0;
+  for (int g = 0; g < m.ngeom; ++g) {
+    const char* name = mj_id2name(&m, mjOBJ_GEOM, g);
+    n += name && std::string(name).rfind(prefix, 0) == 0;
+  }
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("scene builder: the tiny world compiles with floor, merged obstacles, areas, overlays and the robot") {
+  MujocoMessageGuard guard;
+  TempDir dir;
+  const World world = load_world(std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny");
+  const auto robot = models::load_diffdrive_urdf(models::default_robot_urdf());
+  SceneOptions opt;
+  opt.obstacle_height_m = 1.5;
+  Overlay triangle;
+  triangle.name = "tri";
+  triangle.polygon.points = {{1, 1}, {3, 1}, {2, 3}};
+  Overlay rect;
+  rect.name = "rect";
+  rect.polygon.points = {{4, 6}, {8, 6}, {8, 7}, {4, 7}};
+  opt.overlays = {triangle, rect};
+  const SceneInfo info = write_scene(world, robot, opt, dir.file("scene"));
+  CHECK(info.obstacle_boxes == 7);
+  CHECK(info.area_geoms == 5);
+  CHECK(info.overlay_geoms == 2);
+
+  ModelPtr m = load_mjcf(info.xml_path);
+  CHECK(count_geoms(*m, "obstacle_") == 7);
+  CHECK(count_geoms(*m, "area_") == 5);
+  CHECK(count_geoms(*m, "overlay_") == 2);
+  // obstacles: boxes of the given height that only the chassis touches
+  const int obstacle = mj_name2id(m.get(), mjOBJ_GEOM, "obstacle_0");
+  CHECK(m->geom_type[obstacle] == mjGEOM_BOX);
+  CHECK(2 * m->geom_size[3 * obstacle + 2] == Approx(1.5));
+  CHECK(m->geom_conaffinity[obstacle] == kObstacleBit);
+  // areas and overlays are visual only; the triangle became a mesh, the rectangle a box
+  for (const char* name : {"area_west", "overlay_0_tri", "overlay_1_rect"}) {
+    const int g = mj_name2id(m.get(), mjOBJ_GEOM, name);
+    REQUIRE(g >= 0);
+    CHECK(m->geom_contype[g] == 0);
+    CHECK(m->geom_conaffinity[g] == 0);
+  }
+  CHECK(m->geom_type[mj_name2id(m.get(), mjOBJ_GEOM, "overlay_0_tri")] == mjGEOM_MESH);
+  CHECK(m->geom_type[mj_name2id(m.get(), mjOBJ_GEOM, "overlay_1_rect")] == mjGEOM_BOX);
+  // the robot: free base, two hinge wheels with velocity actuators limited to the wheel speed, a caster
+  CHECK(m->jnt_type[mj_name2id(m.get(), mjOBJ_JOINT, "robot_root")] == mjJNT_FREE);
+  CHECK(m->jnt_type[mj_name2id(m.get(), mjOBJ_JOINT, "wheel_left")] == mjJNT_HINGE);
+  CHECK(m->jnt_type[mj_name2id(m.get(), mjOBJ_JOINT, "wheel_right")] == mjJNT_HINGE);
+  REQUIRE(m->nu == 2);
+  CHECK(m->actuator_ctrlrange[1] == Approx(robot.wheel_speed_limit_radps));
+  CHECK(m->actuator_biastype[0] == mjBIAS_AFFINE);  // velocity servo: force = kv (ctrl - qvel)
+  const int caster = mj_name2id(m.get(), mjOBJ_GEOM, "robot_caster");
+  CHECK(m->geom_condim[caster] == 1);
+  // the base mesh (OBJ through assimp) is in the model as an STL mesh
+  CHECK(m->nmesh >= 2);
+  CHECK(m->body_mass[mj_name2id(m.get(), mjOBJ_BODY, "robot")] == Approx(robot.base_mass.mass_kg));
+  CHECK(guard.warnings().empty());
+}
+
+TEST_CASE("scene builder: the facility scene stays far below the geom budget") {
+  TempDir dir;
+  const World world = load_world(default_world_dir());
+  const auto robot = models::load_diffdrive_urdf(models::default_robot_urdf());
+  const SceneInfo info = write_scene(world, robot, SceneOptions{}, dir.file("scene"));
+  ModelPtr m = load_mjcf(info.xml_path);
+  CHECK(info.obstacle_boxes == 49);
+  CHECK(m->ngeom <= 2000);
+  CHECK(info.static_geoms == 1 + 49 + static_cast<int>(world.areas.size()));
+}
+
+TEST_CASE("scene builder: props from world.yaml are placed through assimp, colliding ones as obstacles") {
+  MujocoMessageGuard guard;
+  TempDir dir;
+  dir.write("w/tri.obj", "v 0 0 0\nv 2 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+  dir.write("w/world.yaml", "name: props\nmap: " + std::string(APLNAV_SOURCE_DIR) +
+                                "/worlds/tiny/map.yaml\nprops:\n"
+                                "  - {id: a, mesh: tri.obj, position: [3, 4], yaw_deg: 90, collide: true}\n");
+  const World world = load_world(dir.file("w"));
+  const auto robot = models::load_diffdrive_urdf(models::default_robot_urdf());
+  const SceneInfo info = write_scene(world, robot, SceneOptions{}, dir.file("scene"));
+  CHECK(info.prop_geoms == 2);
+  ModelPtr m = load_mjcf(info.xml_path);
+  const int box = mj_name2id(m.get(), mjOBJ_GEOM, "prop_a_box");
+  REQUIRE(box >= 0);
+  CHECK(m->geom_conaffinity[box] == kObstacleBit);
+  // the 2 x 1 x 1 tetrahedron's bounds rotated by 90 degrees: centre at (3 - 0.5, 4 + 1)
+  CHECK(m->geom_pos[3 * box + 0] == Approx(2.5));
+  CHECK(m->geom_pos[3 * box + 1] == Approx(5.0));
+  CHECK(m->geom_size[3 * box + 0] == Approx(1.0));
+  CHECK(mj_name2id(m.get(), mjOBJ_GEOM, "prop_a_0") >= 0);
+
+  // a second build reuses the converted meshes
+  const auto before = fs::last_write_time(fs::directory_iterator(dir.file("scene/meshes"))->path());
+  write_scene(world, robot, SceneOptions{}, dir.file("scene"));
+  CHECK(fs::last_write_time(fs::directory_iterator(dir.file("scene/meshes"))->path()) == before);
+  CHECK(guard.warnings().empty());
+}
+
+TEST_CASE("scene builder: the warehouse COLLADA props load into MuJoCo") {
+  const std::string meshes = aplnav::test::shared_data_dir() + "/meshes";
+  if (aplnav::test::shared_data_dir().empty()) {
+    WARN("shared data absent");
+    return;
+  }
+  MujocoMessageGuard guard;
+  TempDir dir;
+  dir.write("w/world.yaml",
+            "name: warehouse\nmap: " + std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny/map.yaml\nprops:\n"
+            "  - {id: shelf, mesh: " + meshes + "/aws_robomaker_warehouse_ShelfD_01/meshes/aws_robomaker_warehouse_ShelfD_01_visual.DAE, position: [3, 6]}\n"
+            "  - {id: jack, mesh: " + meshes + "/aws_robomaker_warehouse_PalletJackB_01/meshes/aws_robomaker_warehouse_PalletJackB_01_visual.DAE, position: [8, 6], yaw_deg: 45}\n"
+            "  - {id: clutter, mesh: " + meshes + "/aws_robomaker_warehouse_ClutteringA_01/meshes/aws_robomaker_warehouse_ClutteringA_01_visual.DAE, position: [10, 2], collide: true}\n");
+  const World world = load_world(dir.file("w"));
+  const auto robot = models::load_diffdrive_urdf(models::default_robot_urdf());
+  const SceneInfo info = write_scene(world, robot, SceneOptions{}, dir.file("scene"));
+  CHECK(info.prop_geoms >= 4);
+  ModelPtr m = load_mjcf(info.xml_path);
+  // the shelf stands on the floor, upright and in metres: its mesh's top a metre or more up
+  const int shelf = mj_name2id(m.get(), mjOBJ_GEOM, "prop_shelf_0");
+  REQUIRE(shelf >= 0);
+  CHECK(m->geom_rbound[shelf] > 0.5);
+  CHECK(m->geom_rbound[shelf] < 10.0);
+  CHECK(guard.warnings().empty());
+}
+
+TEST_CASE("scene builder: polygon prisms are closed meshes over the polygon") {
+  Polygon l;
+  l.points = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};  // an L, one reflex corner
+  const auto mesh = polygon_prism(l, 0.0, 0.1);
+  CHECK(mesh.vertices.size() == 12);
+  CHECK(mesh.faces.size() == 2 * 4 + 2 * 6);  // 4 triangles top and bottom, 6 side quads
+  // the triangles cover the area: sum of top-face areas = 3
+  double area = 0;
+  for (std::size_t i = 1; i < 8; i += 2) {
+    const auto& f = mesh.faces[i];
+    const Eigen::Vector3f a = mesh.vertices[f[0]], b = mesh.vertices[f[1]], c = mesh.vertices[f[2]];
+    area += 0.5 * (b - a).cross(c - a).z();
+  }
+  CHECK(area == Approx(3.0));
+  Polygon bad;
+  bad.points = {{0, 0}, {1, 1}};
+  CHECK_THROWS_AS(polygon_prism(bad, 0, 0.1), InputError);
+}

@@ -1,0 +1,110 @@
+// `aplnav sim` end to end: planner paths on the facility and the tiny world driven in MuJoCo, run as a
+// user runs them (app/sim_commands.cc; the test lives with sim/ whose behaviour it checks).
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "sim/simulation.h"
+#include "tests/test_util.h"
+
+using aplnav::test::aplnav_binary;
+using aplnav::test::run;
+using aplnav::test::TempDir;
+using Catch::Matchers::Contains;
+
+namespace {
+
+nlohmann::json json_of(const std::string& output) {
+  const auto brace = output.find('{');
+  REQUIRE(brace != std::string::npos);
+  return nlohmann::json::parse(output.substr(brace));
+}
+
+// item 6 of the issue: goal, no collision, time within 15%, cross-track below the robot radius,
+// half-speed segments at half speed within 10%
+void check_run(const nlohmann::json& j, double robot_radius_m) {
+  const auto& s = j["summary"];
+  CHECK(s["outcome"] == "reached");
+  CHECK(s["collisions"] == 0);
+  CHECK(s["executed_time_s"].get<double>() <= 1.15 * s["planned_time_s"].get<double>());
+  CHECK(s["executed_time_s"].get<double>() >= 0.85 * s["planned_time_s"].get<double>());
+  CHECK(s["cross_track_max_m"].get<double>() < robot_radius_m);
+  CHECK(s["mujoco_warnings"].empty());
+  CHECK(j["mujoco_messages"].empty());
+  REQUIRE(j["half_speed_planned_s"].get<double>() > 0);  // the task crosses a speed limit
+  CHECK(j["half_speed_executed_s"].get<double>() == Approx(j["half_speed_planned_s"].get<double>()).epsilon(0.10));
+}
+
+}  // namespace
+
+TEST_CASE("aplnav sim run: a facility task with the initial specification is driven to its goal on plan") {
+  TempDir dir;
+  const auto r = run(aplnav_binary() + " sim run --from storage_a --to dock_1 --json -o " + dir.file("traj.csv"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const auto j = json_of(r.output);
+  CHECK(j["world"] == "facility");
+  CHECK(j["robot"] == "aplnav_diffdrive");
+  check_run(j, 0.28);
+  // the trajectory: a header and samples every 20 ms that end at the goal
+  const auto traj = aplnav::sim::read_trajectory_csv(dir.file("traj.csv"));
+  REQUIRE(traj.size() > 100);
+  CHECK(traj.back().t_s == Approx(j["summary"]["executed_time_s"].get<double>()).margin(0.01));
+  CHECK(aplnav::test::read_file(dir.file("traj.csv")).rfind("t_s,x_m,y_m,theta_rad,v_mps,omega_radps,"
+                                                           "wheel_left_radps,wheel_right_radps,path_index,"
+                                                           "cross_track_m\n", 0) == 0);
+}
+
+TEST_CASE("aplnav sim run: the TurtleBot3 Burger drives a tiny-world task with the initial specification") {
+  const std::string burger = aplnav::test::shared_data_dir() + "/robots/turtlebot3_burger";
+  if (aplnav::test::shared_data_dir().empty()) {
+    WARN("shared data absent");
+    return;
+  }
+  const auto r = run(aplnav_binary() + " sim run --world " + APLNAV_SOURCE_DIR + "/worlds/tiny --from west --to east" +
+                     " --robot " + burger + "/urdf/turtlebot3_burger.urdf --package turtlebot3_description=" + burger +
+                     " --wheel-speed-limit 6.67 --max-accel 0.5 --json");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const auto j = json_of(r.output);
+  CHECK(j["robot"] == "turtlebot3_burger");
+  check_run(j, 0.124);
+}
+
+TEST_CASE("aplnav sim batch: every task of the tiny world is reached and summarised") {
+  const auto r = run(aplnav_binary() + " sim batch --world " + APLNAV_SOURCE_DIR + "/worlds/tiny -j 2");
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("6 tasks") && Contains("reached 6 of 6 (6 without collision)") &&
+                           Contains("west->east") && Contains("time ratio executed/planned"));
+}
+
+TEST_CASE("aplnav sim scene: the MJCF opens in MuJoCo's own compiler") {
+  TempDir dir;
+  const auto r = run(aplnav_binary() + " sim scene --scene-dir " + dir.file("scene"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("49 obstacle boxes") && Contains("scene.xml"));
+  if (run("command -v mujoco-compile").exit_code != 0) {
+    WARN("mujoco-compile (Debian libmujoco-samples) absent: not checked with MuJoCo's tool");
+    return;
+  }
+  const auto c = run("mujoco-compile " + dir.file("scene/scene.xml") + " " + dir.file("scene.mjb"));
+  INFO(c.output);
+  CHECK(c.exit_code == 0);
+  CHECK(std::filesystem::file_size(dir.file("scene.mjb")) > 0);
+}
+
+TEST_CASE("aplnav sim: bad input exits 2 with a clear error") {
+  auto r = run(aplnav_binary() + " sim run --from storage_a --to nowhere");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("aplnav: error:") && Contains("no area 'nowhere'"));
+  r = run(aplnav_binary() + " sim run --from storage_a --to dock_1 --weights final:session.jsonl");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("final:session.jsonl") && Contains("learning"));
+  r = run(aplnav_binary() + " sim run --from storage_a --to dock_1 --robot /nonexistent.urdf");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("/nonexistent.urdf"));
+  r = run(aplnav_binary() + " sim run --from storage_a --to dock_1 --v-max 5");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("top speed"));
+}

@@ -89,6 +89,15 @@ void Simulation::step_open_loop(double left_radps, double right_radps, long step
   }
 }
 
+void Simulation::replay(const std::vector<std::array<double, 2>>& controls) {
+  mjData& d = *data_;
+  for (const auto& c : controls) {
+    d.ctrl[left_act_] = c[0];
+    d.ctrl[right_act_] = c[1];
+    mj_step(model_.get(), &d);
+  }
+}
+
 RunResult Simulation::run(const PlannedPath& path, const RunOptions& options) {
   validate_path(path);
   const TrackerParams params = options.tracker_defaults ? default_tracker_params(robot_) : options.tracker;
@@ -164,6 +173,7 @@ RunResult Simulation::run(const PlannedPath& path, const RunOptions& options) {
       result.trajectory.push_back(s);
     }
     if (done) break;
+    if (options.record_controls) result.controls.push_back({cmd.left_radps, cmd.right_radps});
     mj_step(model_.get(), &d);
     ++sum.steps;
   }

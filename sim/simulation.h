@@ -3,6 +3,7 @@
 // mjData (state); the robot description and the path are inputs.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@ struct RunOptions {
   double log_period_s = 0.02;     // trajectory samples every 20 ms (and the last state)
   bool stop_on_collision = false; // end the run at the first obstacle contact
   double max_time_s = 0;          // 0: 2 x planned time + 30 s
+  bool record_controls = false;   // keep every step's wheel set points (for replays and benchmarks)
 };
 
 // One row of the trajectory log.
@@ -52,6 +54,7 @@ struct RunSummary {
 struct RunResult {
   RunSummary summary;
   std::vector<TrajectorySample> trajectory;
+  std::vector<std::array<double, 2>> controls;  // (left, right) [rad/s] per step, if recorded
 };
 
 class Simulation {
@@ -68,6 +71,8 @@ class Simulation {
   void reset(double x_m, double y_m, double theta_rad);
   // Bare stepping with constant wheel set points, for comparison (benchmarks).
   void step_open_loop(double left_radps, double right_radps, long steps);
+  // Bare stepping replaying recorded wheel set points, one per step.
+  void replay(const std::vector<std::array<double, 2>>& controls);
 
   // The measured pose of frame B.
   RobotPose pose() const;

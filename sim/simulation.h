@@ -1,6 +1,7 @@
 // Executing a planned path in MuJoCo: the scene's robot driven by the path tracker, with the trajectory
 // logged, collisions with obstacles counted and the outcome judged. A Simulation owns its mjModel and
-// mjData (state); the robot description and the path are inputs.
+// mjData (state); the robot description (copied) and the path are inputs. Runs are deterministic:
+// the same path on the same scene gives the same trajectory, bit for bit.
 #pragma once
 
 #include <array>
@@ -82,7 +83,7 @@ class Simulation {
   bool in_collision() const;
 
  private:
-  const models::DiffDriveRobot& robot_;
+  const models::DiffDriveRobot robot_;  // a copy: the tracker refers to it during runs
   ModelPtr model_;
   DataPtr data_;
   int root_qpos_ = 0, root_dof_ = 0;

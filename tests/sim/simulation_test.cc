@@ -165,3 +165,19 @@ TEST_CASE("simulation: trajectory CSV round-trips and bad rows name their line")
   std::ofstream(dir + "/bad.csv") << "t_s,x_m\n0,1,2\n";
   REQUIRE_THROWS_WITH(read_trajectory_csv(dir + "/bad.csv"), Catch::Matchers::Contains("bad.csv:2"));
 }
+
+TEST_CASE("simulation: the same path on the same scene gives the same trajectory") {
+  Fixture f = build(std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny", models::default_robot_urdf(), "determinism");
+  Simulation a(f.scene.xml_path, f.robot);
+  Simulation b(f.scene.xml_path, f.robot);
+  const RunResult first = a.run(tiny_path(1.0));
+  const RunResult again = a.run(tiny_path(1.0));  // reset between runs
+  const RunResult other = b.run(tiny_path(1.0));  // another model instance
+  REQUIRE(first.trajectory.size() == again.trajectory.size());
+  REQUIRE(first.trajectory.size() == other.trajectory.size());
+  for (std::size_t i = 0; i < first.trajectory.size(); ++i) {
+    REQUIRE(first.trajectory[i].x_m == again.trajectory[i].x_m);
+    REQUIRE(first.trajectory[i].theta_rad == other.trajectory[i].theta_rad);
+  }
+  CHECK(first.summary.executed_time_s == other.summary.executed_time_s);
+}

@@ -252,16 +252,22 @@ nlohmann::ordered_json summary_json(const sim::RunSummary& r) {
 
 struct RunFlags {
   SimFlags common;
-  std::string from, to, out;
+  std::string from, to, out, path_csv;
 };
 
 int run_sim(const RunFlags& f) {
   sim::MujocoMessageGuard guard;
+  if (f.path_csv.empty() == (f.from.empty() || f.to.empty())) {
+    throw InputError("sim run needs either --from and --to (a planned task) or --path FILE (a given path)");
+  }
   const auto s = load_setup(f.common);
-  const int source = resolve_vertex(*s, f.from, "--from");
-  const int target = resolve_vertex(*s, f.to, "--to");
-  SearchWorkspace ws;
-  const sim::PlannedPath path = plan(*s, source, target, ws, nullptr);
+  sim::PlannedPath path;
+  if (!f.path_csv.empty()) {
+    path = sim::load_planned_path_csv(f.path_csv);
+  } else {
+    SearchWorkspace ws;
+    path = plan(*s, resolve_vertex(*s, f.from, "--from"), resolve_vertex(*s, f.to, "--to"), ws, nullptr);
+  }
 
   // execute
   sim::Simulation simulation(s->scene.xml_path, s->robot);
@@ -284,6 +290,7 @@ int run_sim(const RunFlags& f) {
     j["robot"] = s->robot.name;
     j["from"] = f.from;
     j["to"] = f.to;
+    if (!f.path_csv.empty()) j["path"] = f.path_csv;
     j["summary"] = summary_json(sum);
     j["half_speed_executed_s"] = half_exec;
     j["half_speed_planned_s"] = half_plan;
@@ -293,7 +300,8 @@ int run_sim(const RunFlags& f) {
     std::printf("%s\n", j.dump(2).c_str());
     return ok ? 0 : 1;
   }
-  std::printf("sim %s -> %s on %s (%s, weights %s), robot %s\n", f.from.c_str(), f.to.c_str(), s->world.name.c_str(),
+  const std::string task = f.path_csv.empty() ? f.from + " -> " + f.to : "path " + f.path_csv;
+  std::printf("sim %s on %s (%s, weights %s), robot %s\n", task.c_str(), s->world.name.c_str(),
               s->rules_path.empty() ? "no rules" : s->rules_path.c_str(), f.common.weights.c_str(), s->robot.name.c_str());
   std::printf("  scene      %s: %d obstacle boxes, %d static geoms\n", s->scene.xml_path.c_str(), s->scene.obstacle_boxes,
               s->scene.static_geoms);
@@ -437,10 +445,14 @@ void add_sim_commands(CLI::App& app, Action& action) {
 
   // sim run
   auto run = std::make_shared<RunFlags>();
-  CLI::App* r = sim->add_subcommand("run", "Plan one task and drive it; exit 0 if the goal is reached without collision");
+  CLI::App* r = sim->add_subcommand("run", "Plan one task (or take --path) and drive it; exit 0 if the goal is reached "
+                                         "without collision");
   add_sim_flags(r, run->common, true);
-  r->add_option("--from", run->from, "Start: an area id or x,y [m]")->required();
-  r->add_option("--to", run->to, "Goal: an area id or x,y [m]")->required();
+  r->add_option("--from", run->from, "Start: an area id or x,y [m]");
+  r->add_option("--to", run->to, "Goal: an area id or x,y [m]");
+  r->add_option("--path", run->path_csv,
+                "Drive this path instead of planning one: CSV lines x_m,y_m,speed_mps (speed of the segment "
+                "starting there)");
   r->add_option("-o,--out", run->out,
                 "Trajectory CSV: t_s,x_m,y_m,theta_rad,v_mps,omega_radps,wheel_left_radps,wheel_right_radps,"
                 "path_index,cross_track_m");

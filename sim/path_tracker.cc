@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 
 #include "worlds/input_error.h"
 
@@ -39,6 +41,36 @@ void validate_path(const PlannedPath& path) {
     }
   }
   if (path.length_m() <= 1e-9) throw InputError("planned path has zero length; start and goal coincide");
+}
+
+PlannedPath load_planned_path_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("path file '" + path + "' does not exist or cannot be read");
+  PlannedPath p;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    // skip blanks, comments and a header
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#' || line[first] == 'x') continue;
+    double x = 0, y = 0, v = 0;
+    char tail = 0;
+    const int n = std::sscanf(line.c_str(), " %lf , %lf , %lf %c", &x, &y, &v, &tail);
+    if (n != 3) {
+      throw InputError(path + ":" + std::to_string(line_no) + ": expected x_m,y_m,speed_mps (three numbers), found '" +
+                       line + "'");
+    }
+    p.points.emplace_back(x, y);
+    p.segment_speed_mps.push_back(v);
+  }
+  if (!p.segment_speed_mps.empty()) p.segment_speed_mps.pop_back();  // the goal starts no segment
+  try {
+    validate_path(p);
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  }
+  return p;
 }
 
 TrackerParams default_tracker_params(const models::DiffDriveRobot& robot) {

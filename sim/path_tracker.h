@@ -27,6 +27,12 @@ struct PlannedPath {
 //   a non-positive or non-finite speed, or no length at all.
 void validate_path(const PlannedPath& path);
 
+// Reads a path from CSV, one point a line: `x_m,y_m,speed_mps`, the speed being that of the segment
+// starting at the point (ignored on the last line), as `aplnav plan --json` lists its points. Blank
+// lines, lines starting with '#' and a header line starting with "x" are skipped.
+// @throws InputError naming file:line for a malformed line, and as validate_path.
+PlannedPath load_planned_path_csv(const std::string& path);
+
 struct TrackerParams {
   double lookahead_min_m = 0.35;      // pure-pursuit lookahead at standstill [m]
   double lookahead_time_s = 0.35;     // added lookahead per m/s of speed [s]

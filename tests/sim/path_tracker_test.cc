@@ -4,6 +4,8 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include "worlds/input_error.h"
 
@@ -120,4 +122,19 @@ TEST_CASE("path tracker: invalid paths are rejected with what is wrong") {
   CHECK_THROWS_WITH(validate_path(p), Contains("zero length"));
   CHECK(l_path().planned_time_s() == Approx(5 + 10 + 5));
   CHECK(l_path().length_m() == Approx(15));
+}
+
+TEST_CASE("path tracker: paths read from CSV take each line's speed for the segment it starts") {
+  const auto dir = std::filesystem::temp_directory_path() / "aplnav_path_csv_test";
+  std::filesystem::create_directories(dir);
+  std::ofstream((dir / "p.csv").string()) << "x_m,y_m,speed_mps\n# a comment\n0,0,1.0\n5, 0, 0.5\n\n5,5,0\n";
+  const PlannedPath p = load_planned_path_csv((dir / "p.csv").string());
+  REQUIRE(p.points.size() == 3);
+  CHECK(p.segment_speed_mps == std::vector<double>{1.0, 0.5});
+  CHECK(p.planned_time_s() == Approx(15.0));
+  std::ofstream((dir / "bad.csv").string()) << "0,0,1\n1,zero,1\n";
+  CHECK_THROWS_WITH(load_planned_path_csv((dir / "bad.csv").string()), Contains("bad.csv:2") && Contains("x_m,y_m,speed_mps"));
+  std::ofstream((dir / "short.csv").string()) << "0,0,1\n";
+  CHECK_THROWS_WITH(load_planned_path_csv((dir / "short.csv").string()), Contains("short.csv") && Contains("at least"));
+  CHECK_THROWS_WITH(load_planned_path_csv((dir / "absent.csv").string()), Contains("does not exist"));
 }

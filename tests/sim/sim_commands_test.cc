@@ -1,6 +1,7 @@
 // `aplnav sim` end to end: planner paths on the facility and the tiny world driven in MuJoCo, run as a
 // user runs them (app/sim_commands.cc; the test lives with sim/ whose behaviour it checks).
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "sim/simulation.h"
@@ -68,6 +69,21 @@ TEST_CASE("aplnav sim run: the TurtleBot3 Burger drives a tiny-world task with t
   const auto j = json_of(r.output);
   CHECK(j["robot"] == "turtlebot3_burger");
   check_run(j, 0.124);
+}
+
+TEST_CASE("aplnav sim run --path: a given path is driven without planning") {
+  TempDir dir;
+  dir.write("p.csv", "1.2,4.0,1.0\n2.5,1.6,1.0\n9.0,1.6,1.0\n10.8,3.0,0\n");
+  const auto r = run(aplnav_binary() + " sim run --world " + APLNAV_SOURCE_DIR + "/worlds/tiny --path " + dir.file("p.csv") +
+                     " --json");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const auto j = json_of(r.output);
+  CHECK(j["summary"]["outcome"] == "reached");
+  CHECK(j["summary"]["path_length_m"].get<double>() == Approx(std::hypot(1.3, 2.4) + 6.5 + std::hypot(1.8, 1.4)));
+  const auto both = run(aplnav_binary() + " sim run --path " + dir.file("p.csv") + " --from storage_a --to dock_1");
+  CHECK(both.exit_code == 2);
+  CHECK_THAT(both.output, Contains("either --from and --to") && Contains("--path"));
 }
 
 TEST_CASE("aplnav sim batch: every task of the tiny world is reached and summarised") {

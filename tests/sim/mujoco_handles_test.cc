@@ -1,4 +1,5 @@
 // MuJoCo ownership and messages: compile errors as InputError, warnings collected, errors thrown.
+#include "tests/sim/mujoco_warnings_fail.h"  // first: it configures Catch2 for listeners
 #include "sim/mujoco_handles.h"
 
 #include <catch2/catch.hpp>
@@ -66,4 +67,9 @@ TEST_CASE("mujoco handles: MuJoCo errors throw, and guards nest and restore the 
     CHECK(outer.warnings().front() == "outer message");
   }
   CHECK(mju_user_warning == before_warning);
+}
+
+TEST_CASE("mujoco handles: outside a guard, tests hold the warning hook that fails them") {
+  // the listener of mujoco_warnings_fail.h is installed for every test case
+  CHECK(mju_user_warning == aplnav::test::MujocoWarningsFailTests::on_warning);
 }

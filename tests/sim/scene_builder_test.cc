@@ -1,4 +1,5 @@
 // World + robot -> MJCF: what the scene holds, that MuJoCo compiles it, props through assimp.
+#include "tests/sim/mujoco_warnings_fail.h"  // first: it configures Catch2 for listeners
 #include "sim/scene_builder.h"
 
 #include <catch2/catch.hpp>

@@ -1,4 +1,5 @@
 // Executing paths in MuJoCo: goals reached, timing, tracking accuracy, collisions and getting stuck.
+#include "tests/sim/mujoco_warnings_fail.h"  // first: it configures Catch2 for listeners
 #include "sim/simulation.h"
 
 #include <catch2/catch.hpp>

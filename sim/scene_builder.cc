@@ -125,6 +125,7 @@ class MeshCache {
 struct Mjcf {
   std::ostringstream assets;
   std::ostringstream world;
+  std::vector<std::string> obstacles;  // names of the geoms the chassis may hit
   int mesh_count = 0;
 
   std::string add_mesh_asset(const std::string& file) {
@@ -278,6 +279,7 @@ std::string build_mjcf(const World& world, const DiffDriveRobot& robot, const Sc
             << num(0.5 * (a.y() + b.y())) << " " << num(0.5 * h) << "\" size=\"" << num(0.5 * (b.x() - a.x())) << " "
             << num(0.5 * (b.y() - a.y())) << " " << num(0.5 * h)
             << "\" material=\"obstacle\" contype=\"0\" conaffinity=\"" << kObstacleBit << "\" group=\"0\"/>\n";
+    x.obstacles.push_back("obstacle_" + std::to_string(i));
   }
   info.obstacle_boxes = static_cast<int>(rects.size());
   info.static_geoms += info.obstacle_boxes;
@@ -324,6 +326,7 @@ std::string build_mjcf(const World& world, const DiffDriveRobot& robot, const Sc
         x.world << "    <geom name=\"prop_" << esc(p.id) << "_box\" type=\"box\" pos=\"" << vec(c) << "\" quat=\""
                 << quat(rot) << "\" size=\"" << vec(0.5 * (mx - mn)) << "\" contype=\"0\" conaffinity=\""
                 << kObstacleBit << "\" rgba=\"0 0 0 0\" group=\"3\"/>\n";
+        x.obstacles.push_back("prop_" + p.id + "_box");
         ++info.prop_geoms;
       }
     }
@@ -374,7 +377,8 @@ std::string build_mjcf(const World& world, const DiffDriveRobot& robot, const Sc
       << " areas, " << info.overlay_geoms << " overlays, " << info.prop_geoms << " prop geoms -->\n";
   out << "<mujoco model=\"" << esc(world.name) << "_" << esc(robot.name) << "\">\n";
   out << "  <compiler angle=\"radian\" meshdir=\"meshes\" autolimits=\"true\"/>\n";
-  out << "  <option timestep=\"" << num(options.timestep_s) << "\" integrator=\"implicit\"/>\n";
+  out << "  <option timestep=\"" << num(options.timestep_s) << "\" integrator=\"implicit\""
+      << (options.predefined_pairs ? " collision=\"predefined\"" : "") << "/>\n";
   out << "  <statistic center=\"" << num(centre.x()) << " " << num(centre.y()) << " 0\" extent=\""
       << num(std::max(hi.x() - lo.x(), hi.y() - lo.y())) << "\"/>\n";
   out << "  <visual>\n    <global offwidth=\"1920\" offheight=\"1080\"/>\n    <quality shadowsize=\"2048\"/>\n"
@@ -388,6 +392,18 @@ std::string build_mjcf(const World& world, const DiffDriveRobot& robot, const Sc
   out << x.assets.str();
   out << "  </asset>\n";
   out << "  <worldbody>\n" << x.world.str() << "  </worldbody>\n";
+  // the contact pairs: the same friction and condim the geoms' own attributes combine to
+  if (options.predefined_pairs) {
+    out << "  <contact>\n";
+    for (const char* wheel : {"wheel_left_contact", "wheel_right_contact"}) {
+      out << "    <pair geom1=\"floor\" geom2=\"" << wheel << "\" condim=\"3\" friction=\"1.2 1.2 0.01 0.001 0.001\"/>\n";
+    }
+    out << "    <pair geom1=\"floor\" geom2=\"robot_caster\" condim=\"1\"/>\n";
+    for (const auto& name : x.obstacles) {
+      out << "    <pair geom1=\"robot_chassis\" geom2=\"" << esc(name) << "\" condim=\"3\"/>\n";
+    }
+    out << "  </contact>\n";
+  }
   out << "  <actuator>\n";
   for (int i = 0; i < 2; ++i) {
     out << "    <velocity name=\"wheel_" << side[i] << "\" joint=\"wheel_" << side[i] << "\" kv=\"" << num(kv)

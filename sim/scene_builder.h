@@ -37,6 +37,11 @@ struct SceneOptions {
   std::vector<Overlay> overlays;     // rules and other polygons
   Eigen::Vector3d robot_start{0, 0, 0};  // x [m], y [m], yaw [rad] of frame B
   double actuator_time_constant_s = 0.02;  // wheel velocity servo response
+  // Collisions as explicit <contact><pair>s only (MuJoCo's collision="predefined"): wheels and caster
+  // with the floor, the chassis with each obstacle. The same contacts the contype/conaffinity bits
+  // allow, without the all-geom broad phase: about 1.5x faster steps on the facility. Off: every geom
+  // pair the bits allow is tested (geoms added to the scene by hand then collide too).
+  bool predefined_pairs = true;
   models::PackagePath packages = models::PackagePath::with_defaults();
 };
 

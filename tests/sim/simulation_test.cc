@@ -182,3 +182,24 @@ TEST_CASE("simulation: the same path on the same scene gives the same trajectory
   }
   CHECK(first.summary.executed_time_s == other.summary.executed_time_s);
 }
+
+TEST_CASE("simulation: predefined contact pairs drive exactly as collision filtering by bits") {
+  const World world = load_world(std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny");
+  const auto robot = models::load_diffdrive_urdf(models::default_robot_urdf());
+  SceneOptions pairs, bits;
+  bits.predefined_pairs = false;
+  const SceneInfo a = write_scene(world, robot, pairs, scratch("pairs"));
+  const SceneInfo b = write_scene(world, robot, bits, scratch("bits"));
+  Simulation with_pairs(a.xml_path, robot), with_bits(b.xml_path, robot);
+  CHECK(with_pairs.model().npair == 3 + 7);
+  CHECK(with_bits.model().npair == 0);
+  // a clean run and a run into the block
+  for (const PlannedPath& path : {tiny_path(1.0), make_path({{2.0, 4.0}, {10.0, 4.0}}, {1.0})}) {
+    const RunResult p = with_pairs.run(path);
+    const RunResult q = with_bits.run(path);
+    CHECK(p.summary.outcome == q.summary.outcome);
+    CHECK(p.summary.collisions == q.summary.collisions);
+    CHECK(p.summary.executed_time_s == Approx(q.summary.executed_time_s).margin(1e-9));
+    CHECK(p.trajectory.back().x_m == Approx(q.trajectory.back().x_m).margin(1e-6));
+  }
+}

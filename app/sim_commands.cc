@@ -46,6 +46,7 @@ struct SimFlags {
   std::string scene_dir;
   double timestep_s = 0.005;
   double obstacle_height_m = 1.2;
+  double wall_height_m = 2.5;
   bool stop_on_collision = false;
   bool json = false;
 };
@@ -68,7 +69,9 @@ void add_sim_flags(CLI::App* cmd, SimFlags& f, bool with_task_flags) {
   cmd->add_option("--radius", f.radius_m, "Planner clearance [m] (default: the robot's footprint radius + 0.02)");
   cmd->add_option("--scene-dir", f.scene_dir, "Keep the generated MJCF scene (scene.xml, meshes/) in this folder");
   cmd->add_option("--timestep", f.timestep_s, "MuJoCo timestep [s]")->capture_default_str();
-  cmd->add_option("--obstacle-height", f.obstacle_height_m, "Height of obstacles and walls [m]")->capture_default_str();
+  cmd->add_option("--obstacle-height", f.obstacle_height_m, "Height of obstacles [m]")->capture_default_str();
+  cmd->add_option("--wall-height", f.wall_height_m, "Height of the outer walls (obstacles on the map's border) [m]")
+      ->capture_default_str();
   if (with_task_flags) cmd->add_flag("--stop-on-collision", f.stop_on_collision, "End a run at its first collision");
   cmd->add_flag("--json", f.json, "Print JSON instead of text");
 }
@@ -173,6 +176,8 @@ std::unique_ptr<Setup> load_setup(const SimFlags& f) {
   sim::SceneOptions so;
   so.timestep_s = f.timestep_s;
   so.obstacle_height_m = f.obstacle_height_m;
+  so.wall_height_m = f.wall_height_m;
+  if (!(f.obstacle_height_m > 0) || !(f.wall_height_m > 0)) throw InputError("--obstacle-height and --wall-height must be positive [m]");
   so.overlays = rule_overlays(s->rules);
   s->scene = sim::write_scene(s->world, s->robot, so, s->scene_dir);
   return s;

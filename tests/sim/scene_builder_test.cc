@@ -3,6 +3,7 @@
 #include "sim/scene_builder.h"
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 
 #include "sim/mujoco_handles.h"
@@ -51,9 +52,22 @@ TEST_CASE("scene builder: the tiny world compiles with floor, merged obstacles, 
   CHECK(count_geoms(*m, "area_") == 5);
   CHECK(count_geoms(*m, "overlay_") == 2);
   // obstacles: boxes of the given height that only the chassis touches
-  const int obstacle = mj_name2id(m.get(), mjOBJ_GEOM, "obstacle_0");
+  // (obstacle_0 is the bottom wall, at the wall height; the central block is interior)
+  const int wall = mj_name2id(m.get(), mjOBJ_GEOM, "obstacle_0");
+  CHECK(2 * m->geom_size[3 * wall + 2] == Approx(opt.wall_height_m));
+  int interior = -1;
+  for (int g = 0; g < m->ngeom; ++g) {
+    const char* name = mj_id2name(m.get(), mjOBJ_GEOM, g);
+    if (name && std::string(name).rfind("obstacle_", 0) == 0 && std::abs(m->geom_pos[3 * g] - 6.0) < 1e-9 &&
+        std::abs(m->geom_pos[3 * g + 1] - 4.0) < 1e-9) {
+      interior = g;
+    }
+  }
+  REQUIRE(interior >= 0);  // the block x 5..7, y 2.5..5.5
+  const int obstacle = interior;
   CHECK(m->geom_type[obstacle] == mjGEOM_BOX);
   CHECK(2 * m->geom_size[3 * obstacle + 2] == Approx(1.5));
+  CHECK(m->geom_size[3 * obstacle] == Approx(1.0));
   CHECK(m->geom_conaffinity[obstacle] == kObstacleBit);
   // areas and overlays are visual only; the triangle became a mesh, the rectangle a box
   for (const char* name : {"area_west", "overlay_0_tri", "overlay_1_rect"}) {

@@ -104,7 +104,11 @@ std::vector<sim::Overlay> rule_overlays(const RuleSet& rules) {
     o.polygon = r.polygon;
     switch (r.type) {
       case RuleType::kOneWayRoad:
-      case RuleType::kTwoWayRoad: o.rgba = {0.15, 0.75, 0.25, 0.45}; break;
+      case RuleType::kTwoWayRoad:
+        o.rgba = {0.15, 0.75, 0.25, 0.45};
+        o.direction = r.direction;
+        o.two_way = r.type == RuleType::kTwoWayRoad;
+        break;
       case RuleType::kAvoid: o.rgba = {0.90, 0.15, 0.15, 0.45}; break;
       case RuleType::kSpeedLimit: o.rgba = {0.95, 0.85, 0.10, 0.45}; break;
     }

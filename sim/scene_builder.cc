@@ -1,6 +1,7 @@
 // World + robot -> MJCF.
 #include "sim/scene_builder.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -186,6 +187,16 @@ void emit_polygon(Mjcf& x, MeshCache& cache, const std::string& name, const Poly
 
 }  // namespace
 
+Polygon arrow_outline(const Vec2& centre, const Vec2& dir, double length) {
+  // shaft half the length, head the other half, in the arrow's frame (x along dir)
+  const Vec2 u = dir.normalized(), n(-u.y(), u.x());
+  const double l = 0.5 * length, shaft = 0.08 * length, head = 0.22 * length;
+  const std::vector<Vec2> local = {{-l, -shaft}, {0, -shaft}, {0, -head}, {l, 0}, {0, head}, {0, shaft}, {-l, shaft}};
+  Polygon p;
+  for (const Vec2& q : local) p.points.push_back(centre + q.x() * u + q.y() * n);
+  return p;
+}
+
 std::vector<CellRect> obstacle_rectangles(const World& world) {
   return merge_cells(world.grid.width(), world.grid.height(),
                      [&](int ix, int iy) { return world.obstacle(ix, iy); });
@@ -292,11 +303,32 @@ std::string build_mjcf(const World& world, const DiffDriveRobot& robot, const Sc
       ++info.area_geoms;
     }
   }
-  // overlays (rules): above the areas
+  // overlays (rules): above the areas; roads with arrows along their direction
   for (std::size_t i = 0; i < options.overlays.size(); ++i) {
     const Overlay& o = options.overlays[i];
-    emit_polygon(x, cache, "overlay_" + std::to_string(i) + "_" + o.name, o.polygon, o.rgba, o.z_m, 2);
+    const std::string name = "overlay_" + std::to_string(i) + "_" + o.name;
+    emit_polygon(x, cache, name, o.polygon, o.rgba, o.z_m, 2);
     ++info.overlay_geoms;
+    if (o.direction.norm() < 1e-9) continue;
+    // arrow length: half the polygon's extent along the direction, 0.5..4 m
+    const Vec2 u = o.direction.normalized(), n(-u.y(), u.x());
+    double lo_u = 1e300, hi_u = -1e300, lo_n = 1e300, hi_n = -1e300;
+    for (const Vec2& p : o.polygon.points) {
+      lo_u = std::min(lo_u, p.dot(u)), hi_u = std::max(hi_u, p.dot(u));
+      lo_n = std::min(lo_n, p.dot(n)), hi_n = std::max(hi_n, p.dot(n));
+    }
+    const double length = std::clamp(0.5 * (hi_u - lo_u), 0.5, 4.0);
+    const Vec2 c = o.polygon.centroid();
+    const std::array<double, 4> colour{o.rgba[0] * 0.6, o.rgba[1] * 0.6, o.rgba[2] * 0.6, 0.9};
+    if (!o.two_way) {
+      emit_polygon(x, cache, name + "_arrow", arrow_outline(c, u, length), colour, o.z_m + 0.002, 2);
+      ++info.overlay_geoms;
+    } else {
+      const double offset = std::min(0.25 * (hi_n - lo_n), 0.3 * length);
+      emit_polygon(x, cache, name + "_arrow_fwd", arrow_outline(c - offset * n, u, length), colour, o.z_m + 0.002, 2);
+      emit_polygon(x, cache, name + "_arrow_back", arrow_outline(c + offset * n, -u, length), colour, o.z_m + 0.002, 2);
+      info.overlay_geoms += 2;
+    }
   }
   info.static_geoms += info.area_geoms + info.overlay_geoms;
 

@@ -22,7 +22,14 @@ struct Overlay {
   Polygon polygon;
   std::array<double, 4> rgba{0.2, 0.8, 0.2, 0.4};
   double z_m = 0.004;  // height of its top above the floor [m]
+  // Roads: the direction of travel (unit vector; zero for zones), drawn as an arrow at the centroid;
+  // a two-way road gets two opposite arrows side by side.
+  Vec2 direction = Vec2::Zero();
+  bool two_way = false;
 };
+
+// The outline of an arrow of `length` [m] centred at `centre`, pointing along the unit vector `dir`.
+Polygon arrow_outline(const Vec2& centre, const Vec2& dir, double length);
 
 // Collision classes (contype/conaffinity bits): the wheels and caster touch only the floor, the chassis
 // only obstacles, so a chassis contact is a collision with an obstacle.

@@ -158,6 +158,34 @@ TEST_CASE("scene builder: the warehouse COLLADA props load into MuJoCo") {
   CHECK(guard.warnings().empty());
 }
 
+TEST_CASE("scene builder: roads carry arrows along their direction, two-way roads two opposite ones") {
+  TempDir dir;
+  const World world = load_world(std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny");
+  const auto robot = models::load_diffdrive_urdf(models::default_robot_urdf());
+  SceneOptions opt;
+  Overlay one_way, two_way, zone;
+  one_way.name = "east";
+  one_way.polygon.points = {{2.5, 0.5}, {9.5, 0.5}, {9.5, 2.5}, {2.5, 2.5}};
+  one_way.direction = Vec2(1, 0);
+  two_way = one_way;
+  two_way.name = "both";
+  two_way.two_way = true;
+  zone.name = "zone";
+  zone.polygon = one_way.polygon;
+  opt.overlays = {one_way, two_way, zone};
+  const SceneInfo info = write_scene(world, robot, opt, dir.file("scene"));
+  CHECK(info.overlay_geoms == 3 + 1 + 2);
+  ModelPtr m = load_mjcf(info.xml_path);
+  CHECK(mj_name2id(m.get(), mjOBJ_GEOM, "overlay_0_east_arrow") >= 0);
+  CHECK(mj_name2id(m.get(), mjOBJ_GEOM, "overlay_1_both_arrow_fwd") >= 0);
+  CHECK(mj_name2id(m.get(), mjOBJ_GEOM, "overlay_1_both_arrow_back") >= 0);
+  // an arrow's tip lies ahead of its tail along the direction
+  const Polygon a = arrow_outline(Vec2(0, 0), Vec2(0, 1), 2.0);
+  CHECK(a.points[3].y() == Approx(1.0));
+  CHECK(a.points[0].y() == Approx(-1.0));
+  CHECK(a.area() > 0);
+}
+
 TEST_CASE("scene builder: polygon prisms are closed meshes over the polygon") {
   Polygon l;
   l.points = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};  // an L, one reflex corner

@@ -1,6 +1,7 @@
 // World + robot -> MJCF.
 #include "sim/scene_builder.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -125,6 +126,7 @@ class MeshCache {
 struct Mjcf {
   std::ostringstream assets;
   std::ostringstream world;
+  std::vector<std::string> obstacles;  // names of the geoms the chassis may hit
   int mesh_count = 0;
 
   std::string add_mesh_asset(const std::string& file) {
@@ -184,6 +186,16 @@ void emit_polygon(Mjcf& x, MeshCache& cache, const std::string& name, const Poly
 }
 
 }  // namespace
+
+Polygon arrow_outline(const Vec2& centre, const Vec2& dir, double length) {
+  // shaft half the length, head the other half, in the arrow's frame (x along dir)
+  const Vec2 u = dir.normalized(), n(-u.y(), u.x());
+  const double l = 0.5 * length, shaft = 0.08 * length, head = 0.22 * length;
+  const std::vector<Vec2> local = {{-l, -shaft}, {0, -shaft}, {0, -head}, {l, 0}, {0, head}, {0, shaft}, {-l, shaft}};
+  Polygon p;
+  for (const Vec2& q : local) p.points.push_back(centre + q.x() * u + q.y() * n);
+  return p;
+}
 
 std::vector<CellRect> obstacle_rectangles(const World& world) {
   return merge_cells(world.grid.width(), world.grid.height(),
@@ -267,17 +279,19 @@ std::string build_mjcf(const World& world, const DiffDriveRobot& robot, const Sc
           << " 0.1\" material=\"floor\" contype=\"0\" conaffinity=\"" << kFloorBit << "\" group=\"0\"/>\n";
   ++info.static_geoms;
 
-  // obstacles and walls: merged cell rectangles extruded to the obstacle height
+  // obstacles and walls: merged cell rectangles extruded to the obstacle or (on the border) wall height
   const auto rects = obstacle_rectangles(world);
-  const double h = options.obstacle_height_m;
   for (std::size_t i = 0; i < rects.size(); ++i) {
     const CellRect& r = rects[i];
+    const bool wall = r.ix0 == 0 || r.iy0 == 0 || r.ix1 == g.width() - 1 || r.iy1 == g.height() - 1;
+    const double h = wall ? options.wall_height_m : options.obstacle_height_m;
     const Vec2 a = g.origin() + Vec2(r.ix0 * res, r.iy0 * res);
     const Vec2 b = g.origin() + Vec2((r.ix1 + 1) * res, (r.iy1 + 1) * res);
     x.world << "    <geom name=\"obstacle_" << i << "\" type=\"box\" pos=\"" << num(0.5 * (a.x() + b.x())) << " "
             << num(0.5 * (a.y() + b.y())) << " " << num(0.5 * h) << "\" size=\"" << num(0.5 * (b.x() - a.x())) << " "
             << num(0.5 * (b.y() - a.y())) << " " << num(0.5 * h)
             << "\" material=\"obstacle\" contype=\"0\" conaffinity=\"" << kObstacleBit << "\" group=\"0\"/>\n";
+    x.obstacles.push_back("obstacle_" + std::to_string(i));
   }
   info.obstacle_boxes = static_cast<int>(rects.size());
   info.static_geoms += info.obstacle_boxes;
@@ -289,11 +303,32 @@ std::string build_mjcf(const World& world, const DiffDriveRobot& robot, const Sc
       ++info.area_geoms;
     }
   }
-  // overlays (rules): above the areas
+  // overlays (rules): above the areas; roads with arrows along their direction
   for (std::size_t i = 0; i < options.overlays.size(); ++i) {
     const Overlay& o = options.overlays[i];
-    emit_polygon(x, cache, "overlay_" + std::to_string(i) + "_" + o.name, o.polygon, o.rgba, o.z_m, 2);
+    const std::string name = "overlay_" + std::to_string(i) + "_" + o.name;
+    emit_polygon(x, cache, name, o.polygon, o.rgba, o.z_m, 2);
     ++info.overlay_geoms;
+    if (o.direction.norm() < 1e-9) continue;
+    // arrow length: half the polygon's extent along the direction, 0.5..4 m
+    const Vec2 u = o.direction.normalized(), n(-u.y(), u.x());
+    double lo_u = 1e300, hi_u = -1e300, lo_n = 1e300, hi_n = -1e300;
+    for (const Vec2& p : o.polygon.points) {
+      lo_u = std::min(lo_u, p.dot(u)), hi_u = std::max(hi_u, p.dot(u));
+      lo_n = std::min(lo_n, p.dot(n)), hi_n = std::max(hi_n, p.dot(n));
+    }
+    const double length = std::clamp(0.5 * (hi_u - lo_u), 0.5, 4.0);
+    const Vec2 c = o.polygon.centroid();
+    const std::array<double, 4> colour{o.rgba[0] * 0.6, o.rgba[1] * 0.6, o.rgba[2] * 0.6, 0.9};
+    if (!o.two_way) {
+      emit_polygon(x, cache, name + "_arrow", arrow_outline(c, u, length), colour, o.z_m + 0.002, 2);
+      ++info.overlay_geoms;
+    } else {
+      const double offset = std::min(0.25 * (hi_n - lo_n), 0.3 * length);
+      emit_polygon(x, cache, name + "_arrow_fwd", arrow_outline(c - offset * n, u, length), colour, o.z_m + 0.002, 2);
+      emit_polygon(x, cache, name + "_arrow_back", arrow_outline(c + offset * n, -u, length), colour, o.z_m + 0.002, 2);
+      info.overlay_geoms += 2;
+    }
   }
   info.static_geoms += info.area_geoms + info.overlay_geoms;
 
@@ -324,6 +359,7 @@ std::string build_mjcf(const World& world, const DiffDriveRobot& robot, const Sc
         x.world << "    <geom name=\"prop_" << esc(p.id) << "_box\" type=\"box\" pos=\"" << vec(c) << "\" quat=\""
                 << quat(rot) << "\" size=\"" << vec(0.5 * (mx - mn)) << "\" contype=\"0\" conaffinity=\""
                 << kObstacleBit << "\" rgba=\"0 0 0 0\" group=\"3\"/>\n";
+        x.obstacles.push_back("prop_" + p.id + "_box");
         ++info.prop_geoms;
       }
     }
@@ -374,7 +410,8 @@ std::string build_mjcf(const World& world, const DiffDriveRobot& robot, const Sc
       << " areas, " << info.overlay_geoms << " overlays, " << info.prop_geoms << " prop geoms -->\n";
   out << "<mujoco model=\"" << esc(world.name) << "_" << esc(robot.name) << "\">\n";
   out << "  <compiler angle=\"radian\" meshdir=\"meshes\" autolimits=\"true\"/>\n";
-  out << "  <option timestep=\"" << num(options.timestep_s) << "\" integrator=\"implicit\"/>\n";
+  out << "  <option timestep=\"" << num(options.timestep_s) << "\" integrator=\"implicit\""
+      << (options.predefined_pairs ? " collision=\"predefined\"" : "") << "/>\n";
   out << "  <statistic center=\"" << num(centre.x()) << " " << num(centre.y()) << " 0\" extent=\""
       << num(std::max(hi.x() - lo.x(), hi.y() - lo.y())) << "\"/>\n";
   out << "  <visual>\n    <global offwidth=\"1920\" offheight=\"1080\"/>\n    <quality shadowsize=\"2048\"/>\n"
@@ -388,6 +425,18 @@ std::string build_mjcf(const World& world, const DiffDriveRobot& robot, const Sc
   out << x.assets.str();
   out << "  </asset>\n";
   out << "  <worldbody>\n" << x.world.str() << "  </worldbody>\n";
+  // the contact pairs: the same friction and condim the geoms' own attributes combine to
+  if (options.predefined_pairs) {
+    out << "  <contact>\n";
+    for (const char* wheel : {"wheel_left_contact", "wheel_right_contact"}) {
+      out << "    <pair geom1=\"floor\" geom2=\"" << wheel << "\" condim=\"3\" friction=\"1.2 1.2 0.01 0.001 0.001\"/>\n";
+    }
+    out << "    <pair geom1=\"floor\" geom2=\"robot_caster\" condim=\"1\"/>\n";
+    for (const auto& name : x.obstacles) {
+      out << "    <pair geom1=\"robot_chassis\" geom2=\"" << esc(name) << "\" condim=\"3\"/>\n";
+    }
+    out << "  </contact>\n";
+  }
   out << "  <actuator>\n";
   for (int i = 0; i < 2; ++i) {
     out << "    <velocity name=\"wheel_" << side[i] << "\" joint=\"wheel_" << side[i] << "\" kv=\"" << num(kv)

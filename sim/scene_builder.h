@@ -22,7 +22,14 @@ struct Overlay {
   Polygon polygon;
   std::array<double, 4> rgba{0.2, 0.8, 0.2, 0.4};
   double z_m = 0.004;  // height of its top above the floor [m]
+  // Roads: the direction of travel (unit vector; zero for zones), drawn as an arrow at the centroid;
+  // a two-way road gets two opposite arrows side by side.
+  Vec2 direction = Vec2::Zero();
+  bool two_way = false;
 };
+
+// The outline of an arrow of `length` [m] centred at `centre`, pointing along the unit vector `dir`.
+Polygon arrow_outline(const Vec2& centre, const Vec2& dir, double length);
 
 // Collision classes (contype/conaffinity bits): the wheels and caster touch only the floor, the chassis
 // only obstacles, so a chassis contact is a collision with an obstacle.
@@ -31,12 +38,18 @@ inline constexpr int kObstacleBit = 2;
 
 struct SceneOptions {
   double timestep_s = 0.005;         // 200 Hz; the contact time constant is 0.02 s
-  double obstacle_height_m = 1.2;    // obstacles and walls are extruded to this height [m]
+  double obstacle_height_m = 1.2;    // obstacles are extruded to this height [m]
+  double wall_height_m = 2.5;        // obstacle rectangles touching the map's border: the outer walls [m]
   bool area_geoms = true;            // the world's areas as translucent floor patches
   bool props = true;                 // world.yaml props
   std::vector<Overlay> overlays;     // rules and other polygons
   Eigen::Vector3d robot_start{0, 0, 0};  // x [m], y [m], yaw [rad] of frame B
   double actuator_time_constant_s = 0.02;  // wheel velocity servo response
+  // Collisions as explicit <contact><pair>s only (MuJoCo's collision="predefined"): wheels and caster
+  // with the floor, the chassis with each obstacle. The same contacts the contype/conaffinity bits
+  // allow, without the all-geom broad phase: about 1.5x faster steps on the facility. Off: every geom
+  // pair the bits allow is tested (geoms added to the scene by hand then collide too).
+  bool predefined_pairs = true;
   models::PackagePath packages = models::PackagePath::with_defaults();
 };
 

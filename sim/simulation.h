@@ -1,8 +1,10 @@
 // Executing a planned path in MuJoCo: the scene's robot driven by the path tracker, with the trajectory
 // logged, collisions with obstacles counted and the outcome judged. A Simulation owns its mjModel and
-// mjData (state); the robot description and the path are inputs.
+// mjData (state); the robot description (copied) and the path are inputs. Runs are deterministic:
+// the same path on the same scene gives the same trajectory, bit for bit.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -18,6 +20,7 @@ struct RunOptions {
   double log_period_s = 0.02;     // trajectory samples every 20 ms (and the last state)
   bool stop_on_collision = false; // end the run at the first obstacle contact
   double max_time_s = 0;          // 0: 2 x planned time + 30 s
+  bool record_controls = false;   // keep every step's wheel set points (for replays and benchmarks)
 };
 
 // One row of the trajectory log.
@@ -52,6 +55,7 @@ struct RunSummary {
 struct RunResult {
   RunSummary summary;
   std::vector<TrajectorySample> trajectory;
+  std::vector<std::array<double, 2>> controls;  // (left, right) [rad/s] per step, if recorded
 };
 
 class Simulation {
@@ -68,6 +72,8 @@ class Simulation {
   void reset(double x_m, double y_m, double theta_rad);
   // Bare stepping with constant wheel set points, for comparison (benchmarks).
   void step_open_loop(double left_radps, double right_radps, long steps);
+  // Bare stepping replaying recorded wheel set points, one per step.
+  void replay(const std::vector<std::array<double, 2>>& controls);
 
   // The measured pose of frame B.
   RobotPose pose() const;
@@ -77,7 +83,7 @@ class Simulation {
   bool in_collision() const;
 
  private:
-  const models::DiffDriveRobot& robot_;
+  const models::DiffDriveRobot robot_;  // a copy: the tracker refers to it during runs
   ModelPtr model_;
   DataPtr data_;
   int root_qpos_ = 0, root_dof_ = 0;

@@ -10,3 +10,4 @@ add_dependencies(aplnav_test_main aplnav)
 
 add_subdirectory(worlds)
 add_subdirectory(app)
+add_subdirectory(render)

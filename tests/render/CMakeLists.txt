@@ -1,0 +1,2 @@
+aplnav_test(renderer_test.cc DEPS aplnav_render)
+aplnav_test(overlay_test.cc DEPS aplnav_render)

@@ -176,7 +176,8 @@ void Overlay::arrow(const Vec2& from, const Vec2& to, double width, double head,
 
 void Overlay::disc(const Vec2& center, double radius, const Rgba& color, double z) {
   if (radius <= kEps) return;
-  add(mjGEOM_CYLINDER, Eigen::Vector3d(radius, radius, 0.5 * kSlab), Eigen::Vector3d(center.x(), center.y(), z - 0.5 * kSlab),
+  // mjv_initGeom takes model-style sizes: (radius, half height) for cylinders
+  add(mjGEOM_CYLINDER, Eigen::Vector3d(radius, 0.5 * kSlab, 0.0), Eigen::Vector3d(center.x(), center.y(), z - 0.5 * kSlab),
       0.0, color);
 }
 

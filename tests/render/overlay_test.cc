@@ -77,6 +77,13 @@ TEST_CASE("overlay: an L-shaped path has two bands and three discs") {
   }
   CHECK(boxes == 2);
   CHECK(discs == 3);
+  // discs are thin slabs too, their tops at the requested height
+  for (const mjvGeom& g : o.geoms()) {
+    if (g.type != mjGEOM_CYLINDER) continue;
+    CHECK(g.size[0] == Approx(0.1));
+    CHECK(g.size[2] == Approx(0.5 * Overlay::kSlab));
+    CHECK(g.pos[2] + g.size[2] == Approx(0.1));
+  }
 }
 
 TEST_CASE("overlay: an arrow points from tail to head") {

@@ -46,6 +46,20 @@ CameraModel camera_model(const mjvGLCamera& c) {
 
 }  // namespace
 
+double top_down_metres_per_pixel(const PixelRect& rect, const TopDownView& view) {
+  const Vec2 size = (view.max_corner - view.min_corner).cwiseMax(Vec2(1e-6, 1e-6));
+  const double avail_w = std::max(1, rect.width - 2 * view.margin_px);
+  const double avail_h = std::max(1, rect.height - 2 * view.margin_px);
+  return 1.0 / std::min(avail_w / size.x(), avail_h / size.y());
+}
+
+TopDownView whole_map_view(const World& world) {
+  TopDownView view;
+  view.min_corner = world.grid.origin();
+  view.max_corner = world.grid.origin() + Vec2(world.grid.width_m(), world.grid.height_m());
+  return view;
+}
+
 Renderer::Renderer(GlContext& gl, const mjModel& model, const RendererOptions& options) : gl_(gl), options_(options) {
   // check the options before touching OpenGL
   if (options.max_width <= 0 || options.max_height <= 0) {
@@ -113,14 +127,10 @@ void Renderer::begin(int width, int height, const Rgba& background) {
 
 Projection Renderer::draw_scene(const PixelRect& rect, const TopDownView& view, const SceneStyle& style,
                                 const Overlay& overlay) {
-  const Vec2 size = (view.max_corner - view.min_corner).cwiseMax(Vec2(1e-6, 1e-6));
   const Vec2 center = 0.5 * (view.min_corner + view.max_corner);
 
-  // metres per pixel so that the region fits inside the margin, and the height giving that scale
-  const double avail_w = std::max(1, rect.width - 2 * view.margin_px);
-  const double avail_h = std::max(1, rect.height - 2 * view.margin_px);
-  const double px_per_m = std::min(avail_w / size.x(), avail_h / size.y());
-  const double visible_h = rect.height / px_per_m;
+  // the camera height at which the region fits inside the margin
+  const double visible_h = rect.height * top_down_metres_per_pixel(rect, view);
   const double tan_half = std::tan(0.5 * view.fovy_deg * kDegToRad);
   const double distance = 0.5 * visible_h / tan_half;
 
@@ -173,6 +183,7 @@ Projection Renderer::render_view(const PixelRect& rect, mjvCamera& camera, const
       const int id = g.objid;
       const bool is_static = model_->body_weldid[model_->geom_bodyid[id]] == 0;
       const bool plane = model_->geom_type[id] == mjGEOM_PLANE;
+      if (!is_static && style.hide_dynamic) continue;
       if (is_static && style.hide_decorations && !plane && model_->geom_contype[id] == 0 &&
           model_->geom_conaffinity[id] == 0) {
         continue;

@@ -15,6 +15,7 @@
 #include "render/projection.h"
 #include "worlds/geometry.h"
 #include "worlds/image_io.h"
+#include "worlds/world.h"
 
 namespace aplnav::render {
 
@@ -35,6 +36,12 @@ struct TopDownView {
   int margin_px = 8;               // free border around the region
   double max_height_m = 5.0;       // tallest point of the scene that must not be clipped [m]
 };
+
+// The size of one pixel [m] on the floor of a top-down view drawn into `rect`.
+double top_down_metres_per_pixel(const PixelRect& rect, const TopDownView& view);
+
+// A top-down view of a whole world's map.
+TopDownView whole_map_view(const World& world);
 
 // A free perspective camera looking at `lookat` from `distance` away.
 struct PerspectiveView {
@@ -60,6 +67,8 @@ struct SceneStyle {
   Rgba obstacles{0.12f, 0.12f, 0.12f, 1.0f};
   // hide static geoms that collide with nothing: the areas and rules a world builder adds for viewers
   bool hide_decorations = true;
+  // hide everything that moves (the robot): pictures of the map alone
+  bool hide_dynamic = false;
   // what surrounds the floor
   Rgba background{0.78f, 0.78f, 0.78f, 1.0f};
 };

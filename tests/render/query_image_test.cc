@@ -1,0 +1,203 @@
+// The query image on the tiny world (minimal MJCF): size, each path's colour where its points project,
+// highlighted violations, bad input, and a golden image compared with a tolerance.
+#include "render/query_image.h"
+
+#include <filesystem>
+
+#include <catch2/catch.hpp>
+
+#include "tests/render/render_test_util.h"
+#include "worlds/input_error.h"
+
+namespace aplnav::render {
+namespace {
+
+using test::near_rgb;
+using test::pixel_rgb;
+
+GlContext& gl() {
+  static GlContext context;
+  return context;
+}
+
+int to255(float c) { return static_cast<int>(std::lround(c * 255.0f)); }
+
+// A query on the tiny world: A below the block along a road, B above it through an avoid zone and a
+// speed limit.
+QueryScene tiny_query() {
+  QueryScene q;
+  q.subtitle = "query 1: task west -> east";
+  q.start = Vec2(1.2, 4.0);
+  q.goal = Vec2(10.8, 3.0);
+  q.start_label = "west";
+  q.goal_label = "east";
+  q.rules.push_back({"bottom_road", RuleKind::kOneWayRoad, Polygon{{{3, 0.8}, {9, 0.8}, {9, 2.2}, {3, 2.2}}}, Vec2(1, 0), 1.0});
+  q.rules.push_back({"quiet_corner", RuleKind::kAvoid, Polygon{{{5, 5.8}, {7.5, 5.8}, {7.5, 7.5}, {5, 7.5}}}, Vec2::Zero(), 1.0});
+  q.rules.push_back({"slow_gate", RuleKind::kSpeedLimit, Polygon{{{8.0, 2.6}, {9.2, 2.6}, {9.2, 5.0}, {8.0, 5.0}}}, Vec2::Zero(), 1.0});
+  q.a.points = {{1.2, 4.0}, {2.6, 4.0}, {2.6, 1.5}, {10.8, 1.5}, {10.8, 3.0}};
+  q.a.duration_s = 14.6;
+  q.b.points = {{1.2, 4.0}, {2.6, 4.0}, {2.6, 6.5}, {8.5, 6.5}, {8.5, 3.0}, {10.8, 3.0}};
+  q.b.duration_s = 12.9;
+  q.b.violated = {"quiet_corner", "slow_gate"};
+  return q;
+}
+
+struct Fixture {
+  World world = test::tiny_world();
+  test::ModelPtr model = test::model_from_xml(test::minimal_world_mjcf(world));
+};
+
+// points every `step` metres along a polyline
+std::vector<Vec2> samples(const std::vector<Vec2>& pts, double step) {
+  std::vector<Vec2> out;
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+    const double len = (pts[i + 1] - pts[i]).norm();
+    for (double s = 0; s < len; s += step) out.push_back(pts[i] + (pts[i + 1] - pts[i]) * (s / len));
+  }
+  out.push_back(pts.back());
+  return out;
+}
+
+// distance from p to a polyline [m]
+double distance_to(const std::vector<Vec2>& pts, const Vec2& p) {
+  double best = 1e300;
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+    const Vec2 d = pts[i + 1] - pts[i];
+    const double t = std::clamp((p - pts[i]).dot(d) / d.squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (pts[i] + t * d - p).norm());
+  }
+  return best;
+}
+
+TEST_CASE("query image: default size is 1280 x 720 and the map keeps its aspect ratio") {
+  Fixture f;
+  Renderer renderer(gl(), *f.model);
+  const QueryImage q = render_query_image(renderer, f.world, tiny_query());
+  CHECK(q.image.width == 1280);
+  CHECK(q.image.height == 720);
+  CHECK(q.map_rect.width == 1280 - query_panel_width(1280));
+  // metres per pixel are the same along x and y: the map's corners project 12 x 8 m apart
+  const auto lo = q.map.to_pixel(Vec2(0, 0)), hi = q.map.to_pixel(Vec2(12, 8));
+  REQUIRE(lo);
+  REQUIRE(hi);
+  CHECK((hi->x() - lo->x()) / 12.0 == Approx((lo->y() - hi->y()) / 8.0).epsilon(0.002));
+  test::dump_image(q.image, "tiny_query_1280");
+}
+
+TEST_CASE("query image: each path's colour is found at the pixels where its points project") {
+  Fixture f;
+  Renderer renderer(gl(), *f.model, RendererOptions{960, 540, 4, 150});
+  const QueryScene scene = tiny_query();
+  const QueryImage q = render_query_image(renderer, f.world, scene, QueryImageOptions{960, 540});
+  auto far_from_ends = [&](const Eigen::Vector2d& px) {
+    for (const Vec2& e : {scene.start, scene.goal}) {
+      if ((px - *q.map.to_pixel(e, layer::kMarker)).norm() < 45) return false;
+    }
+    return true;
+  };
+  int checked_a = 0, checked_b = 0;
+  for (const Vec2& p : samples(scene.b.points, 0.25)) {
+    const auto px = q.map.to_pixel(p, layer::kPath + 0.01);
+    REQUIRE(px);
+    if (!far_from_ends(*px)) continue;
+    INFO("B at (" << p.x() << ", " << p.y() << ") -> " << pixel_rgb(q.image, int(px->x()), int(px->y())));
+    CHECK(near_rgb(pixel_rgb(q.image, int(px->x()), int(px->y())), to255(palette::kPathB.r), to255(palette::kPathB.g),
+                   to255(palette::kPathB.b), 3));
+    ++checked_b;
+  }
+  for (const Vec2& p : samples(scene.a.points, 0.25)) {
+    const auto px = q.map.to_pixel(p, layer::kPath);
+    REQUIRE(px);
+    // A's centre lies under B where they share the way
+    if (!far_from_ends(*px) || distance_to(scene.b.points, p) < 4 * q.m_per_px) continue;
+    INFO("A at (" << p.x() << ", " << p.y() << ") -> " << pixel_rgb(q.image, int(px->x()), int(px->y())));
+    CHECK(near_rgb(pixel_rgb(q.image, int(px->x()), int(px->y())), to255(palette::kPathA.r), to255(palette::kPathA.g),
+                   to255(palette::kPathA.b), 3));
+    ++checked_a;
+  }
+  CHECK(checked_a > 30);
+  CHECK(checked_b > 30);
+
+  // where the paths share their first stretch, B's narrow band lies on A's wide one: B at the centre,
+  // A beside it
+  const auto shared = q.map.to_pixel(Vec2(2.1, 4.0), layer::kPath);
+  REQUIRE(shared);
+  CHECK(near_rgb(pixel_rgb(q.image, int(shared->x()), int(shared->y())), to255(palette::kPathB.r),
+                 to255(palette::kPathB.g), to255(palette::kPathB.b), 3));
+  CHECK(near_rgb(pixel_rgb(q.image, int(shared->x()), int(shared->y()) + 3), to255(palette::kPathA.r),
+                 to255(palette::kPathA.g), to255(palette::kPathA.b), 3));
+}
+
+TEST_CASE("query image: the rules a path violates are outlined in its colour, the others are not") {
+  Fixture f;
+  Renderer renderer(gl(), *f.model, RendererOptions{960, 540, 0, 150});
+  const QueryScene scene = tiny_query();
+  const QueryImage q = render_query_image(renderer, f.world, scene, QueryImageOptions{960, 540});
+  const Rgba b = palette::kPathB;
+  // on the avoid zone's left edge (x = 5) and on the speed limit's right edge (x = 9.2): B's colour
+  for (const Vec2& p : {Vec2(5.0, 6.2), Vec2(9.2, 4.0)}) {
+    const auto px = q.map.to_pixel(p, layer::kHighlight);
+    REQUIRE(px);
+    CHECK(near_rgb(pixel_rgb(q.image, int(px->x()), int(px->y())), to255(b.r), to255(b.g), to255(b.b), 3));
+  }
+  // on the road's edge (not violated): no path colour
+  const auto road_edge = q.map.to_pixel(Vec2(6.0, 2.2), layer::kOutline);
+  REQUIRE(road_edge);
+  const auto c = pixel_rgb(q.image, int(road_edge->x()), int(road_edge->y()));
+  CHECK_FALSE(near_rgb(c, to255(b.r), to255(b.g), to255(b.b), 40));
+  CHECK_FALSE(near_rgb(c, to255(palette::kPathA.r), to255(palette::kPathA.g), to255(palette::kPathA.b), 40));
+}
+
+TEST_CASE("query image: an unknown violated rule or a one-point path is an input error") {
+  Fixture f;
+  Renderer renderer(gl(), *f.model, RendererOptions{640, 360, 0, 100});
+  QueryScene scene = tiny_query();
+  scene.a.violated = {"no_such_rule"};
+  CHECK_THROWS_WITH(render_query_image(renderer, f.world, scene, QueryImageOptions{640, 360}),
+                    Catch::Contains("no_such_rule") && Catch::Contains("path A"));
+  scene = tiny_query();
+  scene.b.points = {Vec2(1, 1)};
+  CHECK_THROWS_AS(render_query_image(renderer, f.world, scene, QueryImageOptions{640, 360}), InputError);
+  CHECK_THROWS_AS(render_query_image(renderer, f.world, tiny_query(), QueryImageOptions{1920, 1080}),
+                  std::invalid_argument);
+}
+
+// The golden image: the tiny world's query at 640 x 360. Regenerate after an intended change of the
+// picture with APLNAV_UPDATE_GOLDEN=1 and look at it before committing.
+TEST_CASE("query image: the tiny world's query matches its golden image within a tolerance") {
+  Fixture f;
+  Renderer renderer(gl(), *f.model, RendererOptions{640, 360, 4, 100});
+  const QueryImage q = render_query_image(renderer, f.world, tiny_query(), QueryImageOptions{640, 360});
+  const std::string golden = std::string(APLNAV_SOURCE_DIR) + "/tests/render/golden/tiny_query.png";
+  const char* update = std::getenv("APLNAV_UPDATE_GOLDEN");
+  if (update && std::string(update) == "1") {
+    std::filesystem::create_directories(std::filesystem::path(golden).parent_path());
+    write_png(golden, q.image.width, q.image.height, 3, q.image.pixels);
+    WARN("golden image rewritten: " << golden);
+  }
+  const Image expected = read_image(golden);
+  REQUIRE(expected.width == q.image.width);
+  REQUIRE(expected.height == q.image.height);
+  REQUIRE(expected.channels == 3);
+  // tolerance: small differences anywhere (rasterisation, antialiasing), large ones in few pixels
+  double sum = 0;
+  int large = 0;
+  for (std::size_t i = 0; i < expected.pixels.size(); i += 3) {
+    int worst = 0;
+    for (int c = 0; c < 3; ++c) {
+      const int d = std::abs(int(expected.pixels[i + c]) - int(q.image.pixels[i + c]));
+      sum += d;
+      worst = std::max(worst, d);
+    }
+    large += worst > 48;
+  }
+  const double mean = sum / expected.pixels.size();
+  const double large_share = double(large) / (expected.width * expected.height);
+  INFO("mean absolute difference " << mean << ", share of pixels off by more than 48: " << large_share);
+  CHECK(mean < 1.5);
+  CHECK(large_share < 0.005);
+  test::dump_image(q.image, "tiny_query_640");
+}
+
+}  // namespace
+}  // namespace aplnav::render

@@ -9,5 +9,13 @@ target_compile_definitions(aplnav_test_main PUBLIC
 add_dependencies(aplnav_test_main aplnav)
 
 add_subdirectory(worlds)
+add_subdirectory(planner)
 add_subdirectory(app)
 add_subdirectory(render)
+
+# configuration stops with the Debian package to install when a dependency is missing
+add_test(NAME build/missing-dependency-names-its-debian-package
+  COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR} -B ${CMAKE_CURRENT_BINARY_DIR}/missing-dep
+          -DCMAKE_DISABLE_FIND_PACKAGE_mujoco=ON)
+set_tests_properties(build/missing-dependency-names-its-debian-package PROPERTIES
+  PASS_REGULAR_EXPRESSION "dependency 'mujoco' not found.*Debian package[\r\n\t ]+'libmujoco-dev'")

@@ -1,6 +1,7 @@
 # Google Benchmark: `make bench` builds and runs aplnav_bench. Not part of the default build.
 add_executable(aplnav_bench EXCLUDE_FROM_ALL
   bench_main.cc
+  render_bench.cc
   worlds_bench.cc)
-target_link_libraries(aplnav_bench PRIVATE aplnav_worlds benchmark::benchmark)
+target_link_libraries(aplnav_bench PRIVATE aplnav_worlds aplnav_render benchmark::benchmark)
 target_compile_definitions(aplnav_bench PRIVATE APLNAV_SHARED_DATA_DIR="${APLNAV_SHARED_DATA_DIR}")

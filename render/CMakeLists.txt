@@ -4,7 +4,9 @@ aplnav_library(aplnav_render
     gl_context.cc
     map_drawing.cc
     overlay.cc
+    planner_drawing.cc
     projection.cc
     query_image.cc
     renderer.cc
-  DEPS aplnav_worlds mujoco::mujoco PkgConfig::OSMESA)
+    spec_image.cc
+  DEPS aplnav_worlds aplnav_planner mujoco::mujoco PkgConfig::OSMESA)

@@ -22,7 +22,9 @@ namespace aplnav::render {
 struct RendererOptions {
   int max_width = 1280;   // largest image [px]: the size of MuJoCo's offscreen buffer
   int max_height = 720;
-  int samples = 4;        // multisampling of the offscreen buffer
+  // multisampling of the offscreen buffer: 4 smooths edges but costs 3-4x in software rendering (bench:
+  // about 160 ms instead of 55 ms for a 1280 x 720 query image on 2 idle cores, over 300 ms under load)
+  int samples = 0;
   int font_scale = 150;   // mjtFontScale: 50, 100, 150, 200, 250 or 300
 };
 

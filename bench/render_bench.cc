@@ -1,0 +1,95 @@
+// Speed of the query image (issue 6): a 1280 x 720 query image of the facility, PNG encoding included,
+// in at most 300 ms and at most 1.5x a bare mjr_render + mjr_readPixels of the same scene, both timed
+// in the same benchmark. The facility is the embedded one with its typical rule set; the two paths are
+// a task's optimal paths under the initial and the base weights.
+#include <chrono>
+#include <filesystem>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "planner/constraints.h"
+#include "planner/lattice_graph.h"
+#include "planner/rules.h"
+#include "planner/search.h"
+#include "render/planner_drawing.h"
+#include "render/query_image.h"
+#include "tests/render/render_test_util.h"
+
+namespace {
+
+using namespace aplnav;
+using Clock = std::chrono::steady_clock;
+
+struct FacilityQuery {
+  World world = load_world(default_world_dir());
+  test::ModelPtr model = test::model_from_xml(test::minimal_world_mjcf(world));
+  planner::LatticeGraph graph = planner::build_lattice_graph(world);
+  planner::RuleSet rules = planner::load_rules(default_world_dir() + "/rules/typical.yaml");
+  planner::ConstraintSet constraints = planner::build_constraints(graph, rules);
+  render::QueryScene scene;
+
+  FacilityQuery() {
+    // the first task's paths under the initial (A) and the base (B) weights
+    const planner::GraphTask& task = graph.tasks().front();
+    planner::SearchWorkspace ws;
+    const auto a = planner::shortest_path(graph, constraints, constraints.initial_weights(), task.source, task.target, ws);
+    const auto b = planner::shortest_path(graph, constraints, constraints.base_weights(), task.source, task.target, ws);
+    scene.rules = render::rule_drawings(rules);
+    scene.a = render::path_drawing(graph, constraints, *a, "A");
+    scene.b = render::path_drawing(graph, constraints, *b, "B");
+    scene.start = graph.position(task.source);
+    scene.goal = graph.position(task.target);
+    scene.start_label = world.areas[task.from_area].id;
+    scene.goal_label = world.areas[task.to_area].id;
+    scene.subtitle = "task " + task.name;
+  }
+};
+
+void BM_QueryImage1280VsBareRender(benchmark::State& state) {
+  static FacilityQuery f;
+  render::GlContext gl;
+  render::RendererOptions options;
+  options.samples = static_cast<int>(state.range(0));
+  render::Renderer renderer(gl, *f.model, options);
+  const std::string png = (std::filesystem::temp_directory_path() / "aplnav-bench-query.png").string();
+  std::vector<unsigned char> rgb(1280 * 720 * 3);
+  double query_s = 0, bare_s = 0, png_s = 0;
+  for (auto _ : state) {
+    // the query image: overlay, scene, panel text, read back, PNG
+    const auto t0 = Clock::now();
+    const render::QueryImage q = render::render_query_image(renderer, f.world, f.scene);
+    const auto tp = Clock::now();
+    write_png(png, q.image.width, q.image.height, 3, q.image.pixels);
+    const auto t1 = Clock::now();
+    png_s += std::chrono::duration<double>(t1 - tp).count();
+    // the same scene rendered bare and read back
+    renderer.render_bare(rgb.data());
+    const auto t2 = Clock::now();
+    const double dq = std::chrono::duration<double>(t1 - t0).count();
+    query_s += dq;
+    bare_s += std::chrono::duration<double>(t2 - t1).count();
+    state.SetIterationTime(dq);
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["query_ms"] = 1e3 * query_s / n;
+  state.counters["bare_ms"] = 1e3 * bare_s / n;
+  state.counters["png_ms"] = 1e3 * png_s / n;
+  state.counters["ratio"] = query_s / bare_s;
+  state.counters["geoms"] = renderer.scene_geoms();
+  std::filesystem::remove(png);
+}
+BENCHMARK(BM_QueryImage1280VsBareRender)->Arg(0)->Arg(4)->ArgName("samples")->UseManualTime()->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+// A renderer's start-up: mjr_makeContext of the facility (why commands keep one renderer alive).
+void BM_RendererStartup(benchmark::State& state) {
+  static FacilityQuery f;
+  render::GlContext gl;
+  for (auto _ : state) {
+    render::Renderer renderer(gl, *f.model);
+    benchmark::DoNotOptimize(renderer.max_width());
+  }
+}
+BENCHMARK(BM_RendererStartup)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+}  // namespace

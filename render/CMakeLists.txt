@@ -8,5 +8,7 @@ aplnav_library(aplnav_render
     projection.cc
     query_image.cc
     renderer.cc
+    run_frames.cc
     spec_image.cc
-  DEPS aplnav_worlds aplnav_planner mujoco::mujoco PkgConfig::OSMESA)
+    world_scene.cc
+  DEPS aplnav_worlds aplnav_planner aplnav_sim mujoco::mujoco PkgConfig::OSMESA)

@@ -1,0 +1,127 @@
+// Run frames on the tiny world: one frame per 1/fps of trajectory time plus the last pose, each a PNG
+// of the requested size showing the robot's marker where it is; bad trajectories are input errors.
+#include "render/run_frames.h"
+
+#include <filesystem>
+
+#include <catch2/catch.hpp>
+
+#include "render/world_scene.h"
+#include "tests/render/render_test_util.h"
+#include "tests/test_util.h"
+#include "worlds/input_error.h"
+
+namespace aplnav::render {
+namespace {
+
+using test::pixel_rgb;
+
+GlContext& gl() {
+  static GlContext context;
+  return context;
+}
+
+// 3.1 s eastwards at 1 m/s from the west area, sampled every 20 ms
+std::vector<sim::TrajectorySample> straight_run() {
+  std::vector<sim::TrajectorySample> traj;
+  for (int i = 0; i <= 155; ++i) {
+    sim::TrajectorySample s;
+    s.t_s = 0.02 * i;
+    s.x_m = 1.2 + s.t_s;
+    s.y_m = 4.0;
+    s.v_mps = 1.0;
+    traj.push_back(s);
+  }
+  return traj;
+}
+
+TEST_CASE("run frames: one sample per frame time, and the last one") {
+  const auto traj = straight_run();
+  const auto idx = frame_samples(traj, 5.0);
+  REQUIRE(idx.size() == 17);  // t = 0, 0.2, ..., 3.0, then 3.1
+  CHECK(idx.front() == 0);
+  CHECK(idx[1] == 10);
+  CHECK(idx[15] == 150);
+  CHECK(idx.back() == 155);
+  CHECK(frame_samples(traj, 0.0).empty());
+}
+
+TEST_CASE("run frames: PNGs of the robot moving along the trajectory") {
+  const World world = test::tiny_world();
+  ScratchDir dir("aplnav-render-test");
+  const WorldModel wm = build_world_model(world, dir.path());
+  sim::Simulation simulation(wm.scene.xml_path, wm.robot);
+  Renderer renderer(gl(), *wm.model, RendererOptions{480, 320, 0, 100});
+  test::TempDir out;
+
+  RunFramesInput input;
+  input.trajectory = straight_run();
+  input.robot_radius_m = wm.robot.footprint_radius_m;
+  input.planned = PathDrawing{"planned", {{1.2, 4.0}, {4.3, 4.0}}, 3.1, {}, palette::kPathA};
+  RunFramesOptions options;
+  options.width = 480;
+  options.height = 320;
+  options.fps = 5.0;
+  const RunFramesResult r = render_run_frames(renderer, simulation, world, input, options, out.path().string());
+  REQUIRE(r.frames.size() == 17);
+  for (const std::string& f : r.frames) CHECK(std::filesystem::exists(f));
+  if (!ffmpeg_available()) {
+    CHECK(r.mp4.empty());
+    CHECK_THAT(r.mp4_note, Catch::Contains("ffmpeg"));
+  }
+
+  // the marker's heading tick points east of the robot: dark pixels there in the last frame, not in the first
+  const Projection p = [&] {
+    renderer.begin(480, 320, Rgba{});
+    return renderer.draw_scene(PixelRect{0, 0, 480, 320}, whole_map_view(world), SceneStyle{}, Overlay{});
+  }();
+  auto dark_near = [&](const Image& im, const Vec2& q) {
+    const auto px = p.to_pixel(q, layer::kMarker);
+    int dark = 0;
+    for (int dy = -2; dy <= 2; ++dy)
+      for (int dx = -2; dx <= 2; ++dx) {
+        const auto c = pixel_rgb(im, int(px->x()) + dx, int(px->y()) + dy);
+        dark += c.r + c.g + c.b < 150;
+      }
+    return dark > 0;
+  };
+  const Image first = read_image(r.frames.front());
+  const Image last = read_image(r.frames.back());
+  CHECK(first.width == 480);
+  CHECK(first.height == 320);
+  const double reach = 1.4 * std::max(wm.robot.footprint_radius_m, 7.0 * top_down_metres_per_pixel(
+                                                                          PixelRect{0, 0, 480, 320}, whole_map_view(world)));
+  const Vec2 end(4.3, 4.0);
+  CHECK(dark_near(last, end + Vec2(reach, 0)));
+  CHECK_FALSE(dark_near(first, end + Vec2(reach, 0)));
+  test::dump_image(last, "run_last_frame");
+}
+
+TEST_CASE("run frames: an empty or time-reversed trajectory and a bad frame rate are input errors") {
+  const World world = test::tiny_world();
+  ScratchDir dir("aplnav-render-test");
+  const WorldModel wm = build_world_model(world, dir.path());
+  sim::Simulation simulation(wm.scene.xml_path, wm.robot);
+  Renderer renderer(gl(), *wm.model, RendererOptions{320, 240, 0, 100});
+  test::TempDir out;
+  RunFramesOptions options;
+  options.width = 320;
+  options.height = 240;
+  RunFramesInput input;
+  CHECK_THROWS_WITH(render_run_frames(renderer, simulation, world, input, options, out.path().string()),
+                    Catch::Contains("no samples"));
+  input.trajectory = straight_run();
+  std::swap(input.trajectory[3], input.trajectory[4]);
+  CHECK_THROWS_WITH(render_run_frames(renderer, simulation, world, input, options, out.path().string()),
+                    Catch::Contains("sample 5"));
+  input.trajectory = straight_run();
+  options.fps = 0;
+  CHECK_THROWS_AS(render_run_frames(renderer, simulation, world, input, options, out.path().string()), InputError);
+  options.fps = 5;
+  options.width = 321;
+  CHECK_THROWS_WITH(render_run_frames(renderer, simulation, world, input, options, out.path().string()),
+                    Catch::Contains("even"));
+}
+
+}  // namespace
+}  // namespace aplnav::render

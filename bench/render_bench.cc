@@ -1,7 +1,7 @@
 // Speed of the query image (issue 6): a 1280 x 720 query image of the facility, PNG encoding included,
 // in at most 300 ms and at most 1.5x a bare mjr_render + mjr_readPixels of the same scene, both timed
 // in the same benchmark. The facility is the embedded one with its typical rule set; the two paths are
-// a task's optimal paths under the initial and the base weights.
+// a task's optimal paths under the initial and the base weights; the model is sim's scene of it.
 #include <chrono>
 #include <filesystem>
 #include <vector>
@@ -14,7 +14,7 @@
 #include "planner/search.h"
 #include "render/planner_drawing.h"
 #include "render/query_image.h"
-#include "tests/render/render_test_util.h"
+#include "render/world_scene.h"
 
 namespace {
 
@@ -23,7 +23,9 @@ using Clock = std::chrono::steady_clock;
 
 struct FacilityQuery {
   World world = load_world(default_world_dir());
-  test::ModelPtr model = test::model_from_xml(test::minimal_world_mjcf(world));
+  render::ScratchDir dir{"aplnav-bench"};
+  render::WorldModel wm = render::build_world_model(world, dir.path());
+  const mjModel* model = wm.model.get();
   planner::LatticeGraph graph = planner::build_lattice_graph(world);
   planner::RuleSet rules = planner::load_rules(default_world_dir() + "/rules/typical.yaml");
   planner::ConstraintSet constraints = planner::build_constraints(graph, rules);

@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "render/world_scene.h"
 #include "tests/render/render_test_util.h"
 #include "worlds/input_error.h"
 
@@ -42,9 +43,12 @@ QueryScene tiny_query() {
   return q;
 }
 
+// the tiny world as sim's scene builder makes it, shared by the tests of this file
 struct Fixture {
   World world = test::tiny_world();
-  test::ModelPtr model = test::model_from_xml(test::minimal_world_mjcf(world));
+  ScratchDir dir{"aplnav-render-test"};
+  WorldModel wm = build_world_model(world, dir.path());
+  const mjModel* model = wm.model.get();
 };
 
 // points every `step` metres along a polyline
@@ -162,7 +166,7 @@ TEST_CASE("query image: an unknown violated rule or a one-point path is an input
                   std::invalid_argument);
 }
 
-// The golden image: the tiny world's query at 640 x 360. Regenerate after an intended change of the
+// The golden image: the tiny world's query at 640 x 360, on sim's scene of the tiny world. Regenerate after an intended change of the
 // picture with APLNAV_UPDATE_GOLDEN=1 and look at it before committing.
 TEST_CASE("query image: the tiny world's query matches its golden image within a tolerance") {
   Fixture f;

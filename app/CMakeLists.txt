@@ -2,6 +2,7 @@ add_executable(aplnav
   main.cc
   world_commands.cc
   plan_commands.cc
-  sim_commands.cc)
-target_link_libraries(aplnav PRIVATE aplnav_worlds aplnav_planner aplnav_sim CLI11::CLI11 nlohmann_json::nlohmann_json)
+  sim_commands.cc
+  render_commands.cc)
+target_link_libraries(aplnav PRIVATE aplnav_worlds aplnav_planner aplnav_sim aplnav_render CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(aplnav PRIVATE -Wall -Wextra)

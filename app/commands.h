@@ -14,5 +14,6 @@ using Action = std::function<int()>;
 void add_world_commands(CLI::App& app, Action& action);
 void add_plan_commands(CLI::App& app, Action& action);
 void add_sim_commands(CLI::App& app, Action& action);
+void add_render_commands(CLI::App& app, Action& action);
 
 }  // namespace aplnav::app

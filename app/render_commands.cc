@@ -1,0 +1,336 @@
+// `aplnav render map|query|spec|run`: offscreen pictures of worlds, queries, specifications and runs.
+// One OSMesa context and one renderer per command: their start-up costs most of a second.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "app/commands.h"
+#include "planner/constraints.h"
+#include "planner/lattice_graph.h"
+#include "planner/rules.h"
+#include "planner/search.h"
+#include "render/planner_drawing.h"
+#include "render/query_image.h"
+#include "render/run_frames.h"
+#include "render/spec_image.h"
+#include "render/world_scene.h"
+#include "sim/simulation.h"
+#include "worlds/input_error.h"
+#include "worlds/world.h"
+
+namespace aplnav::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Flags every render command has.
+struct PictureFlags {
+  std::string world;
+  std::string rules;  // "" = the world's rules.yaml or rules/typical.yaml; "none" = no rules
+  std::string robot;
+  std::string out;
+  int width = 1280;
+  int height = 720;
+};
+
+void add_picture_flags(CLI::App* cmd, PictureFlags& f, bool out_is_dir) {
+  cmd->add_option("--world", f.world, "World folder or world.yaml (default: the embedded facility)");
+  cmd->add_option("--rules", f.rules,
+                  "Rules YAML (default: the world's rules.yaml or rules/typical.yaml; 'none' for no rules)");
+  cmd->add_option("--robot", f.robot, "Robot URDF (default: models/diffdrive)");
+  cmd->add_option("-o,--out", f.out, out_is_dir ? "Output folder" : "Output PNG")->required();
+  cmd->add_option("--width", f.width, "Image width [px]")->capture_default_str();
+  cmd->add_option("--height", f.height, "Image height [px]")->capture_default_str();
+}
+
+// World, rules, graph, constraints, the world's model and a renderer for it.
+struct Setup {
+  World world;
+  std::string rules_path;
+  planner::RuleSet rules;
+  planner::LatticeGraph graph;
+  planner::ConstraintSet constraints;
+  std::unique_ptr<render::ScratchDir> scene_dir;
+  render::WorldModel model;
+  std::unique_ptr<render::GlContext> gl;
+  std::unique_ptr<render::Renderer> renderer;
+};
+
+std::unique_ptr<Setup> load_setup(const PictureFlags& f) {
+  if (f.width < 16 || f.height < 16 || f.width > 4096 || f.height > 4096) {
+    throw InputError("--width " + std::to_string(f.width) + " --height " + std::to_string(f.height) +
+                     ": image sides must be within 16..4096 pixels");
+  }
+  auto s = std::make_unique<Setup>();
+  s->world = load_world(f.world.empty() ? default_world_dir() : f.world);
+
+  // the rules: explicit, none, or the world's default
+  s->rules_path = f.rules == "none" ? "" : f.rules;
+  if (f.rules.empty()) {
+    for (const char* candidate : {"rules.yaml", "rules/typical.yaml"}) {
+      const fs::path p = fs::path(s->world.dir) / candidate;
+      if (fs::exists(p)) {
+        s->rules_path = p.string();
+        break;
+      }
+    }
+  }
+  if (!s->rules_path.empty()) s->rules = planner::load_rules(s->rules_path);
+  s->graph = planner::build_lattice_graph(s->world);
+  s->constraints = planner::build_constraints(s->graph, s->rules);
+
+  // the world's model through sim's scene builder, and one renderer for everything this command draws
+  s->scene_dir = std::make_unique<render::ScratchDir>("aplnav-render");
+  s->model = render::build_world_model(s->world, s->scene_dir->path(), f.robot);
+  s->gl = std::make_unique<render::GlContext>();
+  render::RendererOptions ro;
+  ro.max_width = f.width;
+  ro.max_height = f.height;
+  s->renderer = std::make_unique<render::Renderer>(*s->gl, *s->model.model, ro);
+  return s;
+}
+
+// An area id's graph vertex.
+int area_vertex(const Setup& s, const std::string& id, const char* flag) {
+  const int a = s.graph.find_area(id);
+  if (a < 0) {
+    std::string ids;
+    for (const auto& i : s.graph.area_ids()) ids += (ids.empty() ? "" : ", ") + i;
+    throw InputError(std::string(flag) + " " + id + ": world '" + s.world.name + "' has no area '" + id +
+                     "'; areas: " + ids);
+  }
+  const int v = s.graph.area_vertex(a);
+  if (v < 0) throw InputError(std::string(flag) + " " + id + ": area '" + id + "' has no graph vertex");
+  return v;
+}
+
+planner::Path optimal_path(const Setup& s, const std::vector<double>& w, int source, int target) {
+  planner::SearchWorkspace ws;
+  const auto p = planner::shortest_path(s.graph, s.constraints, w, source, target, ws);
+  APLNAV_DEMAND(p.has_value());  // the graph is strongly connected
+  return *p;
+}
+
+void write_image(const Image& image, const std::string& path) {
+  const fs::path parent = fs::path(path).parent_path();
+  if (!parent.empty()) fs::create_directories(parent);
+  write_png(path, image.width, image.height, image.channels, image.pixels);
+}
+
+std::string violations(const render::PathDrawing& p) {
+  std::string out;
+  for (const auto& id : p.violated) out += (out.empty() ? "" : ", ") + id;
+  return out.empty() ? "none" : out;
+}
+
+// ---- render map
+
+struct MapFlags {
+  PictureFlags pic;
+  std::string view = "top";
+  double azimuth_deg = 90, elevation_deg = -45, distance_m = 0;
+  bool shadows = false;
+};
+
+int run_map(const MapFlags& f) {
+  if (f.view != "top" && f.view != "perspective") {
+    throw InputError("--view " + f.view + ": expected top or perspective");
+  }
+  auto s = load_setup(f.pic);
+  render::Overlay overlay;
+  render::Renderer& r = *s->renderer;
+  const render::PixelRect full{0, 0, f.pic.width, f.pic.height};
+  r.begin(f.pic.width, f.pic.height, render::palette::kPanel);
+  if (f.view == "top") {
+    const render::TopDownView view = render::whole_map_view(s->world);
+    const double mpp = render::top_down_metres_per_pixel(full, view);
+    for (const auto& rule : render::rule_drawings(s->rules)) render::draw_rule(overlay, rule, mpp);
+    r.draw_scene(full, view, render::SceneStyle{}, overlay);
+  } else {
+    const Vec2 c = s->world.grid.origin() + 0.5 * Vec2(s->world.grid.width_m(), s->world.grid.height_m());
+    render::PerspectiveView view;
+    view.lookat = Eigen::Vector3d(c.x(), c.y(), 0);
+    view.distance_m = f.distance_m > 0 ? f.distance_m : 0.8 * std::hypot(s->world.grid.width_m(), s->world.grid.height_m());
+    view.azimuth_deg = f.azimuth_deg;
+    view.elevation_deg = f.elevation_deg;
+    render::SceneStyle style;
+    style.shading = render::Shading::kLit;
+    style.shadows = f.shadows;
+    style.skybox = true;
+    for (const auto& rule : render::rule_drawings(s->rules)) render::draw_rule(overlay, rule, 0.05);
+    r.draw_scene(full, view, style, overlay);
+  }
+  write_image(r.finish(), f.pic.out);
+  std::printf("map of %s (%s view, %zu rules) written to %s\n", s->world.name.c_str(), f.view.c_str(),
+              s->rules.rules.size(), f.pic.out.c_str());
+  return 0;
+}
+
+// ---- render query
+
+struct QueryFlags {
+  PictureFlags pic;
+  std::string from, to;
+  std::string a = "initial", b = "base";
+};
+
+int run_query(const QueryFlags& f) {
+  auto s = load_setup(f.pic);
+  const int source = area_vertex(*s, f.from, "--from");
+  const int target = area_vertex(*s, f.to, "--to");
+  render::QueryScene scene;
+  scene.rules = render::rule_drawings(s->rules);
+  scene.a = render::path_drawing(s->graph, s->constraints,
+                                 optimal_path(*s, planner::weights_from_spec(s->constraints, f.a), source, target), "A");
+  scene.b = render::path_drawing(s->graph, s->constraints,
+                                 optimal_path(*s, planner::weights_from_spec(s->constraints, f.b), source, target), "B");
+  scene.start = s->graph.position(source);
+  scene.goal = s->graph.position(target);
+  scene.start_label = f.from;
+  scene.goal_label = f.to;
+  scene.subtitle = "task " + f.from + " -> " + f.to + "; A: " + f.a + " weights, B: " + f.b + " weights";
+  const render::QueryImage q =
+      render::render_query_image(*s->renderer, s->world, scene, render::QueryImageOptions{f.pic.width, f.pic.height});
+  write_image(q.image, f.pic.out);
+  std::printf("query %s -> %s on %s\n", f.from.c_str(), f.to.c_str(), s->world.name.c_str());
+  std::printf("  A (%s): %.1f s, violates %s\n", f.a.c_str(), scene.a.duration_s, violations(scene.a).c_str());
+  std::printf("  B (%s): %.1f s, violates %s\n", f.b.c_str(), scene.b.duration_s, violations(scene.b).c_str());
+  std::printf("  image written to %s\n", f.pic.out.c_str());
+  return 0;
+}
+
+// ---- render spec
+
+struct SpecFlags {
+  PictureFlags pic;
+  std::string weights;  // the final weights; "" = the rules alone
+  std::string from, to;
+};
+
+int run_spec(const SpecFlags& f) {
+  auto s = load_setup(f.pic);
+  if (f.from.empty() != f.to.empty()) throw InputError("--from and --to go together: give both or neither");
+  render::SpecScene scene;
+  scene.title = "Specification of " + s->world.name + (s->rules_path.empty() ? " (no rules)" : ": " + s->rules_path);
+  scene.rules = render::rule_drawings(s->rules);
+  const std::vector<double> w0 = s->constraints.initial_weights();
+  std::vector<double> w1;
+  if (!f.weights.empty()) {
+    w1 = planner::weights_from_spec(s->constraints, f.weights);
+    scene.final_strengths = render::rule_strengths(s->constraints, static_cast<int>(s->rules.rules.size()), w0, w1,
+                                                   render::map_crossing_time_s(s->graph));
+    scene.right_caption = "final specification (" + f.weights + ")";
+  }
+  if (!f.from.empty()) {
+    const int source = area_vertex(*s, f.from, "--from");
+    const int target = area_vertex(*s, f.to, "--to");
+    scene.left_path = render::path_drawing(s->graph, s->constraints, optimal_path(*s, w0, source, target), "initial");
+    scene.left_path->color = render::palette::kPathA;
+    if (!w1.empty()) {
+      scene.right_path = render::path_drawing(s->graph, s->constraints, optimal_path(*s, w1, source, target), "final");
+      scene.right_path->color = render::palette::kPathA;
+    }
+  }
+  const render::SpecImage im =
+      render::render_spec_image(*s->renderer, s->world, scene, render::SpecImageOptions{f.pic.width, f.pic.height});
+  write_image(im.image, f.pic.out);
+  std::printf("specification of %s: %zu rules%s, written to %s\n", s->world.name.c_str(), s->rules.rules.size(),
+              w1.empty() ? "" : ", initial beside final", f.pic.out.c_str());
+  for (std::size_t i = 0; i < scene.final_strengths.size(); ++i) {
+    std::printf("  %-24s importance left %.2f\n", s->rules.rules[i].id.c_str(), scene.final_strengths[i]);
+  }
+  return 0;
+}
+
+// ---- render run
+
+struct RunFlags {
+  PictureFlags pic;
+  std::string traj;
+  double fps = 10;
+  std::string view = "map";
+  bool no_mp4 = false;
+  std::string title;
+};
+
+int run_run(const RunFlags& f) {
+  if (f.view != "map" && f.view != "chase") throw InputError("--view " + f.view + ": expected map or chase");
+  const auto trajectory = sim::read_trajectory_csv(f.traj);
+  auto s = load_setup(f.pic);
+  sim::Simulation simulation(s->model.scene.xml_path, s->model.robot);
+  render::RunFramesInput input;
+  input.trajectory = trajectory;
+  input.rules = render::rule_drawings(s->rules);
+  input.robot_radius_m = s->model.robot.footprint_radius_m;
+  input.title = f.title.empty() ? fs::path(f.traj).filename().string() : f.title;
+  render::RunFramesOptions options;
+  options.width = f.pic.width;
+  options.height = f.pic.height;
+  options.fps = f.fps;
+  options.view = f.view == "map" ? render::RunView::kMap : render::RunView::kChase;
+  options.mp4 = !f.no_mp4;
+  const render::RunFramesResult r =
+      render::render_run_frames(*s->renderer, simulation, s->world, input, options, f.pic.out);
+  std::printf("run %s: %zu frames (%.3g s of %zu samples at %g fps) in %s\n", f.traj.c_str(), r.frames.size(),
+              trajectory.back().t_s - trajectory.front().t_s, trajectory.size(), f.fps, f.pic.out.c_str());
+  if (!r.mp4.empty()) {
+    std::printf("  video %s\n", r.mp4.c_str());
+  } else {
+    std::printf("  no video: %s\n", r.mp4_note.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_render_commands(CLI::App& app, Action& action) {
+  CLI::App* render = app.add_subcommand("render", "Offscreen pictures (OSMesa, MuJoCo's renderer): maps, queries, "
+                                                  "specifications, runs");
+  render->require_subcommand(1);
+
+  // render map
+  auto map = std::make_shared<MapFlags>();
+  CLI::App* m = render->add_subcommand("map", "A world with its rules, top-down or in perspective");
+  add_picture_flags(m, map->pic, false);
+  m->add_option("--view", map->view, "top or perspective")->capture_default_str();
+  m->add_option("--azimuth", map->azimuth_deg, "Perspective: camera azimuth [deg]")->capture_default_str();
+  m->add_option("--elevation", map->elevation_deg, "Perspective: camera elevation [deg], negative from above")
+      ->capture_default_str();
+  m->add_option("--distance", map->distance_m, "Perspective: camera distance [m] (default: 0.8 x the map diagonal)");
+  m->add_flag("--shadows", map->shadows, "Perspective: shadows (slow in software rendering)");
+  m->callback([map, &action] { action = [map] { return run_map(*map); }; });
+
+  // render query
+  auto query = std::make_shared<QueryFlags>();
+  CLI::App* q = render->add_subcommand("query", "The query image (Fig. 5): two paths of a task, rules, violations");
+  add_picture_flags(q, query->pic, false);
+  q->add_option("--from", query->from, "Start area id")->required();
+  q->add_option("--to", query->to, "Goal area id")->required();
+  q->add_option("--a", query->a, "Weights of path A: initial, base or a weights JSON file")->capture_default_str();
+  q->add_option("--b", query->b, "Weights of path B: initial, base or a weights JSON file")->capture_default_str();
+  q->callback([query, &action] { action = [query] { return run_query(*query); }; });
+
+  // render spec
+  auto spec = std::make_shared<SpecFlags>();
+  CLI::App* sp = render->add_subcommand(
+      "spec", "The specification image (Figs. 1, 6): rules; with --weights initial beside final, faded rules");
+  add_picture_flags(sp, spec->pic, false);
+  sp->add_option("--weights", spec->weights, "Final weights: a weights JSON file (or initial, base)");
+  sp->add_option("--from", spec->from, "With --to: draw this task's path under each specification");
+  sp->add_option("--to", spec->to, "Goal area id of that task");
+  sp->callback([spec, &action] { action = [spec] { return run_spec(*spec); }; });
+
+  // render run
+  auto run = std::make_shared<RunFlags>();
+  CLI::App* r = render->add_subcommand("run", "PNG frames (and MP4 when ffmpeg is present) of a trajectory CSV");
+  add_picture_flags(r, run->pic, true);
+  r->add_option("--traj", run->traj, "Trajectory CSV from `aplnav sim run --out`")->required();
+  r->add_option("--fps", run->fps, "Frames per second of trajectory time")->capture_default_str();
+  r->add_option("--view", run->view, "map (top-down) or chase (perspective behind the robot)")->capture_default_str();
+  r->add_flag("--no-mp4", run->no_mp4, "Write the PNG frames only");
+  r->add_option("--title", run->title, "Text shown on every frame (default: the CSV's name)");
+  r->callback([run, &action] { action = [run] { return run_run(*run); }; });
+}
+
+}  // namespace aplnav::app

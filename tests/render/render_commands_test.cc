@@ -1,0 +1,72 @@
+// `aplnav render ...` end to end on the tiny world: the images and frames are written with the asked
+// size, bad input gives "aplnav: error:" and exit code 2. (Tests of app/render_commands.cc; they live
+// here with the other render tests.)
+#include <filesystem>
+
+#include <catch2/catch.hpp>
+
+#include "tests/test_util.h"
+#include "worlds/image_io.h"
+
+namespace aplnav::test {
+namespace {
+
+const std::string kTiny = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny";
+
+TEST_CASE("render commands: query, spec and map images of the tiny world have the requested size") {
+  TempDir dir;
+  const auto q = run(aplnav_binary() + " render query --world " + kTiny + " --from west --to east --width 640 --height 360 -o " +
+                     dir.file("q.png"));
+  INFO(q.output);
+  REQUIRE(q.exit_code == 0);
+  CHECK_THAT(q.output, Catch::Contains("A (initial)") && Catch::Contains("B (base)"));
+  const Image qi = read_image(dir.file("q.png"));
+  CHECK(qi.width == 640);
+  CHECK(qi.height == 360);
+
+  const auto s = run(aplnav_binary() + " render spec --world " + kTiny + " --weights base --from west --to east -o " +
+                     dir.file("spec.png"));
+  INFO(s.output);
+  REQUIRE(s.exit_code == 0);
+  CHECK_THAT(s.output, Catch::Contains("importance left 0.00"));
+  CHECK(read_image(dir.file("spec.png")).width == 1280);
+
+  const auto m = run(aplnav_binary() + " render map --world " + kTiny + " --view perspective --width 320 --height 240 -o " +
+                     dir.file("m.png"));
+  INFO(m.output);
+  REQUIRE(m.exit_code == 0);
+  CHECK(read_image(dir.file("m.png")).height == 240);
+}
+
+TEST_CASE("render commands: run frames from a trajectory written by sim run") {
+  TempDir dir;
+  const auto sim = run(aplnav_binary() + " sim run --world " + kTiny + " --from west --to north --out " + dir.file("t.csv"));
+  INFO(sim.output);
+  REQUIRE(sim.exit_code == 0);
+  const auto r = run(aplnav_binary() + " render run --world " + kTiny + " --traj " + dir.file("t.csv") +
+                     " --fps 2 --width 320 --height 240 -o " + dir.file("frames"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(std::filesystem::exists(dir.file("frames/frame_00000.png")));
+  CHECK(read_image(dir.file("frames/frame_00001.png")).width == 320);
+}
+
+TEST_CASE("render commands: bad input is an error with exit code 2") {
+  TempDir dir;
+  const auto area = run(aplnav_binary() + " render query --world " + kTiny + " --from west --to nowhere -o " + dir.file("q.png"));
+  CHECK(area.exit_code == 2);
+  CHECK_THAT(area.output, Catch::Contains("aplnav: error:") && Catch::Contains("nowhere"));
+  const auto size = run(aplnav_binary() + " render map --world " + kTiny + " --width 5 -o " + dir.file("m.png"));
+  CHECK(size.exit_code == 2);
+  CHECK_THAT(size.output, Catch::Contains("16..4096"));
+  dir.write("bad.csv", "t_s,x_m\n0,abc\n");
+  const auto traj = run(aplnav_binary() + " render run --world " + kTiny + " --traj " + dir.file("bad.csv") + " -o " +
+                        dir.file("f"));
+  CHECK(traj.exit_code == 2);
+  CHECK_THAT(traj.output, Catch::Contains("aplnav: error:"));
+  const auto view = run(aplnav_binary() + " render run --world " + kTiny + " --traj x.csv --view side -o " + dir.file("f"));
+  CHECK(view.exit_code == 2);
+}
+
+}  // namespace
+}  // namespace aplnav::test

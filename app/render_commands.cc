@@ -146,7 +146,9 @@ int run_map(const MapFlags& f) {
     const render::TopDownView view = render::whole_map_view(s->world);
     const double mpp = render::top_down_metres_per_pixel(full, view);
     for (const auto& rule : render::rule_drawings(s->rules)) render::draw_rule(overlay, rule, mpp);
-    r.draw_scene(full, view, render::SceneStyle{}, overlay);
+    render::SceneStyle style;
+    style.hide_dynamic = true;
+    r.draw_scene(full, view, style, overlay);
   } else {
     const Vec2 c = s->world.grid.origin() + 0.5 * Vec2(s->world.grid.width_m(), s->world.grid.height_m());
     render::PerspectiveView view;

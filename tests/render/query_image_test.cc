@@ -16,7 +16,9 @@ namespace {
 using test::near_rgb;
 using test::pixel_rgb;
 
+// one OpenGL context for the whole test program; MuJoCo warnings abort it
 GlContext& gl() {
+  test::install_mujoco_handlers();
   static GlContext context;
   return context;
 }
@@ -45,6 +47,7 @@ QueryScene tiny_query() {
 
 // the tiny world as sim's scene builder makes it, shared by the tests of this file
 struct Fixture {
+  GlContext& context = gl();
   World world = test::tiny_world();
   ScratchDir dir{"aplnav-render-test"};
   WorldModel wm = build_world_model(world, dir.path());

@@ -17,7 +17,9 @@ namespace {
 using test::near_rgb;
 using test::pixel_rgb;
 
+// one OpenGL context for the whole test program; MuJoCo warnings abort it
 GlContext& gl() {
+  test::install_mujoco_handlers();
   static GlContext context;
   return context;
 }

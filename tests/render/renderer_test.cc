@@ -128,6 +128,8 @@ TEST_CASE("renderer: top-down markers land within a pixel of their projection, a
     REQUIRE(blob);
     CHECK((*blob - *p).norm() < 1.0);
   }
+  // the scale the layout computes beforehand is the rendered one
+  CHECK(proj.metres_per_pixel(0.0) == Approx(top_down_metres_per_pixel(rect, whole_map(s.world))).epsilon(1e-4));
   // the whole map fits inside the viewport, within its margin
   const auto lo = proj.to_pixel(Vec2(0, 0), 0.0), hi = proj.to_pixel(Vec2(12, 8), 0.0);
   REQUIRE(lo);

@@ -3,6 +3,8 @@ add_executable(aplnav_bench EXCLUDE_FROM_ALL
   bench_main.cc
   worlds_bench.cc
   planner_bench.cc
-  sim_bench.cc)
-target_link_libraries(aplnav_bench PRIVATE aplnav_worlds aplnav_planner aplnav_sim Boost::headers benchmark::benchmark)
+  sim_bench.cc
+  render_bench.cc)
+target_link_libraries(aplnav_bench PRIVATE aplnav_worlds aplnav_planner aplnav_sim aplnav_render Boost::headers
+  benchmark::benchmark)
 target_compile_definitions(aplnav_bench PRIVATE APLNAV_SHARED_DATA_DIR="${APLNAV_SHARED_DATA_DIR}")

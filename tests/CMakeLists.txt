@@ -13,6 +13,7 @@ add_subdirectory(planner)
 add_subdirectory(app)
 add_subdirectory(models)
 add_subdirectory(sim)
+add_subdirectory(render)
 
 # configuration stops with the Debian package to install when a dependency is missing
 add_test(NAME build/missing-dependency-names-its-debian-package

@@ -13,7 +13,8 @@ add_executable(aplnav
   world_commands.cc
   plan_commands.cc
   sim_commands.cc
+  render_commands.cc
   serve_commands.cc)
-target_link_libraries(aplnav PRIVATE aplnav_worlds aplnav_planner aplnav_sim aplnav_study aplnav_study_server
-  CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(aplnav PRIVATE aplnav_worlds aplnav_planner aplnav_sim aplnav_render aplnav_study
+  aplnav_study_server CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(aplnav PRIVATE -Wall -Wextra)

@@ -1,7 +1,8 @@
-// Dijkstra on t(e) + w(e) with integer costs and (cost, edges, vertex) ordering.
+// Dijkstra on t(e) + w(e) with integer keys ordering by (cost, edges), and the cost preparation.
 #include "planner/search.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -24,15 +25,12 @@ void EdgeCosts::assign(const LatticeGraph& graph, const ConstraintSet& constrain
                                 std::to_string(graph.num_edges()));
   }
   w_.assign(w.begin(), w.end());
-  const std::size_t n = static_cast<std::size_t>(graph.num_edges());
-  edge_cost_.resize(n);
-  const bool any = constraints.size() > 0;
-  for (std::size_t e = 0; e < n; ++e) {
-    double c = graph.edges()[e].time_s;
-    if (any) {
-      for (const int k : constraints.constraints_of_edge(static_cast<int>(e))) c += w[static_cast<std::size_t>(k)];
-    }
-    edge_cost_[e] = c;
+  // c(e) = t(e) plus the weights of the constraints containing e, added in ascending constraint order
+  edge_cost_.assign(graph.edge_times().begin(), graph.edge_times().end());
+  double* const cost = edge_cost_.data();
+  for (int k = 0; k < constraints.size(); ++k) {
+    const double wk = w[static_cast<std::size_t>(k)];
+    for (const int e : constraints[k].edges) cost[e] += wk;
   }
   finish(graph);
 }
@@ -49,144 +47,200 @@ void EdgeCosts::assign_edge_weights(const LatticeGraph& graph, std::span<const d
 }
 
 void EdgeCosts::finish(const LatticeGraph& graph) {
-  // every cost must be finite and positive for Dijkstra
+  const std::size_t moves = edge_cost_.size() / 2;
+  const int n = graph.num_vertices();
+  best_edge_.resize(moves);
+  const double* const cost = edge_cost_.data();
+
+  // per move the cheaper parallel edge (the full-speed one on ties); every cost must be finite and
+  // positive for Dijkstra
   double max_cost = 0.0;
-  for (std::size_t e = 0; e < edge_cost_.size(); ++e) {
-    const double c = edge_cost_[e];
-    if (!(c > 0.0) || !std::isfinite(c)) {
+  bool valid = true;
+  for (std::size_t m = 0; m < moves; ++m) {
+    const double full = cost[2 * m], half = cost[2 * m + 1];
+    valid &= full > 0.0 && half > 0.0 && full <= std::numeric_limits<double>::max() &&
+             half <= std::numeric_limits<double>::max();
+    const bool use_half = half < full;
+    best_edge_[m] = static_cast<int>(2 * m) + (use_half ? 1 : 0);
+    max_cost = std::max(max_cost, use_half ? half : full);
+  }
+  if (!valid) {
+    for (std::size_t e = 0; e < edge_cost_.size(); ++e) {
+      const double c = cost[e];
+      if (c > 0.0 && std::isfinite(c)) continue;
       const Edge& edge = graph.edges()[e];
       throw std::invalid_argument("EdgeCosts: edge " + std::to_string(e) + " (" + std::to_string(edge.from) + "->" +
                                   std::to_string(edge.to) + ") gets cost " + std::to_string(c) +
                                   " <= 0 or not finite: the weights lie outside their bounds");
     }
-    max_cost = std::max(max_cost, c);
   }
 
-  // the cheaper parallel edge of each move
-  const std::size_t moves = edge_cost_.size() / 2;
-  best_half_.resize(moves);
-  for (std::size_t m = 0; m < moves; ++m) best_half_[m] = edge_cost_[2 * m + 1] < edge_cost_[2 * m] ? 1 : 0;
+  // key layout: cost quanta in the high bits, the edge count in the low hop_bits (a path has fewer
+  // edges than the graph has vertices); the quantum keeps any simple path's cost within the high bits
+  const auto vertices = static_cast<std::uint64_t>(std::max(1, n));
+  hop_bits_ = std::max(1, static_cast<int>(std::bit_width(vertices)));
+  const double cost_limit = std::ldexp(1.0, 62 - hop_bits_);
+  quantum_s_ = std::max(1e-9, max_cost * static_cast<double>(vertices) / cost_limit);
+  const double per_quantum = 1.0 / quantum_s_;
 
-  // quantum: 1 ns unless a path over every vertex could overflow 62 bits
-  const double limit = std::ldexp(1.0, 62);
-  const double vertices = std::max(1, graph.num_vertices());
-  quantum_s_ = std::max(1e-9, max_cost * vertices / limit);
-  move_cost_q_.resize(moves);
-  for (std::size_t m = 0; m < moves; ++m) {
-    const double c = edge_cost_[2 * m + best_half_[m]];
-    move_cost_q_[m] = std::max<std::int64_t>(1, std::llround(c / quantum_s_));
+  // the padded slot table of the search
+  int stride = 0;
+  for (int u = 0; u < n; ++u) stride = std::max(stride, graph.move_end(u) - graph.move_begin(u));
+  stride_ = stride;
+  slots_.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(stride));
+  slot_time_.resize(slots_.size());
+  const double* const times = graph.edge_times().data();
+  const int* const targets = graph.move_targets().data();
+  for (int u = 0; u < n; ++u) {
+    const int begin = graph.move_begin(u), end = graph.move_end(u);
+    Slot* const row = slots_.data() + static_cast<std::size_t>(u) * static_cast<std::size_t>(stride);
+    double* const row_time = slot_time_.data() + static_cast<std::size_t>(u) * static_cast<std::size_t>(stride);
+    for (int m = begin; m < end; ++m) {
+      // round to the nearest quantum (costs are positive), at least one
+      const int e = best_edge_[static_cast<std::size_t>(m)];
+      const auto q = static_cast<std::uint64_t>(cost[e] * per_quantum + 0.5);
+      row[m - begin] = {((q > 0 ? q : 1) << hop_bits_) + 1, targets[m], e};
+      row_time[m - begin] = times[e];
+    }
+    for (int j = end - begin; j < stride; ++j) {
+      row[j] = {1, n, -1};
+      row_time[j] = 0.0;
+    }
   }
 }
 
 void SearchWorkspace::reset(int num_vertices) {
   const std::size_t n = static_cast<std::size_t>(num_vertices);
-  if (dist_.size() != n) {
-    dist_.assign(n, 0);
-    hops_.assign(n, 0);
-    parent_.assign(n, -1);
-    time_.assign(n, 0.0);
-    stamp_.assign(n, 0);
-    done_.assign(n, 0);
-    epoch_ = 0;
+  if (key_.size() != n + 1) {
+    parent_.assign(n + 1, -1);
+    time_.assign(n + 1, 0.0);
+    heap_pos_.assign(n + 1, -1);
   }
-  if (++epoch_ == 0) {  // wrapped: clear the stamps
-    std::fill(stamp_.begin(), stamp_.end(), 0);
-    std::fill(done_.begin(), done_.end(), 0);
-    epoch_ = 1;
-  }
+  // one more entry: the sentinel vertex the padding slots point at, whose key 0 is never improved
+  key_.assign(n + 1, kUnreached);
+  key_[n] = 0;
   heap_.clear();
   settled_.clear();
 }
 
 namespace {
 
-// heap order: (cost, hops, vertex) ascending
-inline bool before(std::int64_t ca, int ha, int va, std::int64_t cb, int hb, int vb) {
-  if (ca != cb) return ca < cb;
-  if (ha != hb) return ha < hb;
-  return va < vb;
+using Item = SearchWorkspace::HeapItem;
+
+// heap entries, ordered by key: (cost, edges)
+inline Item make_item(std::uint64_t key, int vertex) { return Item{key, static_cast<std::uint64_t>(vertex)}; }
+inline std::uint64_t item_key(Item item) { return item.key; }
+inline int item_vertex(Item item) { return static_cast<int>(item.vertex); }
+// a < b as 0 or 1 without branches (the order of heap children is unpredictable)
+inline std::size_t less(Item a, Item b) {
+  return static_cast<std::size_t>(a.key < b.key);
 }
 
 }  // namespace
 
 void run_dijkstra(const LatticeGraph& graph, const EdgeCosts& costs, int source, int target, SearchWorkspace& ws) {
-  using Item = SearchWorkspace::HeapItem;
   ws.reset(graph.num_vertices());
-  const std::uint32_t epoch = ws.epoch_;
-  std::int64_t* dist = ws.dist_.data();
-  int* hops = ws.hops_.data();
-  int* parent = ws.parent_.data();
-  double* time = ws.time_.data();
-  std::uint32_t* stamp = ws.stamp_.data();
-  std::uint32_t* done = ws.done_.data();
-  const int* offsets = graph.move_offsets().data();
-  const int* targets = graph.move_targets().data();
-  const Edge* edges = graph.edges().data();
+  ws.hop_bits_ = costs.hop_bits();
+  std::uint64_t* const key = ws.key_.data();
+  int* const parent = ws.parent_.data();
+  double* const time = ws.time_.data();
+  const EdgeCosts::Slot* const slots = costs.slots().data();
+  const double* const slot_time = costs.slot_times().data();
+  const std::size_t stride = static_cast<std::size_t>(costs.stride());
+  std::vector<int>& settled = ws.settled_;
   std::vector<Item>& heap = ws.heap_;
+  int* const pos = ws.heap_pos_.data();
 
-  auto push = [&heap](Item item) {
-    // sift up
-    std::size_t i = heap.size();
-    heap.push_back(item);
+  // an indexed 4-ary min-heap with decrease-key: each queued vertex has one entry, pos[] finds it.
+  // Children are compared branch-free, and a pop moves the hole down to a leaf along the smallest
+  // children before placing the last item (bottom-up), saving a comparison and an unpredictable
+  // branch per level.
+  auto sift_up = [&heap, pos](std::size_t i, Item item) {
+    Item* const h = heap.data();
     while (i > 0) {
-      const std::size_t p = (i - 1) / 2;
-      if (!before(item.cost, item.hops, item.vertex, heap[p].cost, heap[p].hops, heap[p].vertex)) break;
-      heap[i] = heap[p];
+      const std::size_t p = (i - 1) >> 2;
+      if (!(item < h[p])) break;
+      h[i] = h[p];
+      pos[item_vertex(h[i])] = static_cast<int>(i);
       i = p;
     }
-    heap[i] = item;
+    h[i] = item;
+    pos[item_vertex(item)] = static_cast<int>(i);
   };
-  auto pop = [&heap]() {
+  auto push = [&](Item item, bool queued) {
+    if (queued) {
+      sift_up(static_cast<std::size_t>(pos[item_vertex(item)]), item);
+    } else {
+      heap.push_back(item);
+      sift_up(heap.size() - 1, item);
+    }
+  };
+  auto pop = [&]() {
     const Item top = heap.front();
     const Item last = heap.back();
     heap.pop_back();
     const std::size_t n = heap.size();
     if (n > 0) {
-      // sift down
+      Item* const h = heap.data();
       std::size_t i = 0;
       for (;;) {
-        std::size_t c = 2 * i + 1;
-        if (c >= n) break;
-        if (c + 1 < n && before(heap[c + 1].cost, heap[c + 1].hops, heap[c + 1].vertex, heap[c].cost, heap[c].hops,
-                                heap[c].vertex)) {
-          ++c;
-        }
-        if (!before(heap[c].cost, heap[c].hops, heap[c].vertex, last.cost, last.hops, last.vertex)) break;
-        heap[i] = heap[c];
-        i = c;
+        const std::size_t c = 4 * i + 1;
+        if (c + 4 > n) break;
+        const std::size_t b01 = c + less(h[c + 1], h[c]);
+        const std::size_t b23 = c + 2 + less(h[c + 3], h[c + 2]);
+        const std::size_t best = b01 ^ ((b01 ^ b23) & (std::size_t{0} - less(h[b23], h[b01])));
+        h[i] = h[best];
+        pos[item_vertex(h[i])] = static_cast<int>(i);
+        i = best;
       }
-      heap[i] = last;
+      // a node with fewer than four children
+      const std::size_t c = 4 * i + 1;
+      if (c < n) {
+        std::size_t best = c;
+        for (std::size_t j = c + 1; j < n; ++j) best = h[j] < h[best] ? j : best;
+        h[i] = h[best];
+        pos[item_vertex(h[i])] = static_cast<int>(i);
+        i = best;
+      }
+      sift_up(i, last);
     }
     return top;
   };
 
-  stamp[source] = epoch;
-  dist[source] = 0;
-  hops[source] = 0;
+  key[source] = 0;
   parent[source] = -1;
   time[source] = 0.0;
-  push({0, 0, source});
+  push(make_item(0, source), false);
   while (!heap.empty()) {
     const Item item = pop();
-    const int u = item.vertex;
-    if (done[u] == epoch) continue;
-    if (item.cost != dist[u] || item.hops != hops[u]) continue;  // stale entry
-    done[u] = epoch;
-    ws.settled_.push_back(u);
+    const int u = item_vertex(item);
+    const std::uint64_t key_u = item_key(item);
+    settled.push_back(u);
     if (u == target) break;
-    const int h = item.hops + 1;
-    for (int m = offsets[u], end = offsets[u + 1]; m < end; ++m) {
-      const int v = targets[m];
-      if (done[v] == epoch) continue;
-      const std::int64_t c = item.cost + costs.move_cost_q(m);
-      if (stamp[v] == epoch && !(c < dist[v] || (c == dist[v] && h < hops[v]))) continue;
-      stamp[v] = epoch;
-      dist[v] = c;
-      hops[v] = h;
-      const int e = costs.best_edge(m);
-      parent[v] = e;
-      time[v] = time[u] + edges[e].time_s;
-      push({c, h, v});
+
+    // relax the moves of u (settled vertices never improve: costs are positive); every vertex has
+    // `stride` slots, so the loop has a fixed length (unrolled for the 16- and 8-connected lattices)
+    const double time_u = time[u];
+    const EdgeCosts::Slot* const row = slots + static_cast<std::size_t>(u) * stride;
+    const double* const row_time = slot_time + static_cast<std::size_t>(u) * stride;
+    auto relax = [&](std::size_t j) {
+      const EdgeCosts::Slot& slot = row[j];
+      const std::uint64_t k = key_u + slot.key;
+      const std::uint64_t old = key[slot.target];
+      if (k >= old) return;
+      key[slot.target] = k;
+      parent[slot.target] = slot.edge;
+      time[slot.target] = time_u + row_time[j];
+      push(make_item(k, slot.target), old != SearchWorkspace::kUnreached);
+    };
+    if (stride == 16) {
+#pragma GCC unroll 16
+      for (std::size_t j = 0; j < 16; ++j) relax(j);
+    } else if (stride == 8) {
+#pragma GCC unroll 8
+      for (std::size_t j = 0; j < 8; ++j) relax(j);
+    } else {
+      for (std::size_t j = 0; j < stride; ++j) relax(j);
     }
   }
 }

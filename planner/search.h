@@ -3,13 +3,20 @@
 // immutable cost of every edge for one weight vector (shareable between threads), SearchWorkspace is
 // the mutable per-thread scratch memory (reuse one per thread: no allocation per query).
 //
-// Ties. The search compares paths by (cost, number of edges, fixed order): of two paths with equal
-// cost the one with fewer edges wins; of equal cost and length, the one found first in the fixed
-// order (vertices pop in ascending (cost, edges, vertex id), moves are relaxed in CSR order, the
-// full-speed edge wins over the half-speed one). Costs are compared as integers: each edge cost is
-// rounded to a multiple of a quantum (1 ns, coarser only when needed to keep path sums exact in 62
-// bits), so mathematically equal paths tie exactly whatever the order of summation. The path found is
-// optimal for the rounded costs; for the exact costs it is within (edges * quantum / 2) of optimal.
+// Ties. The search compares paths by (cost, number of edges): of two paths with equal cost the one
+// with fewer edges wins. Paths equal in both are decided by a fixed order: the deterministic order of
+// the search itself (moves relaxed in CSR order, i.e. by heading; the first-found of equally good
+// parents kept; the full-speed edge before the half-speed one; the heap's order among equal keys),
+// so the result is a function of the graph and the weights only, the same on every call, thread and
+// machine. Costs are compared as integers: each edge cost is rounded to a multiple of a quantum, so
+// mathematically equal paths tie exactly whatever the order of summation. The quantum is 1 ns unless
+// the largest edge cost times the vertex count would not fit the key's cost bits (62 minus the bits
+// of the edge count), then just coarse enough (about 1 us for the facility with penalties at u).
+// The path found is optimal for the rounded costs; for the exact costs it is within
+// (edges * quantum / 2) of optimal.
+//
+// Speed: one single-source search on the facility (3173 vertices, 84796 edges) takes about 0.17 ms
+// of CPU, preparing the costs of a new weight vector about 0.16 ms (bench/planner_bench.cc).
 #pragma once
 
 #include <cstdint>
@@ -39,22 +46,44 @@ class EdgeCosts {
 
   double edge_cost(int e) const { return edge_cost_[static_cast<std::size_t>(e)]; }  // [s]
   // The cheaper edge of move m (the full-speed one, 2m, on ties).
-  int best_edge(int m) const { return 2 * m + best_half_[static_cast<std::size_t>(m)]; }
+  int best_edge(int m) const { return best_edge_[static_cast<std::size_t>(m)]; }
   // Cost of the cheaper edge of move m [s].
   double move_cost(int m) const { return edge_cost_[static_cast<std::size_t>(best_edge(m))]; }
-  // Rounded cost of move m in quanta (> 0).
-  std::int64_t move_cost_q(int m) const { return move_cost_q_[static_cast<std::size_t>(m)]; }
+  // Rounded cost of move m in quanta (> 0), as the search compares it.
+  std::int64_t move_cost_q(int m) const {
+    const auto q = static_cast<std::int64_t>(move_cost(m) / quantum_s_ + 0.5);
+    return q > 0 ? q : 1;
+  }
+  int hop_bits() const { return hop_bits_; }
   double quantum_s() const { return quantum_s_; }
   int num_edges() const { return static_cast<int>(edge_cost_.size()); }
   const std::vector<double>& weights() const { return w_; }  // the w assigned ({} for edge weights)
+
+  // What the search reads (internal). Every vertex u owns `stride` slots from u * stride: its moves in
+  // CSR order, then padding that points at the sentinel vertex num_vertices (which never improves).
+  // A slot holds the key (rounded cost << hop_bits) + 1, so that adding keys adds costs and edge
+  // counts at once and comparing keys compares (cost, edges) lexicographically; the target vertex;
+  // the cheaper edge.
+  struct Slot {
+    std::uint64_t key;
+    int target;
+    int edge;
+  };
+  const std::vector<Slot>& slots() const { return slots_; }
+  // t(e) of each slot's edge [s].
+  const std::vector<double>& slot_times() const { return slot_time_; }
+  int stride() const { return stride_; }
 
  private:
   void finish(const LatticeGraph& graph);
 
   std::vector<double> w_;
   std::vector<double> edge_cost_;
-  std::vector<std::uint8_t> best_half_;
-  std::vector<std::int64_t> move_cost_q_;
+  std::vector<int> best_edge_;
+  std::vector<Slot> slots_;
+  std::vector<double> slot_time_;
+  int stride_ = 0;
+  int hop_bits_ = 1;
   double quantum_s_ = 1e-9;
 };
 
@@ -74,11 +103,14 @@ class SearchWorkspace {
  public:
   SearchWorkspace() = default;
 
-  // After shortest_path_tree(): whether v was reached, and its optimal cost, duration and edge count.
-  bool reached(int v) const { return stamp_[static_cast<std::size_t>(v)] == epoch_; }
+  // After a search: whether v was reached, and its cost, duration and edge count. These are final for
+  // the settled vertices (every vertex after shortest_path_tree(), the target after shortest_path()).
+  bool reached(int v) const { return key_[static_cast<std::size_t>(v)] != kUnreached; }
   double time_s(int v) const { return time_[static_cast<std::size_t>(v)]; }
-  std::int64_t cost_q(int v) const { return dist_[static_cast<std::size_t>(v)]; }
-  int hops(int v) const { return hops_[static_cast<std::size_t>(v)]; }
+  std::int64_t cost_q(int v) const { return static_cast<std::int64_t>(key_[static_cast<std::size_t>(v)] >> hop_bits_); }
+  int hops(int v) const {
+    return static_cast<int>(key_[static_cast<std::size_t>(v)] & ((std::uint64_t{1} << hop_bits_) - 1));
+  }
   // The edge through which v was reached, -1 for the source.
   int parent_edge(int v) const { return parent_[static_cast<std::size_t>(v)]; }
   // Vertices settled by the last search, in settling order.
@@ -87,24 +119,25 @@ class SearchWorkspace {
   // A cost buffer the convenience overloads use, so that they allocate nothing after the first call.
   EdgeCosts costs;
 
+  // An entry of the search's heap (internal), ordered by key alone.
+  struct HeapItem {
+    std::uint64_t key;
+    std::uint64_t vertex;
+    bool operator<(const HeapItem& o) const { return key < o.key; }
+  };
+
  private:
   friend void run_dijkstra(const LatticeGraph&, const EdgeCosts&, int, int, SearchWorkspace&);
-  struct HeapItem {
-    std::int64_t cost;
-    int hops;
-    int vertex;
-  };
   void reset(int num_vertices);
 
-  std::vector<std::int64_t> dist_;
-  std::vector<int> hops_;
+  static constexpr std::uint64_t kUnreached = ~std::uint64_t{0};
+  std::vector<std::uint64_t> key_;
   std::vector<int> parent_;
   std::vector<double> time_;
-  std::vector<std::uint32_t> stamp_;
-  std::vector<std::uint32_t> done_;
   std::vector<HeapItem> heap_;
+  std::vector<int> heap_pos_;  // index of each queued vertex in heap_
   std::vector<int> settled_;
-  std::uint32_t epoch_ = 0;
+  int hop_bits_ = 1;
 };
 
 // Dijkstra from source until target is settled (target -1: every vertex). Results in `workspace`.

@@ -1,4 +1,5 @@
 // Executing paths in MuJoCo: goals reached, timing, tracking accuracy, collisions and getting stuck.
+#include "tests/sim/mujoco_warnings_fail.h"  // first: it configures Catch2 for listeners
 #include "sim/simulation.h"
 
 #include <catch2/catch.hpp>
@@ -164,4 +165,41 @@ TEST_CASE("simulation: trajectory CSV round-trips and bad rows name their line")
   CHECK(back[2].path_index == 2);
   std::ofstream(dir + "/bad.csv") << "t_s,x_m\n0,1,2\n";
   REQUIRE_THROWS_WITH(read_trajectory_csv(dir + "/bad.csv"), Catch::Matchers::Contains("bad.csv:2"));
+}
+
+TEST_CASE("simulation: the same path on the same scene gives the same trajectory") {
+  Fixture f = build(std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny", models::default_robot_urdf(), "determinism");
+  Simulation a(f.scene.xml_path, f.robot);
+  Simulation b(f.scene.xml_path, f.robot);
+  const RunResult first = a.run(tiny_path(1.0));
+  const RunResult again = a.run(tiny_path(1.0));  // reset between runs
+  const RunResult other = b.run(tiny_path(1.0));  // another model instance
+  REQUIRE(first.trajectory.size() == again.trajectory.size());
+  REQUIRE(first.trajectory.size() == other.trajectory.size());
+  for (std::size_t i = 0; i < first.trajectory.size(); ++i) {
+    REQUIRE(first.trajectory[i].x_m == again.trajectory[i].x_m);
+    REQUIRE(first.trajectory[i].theta_rad == other.trajectory[i].theta_rad);
+  }
+  CHECK(first.summary.executed_time_s == other.summary.executed_time_s);
+}
+
+TEST_CASE("simulation: predefined contact pairs drive exactly as collision filtering by bits") {
+  const World world = load_world(std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny");
+  const auto robot = models::load_diffdrive_urdf(models::default_robot_urdf());
+  SceneOptions pairs, bits;
+  bits.predefined_pairs = false;
+  const SceneInfo a = write_scene(world, robot, pairs, scratch("pairs"));
+  const SceneInfo b = write_scene(world, robot, bits, scratch("bits"));
+  Simulation with_pairs(a.xml_path, robot), with_bits(b.xml_path, robot);
+  CHECK(with_pairs.model().npair == 3 + 7);
+  CHECK(with_bits.model().npair == 0);
+  // a clean run and a run into the block
+  for (const PlannedPath& path : {tiny_path(1.0), make_path({{2.0, 4.0}, {10.0, 4.0}}, {1.0})}) {
+    const RunResult p = with_pairs.run(path);
+    const RunResult q = with_bits.run(path);
+    CHECK(p.summary.outcome == q.summary.outcome);
+    CHECK(p.summary.collisions == q.summary.collisions);
+    CHECK(p.summary.executed_time_s == Approx(q.summary.executed_time_s).margin(1e-9));
+    CHECK(p.trajectory.back().x_m == Approx(q.trajectory.back().x_m).margin(1e-6));
+  }
 }

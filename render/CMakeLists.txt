@@ -1,0 +1,14 @@
+# aplnav_render: offscreen images through OSMesa and MuJoCo's renderer.
+aplnav_library(aplnav_render
+  SOURCES
+    gl_context.cc
+    map_drawing.cc
+    overlay.cc
+    planner_drawing.cc
+    projection.cc
+    query_image.cc
+    renderer.cc
+    run_frames.cc
+    spec_image.cc
+    world_scene.cc
+  DEPS aplnav_worlds aplnav_planner aplnav_sim mujoco::mujoco PkgConfig::OSMESA)

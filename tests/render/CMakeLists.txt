@@ -1,0 +1,8 @@
+aplnav_test(renderer_test.cc DEPS aplnav_render)
+aplnav_test(overlay_test.cc DEPS aplnav_render)
+aplnav_test(query_image_test.cc DEPS aplnav_render)
+aplnav_test(planner_drawing_test.cc DEPS aplnav_render)
+aplnav_test(spec_image_test.cc DEPS aplnav_render)
+aplnav_test(world_scene_test.cc DEPS aplnav_render)
+aplnav_test(run_frames_test.cc DEPS aplnav_render)
+aplnav_test(render_commands_test.cc DEPS aplnav_worlds)

@@ -3,6 +3,11 @@ aplnav_library(aplnav_study
   SOURCES study_db.cc study_flow.cc study_export.cc study_engines.cc
   DEPS aplnav_worlds aplnav_planner nlohmann_json::nlohmann_json PkgConfig::SQLITE3)
 
+# the study interface's query images on the OSMesa renderer
+aplnav_library(aplnav_study_render
+  SOURCES study_render.cc
+  DEPS aplnav_study aplnav_render)
+
 # the study interface's HTTP server
 aplnav_library(aplnav_study_server
   SOURCES study_server.cc

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/study_db.h"
+#include "planner/rules.h"
 
 namespace aplnav::study {
 
@@ -41,6 +42,18 @@ class InteractionEngine {
                                                   const std::string& rules_yaml,
                                                   const std::vector<QueryRecord>& queries,
                                                   const std::vector<AnswerRecord>& answers) = 0;
+};
+
+// Draws a query's image. Implemented on the OSMesa renderer (study_render.h).
+class QueryImageRenderer {
+ public:
+  virtual ~QueryImageRenderer() = default;
+  // Called once on the thread that will render, before the first image (e.g. to make a GL context).
+  virtual void prepare() {}
+  // The PNG of the query image: both paths (A and B with their points [m], durations and violated rule
+  // ids), the start and goal, every rule. Thread-safe.
+  virtual std::vector<std::uint8_t> render_png(const planner::RuleSet& rules, const nlohmann::json& query_info,
+                                               const std::string& subtitle) = 0;
 };
 
 // The planner behind the specification phase's preview: the initial-specification path of a few

@@ -28,18 +28,6 @@
 
 namespace aplnav::study {
 
-// Draws a query's image. Implemented on the OSMesa renderer (study_render.h).
-class QueryImageRenderer {
- public:
-  virtual ~QueryImageRenderer() = default;
-  // Called once on the thread that will render, before the first image (e.g. to make a GL context).
-  virtual void prepare() {}
-  // The PNG of the query image: both paths (A and B with their points [m], durations and violated rule
-  // ids), the start and goal, every rule. Thread-safe.
-  virtual std::vector<std::uint8_t> render_png(const planner::RuleSet& rules, const nlohmann::json& query_info,
-                                               const std::string& subtitle) = 0;
-};
-
 // How the sessions run (the study's settings, paper section 4.2.1).
 struct LearnerSettings {
   learning::PolicyOptions policy;  // minVertex by default

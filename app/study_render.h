@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "app/study_learner.h"
+#include "app/study_engine.h"
 #include "worlds/world.h"
 
 namespace aplnav::study {

@@ -484,8 +484,8 @@ async function preview() {
       const i = app.world.preview_tasks.indexOf(t.task);
       el('polyline', { class: 'preview-path', points: pointsAttr(t.points),
         stroke: PREVIEW_COLOURS[i % PREVIEW_COLOURS.length] }, layer);
-      lines.push(`${t.task.replace('->', ' → ')}: ${t.time_s.toFixed(1)} s` +
-        (t.violated.length ? ` (breaks ${t.violated.join(', ')})` : ''));
+      lines.push(`${t.task.replace('->', ' → ')}: ${t.time_s.toFixed(1)} s (${t.base_time_s.toFixed(1)} s without rules)` +
+        (t.violated.length ? `, breaks ${t.violated.join(', ')}` : ''));
     });
     status.textContent = lines.join(' · ');
   } catch (e) {

@@ -284,7 +284,7 @@ std::string build_mjcf(const World& world, const DiffDriveRobot& robot, const Sc
   for (std::size_t i = 0; i < rects.size(); ++i) {
     const CellRect& r = rects[i];
     const bool wall = r.ix0 == 0 || r.iy0 == 0 || r.ix1 == g.width() - 1 || r.iy1 == g.height() - 1;
-    const double h = wall ? options.wall_height_m : options.obstacle_height_m;
+    const double h = wall && options.wall_height_m > 0 ? options.wall_height_m : options.obstacle_height_m;
     const Vec2 a = g.origin() + Vec2(r.ix0 * res, r.iy0 * res);
     const Vec2 b = g.origin() + Vec2((r.ix1 + 1) * res, (r.iy1 + 1) * res);
     x.world << "    <geom name=\"obstacle_" << i << "\" type=\"box\" pos=\"" << num(0.5 * (a.x() + b.x())) << " "

@@ -39,7 +39,8 @@ inline constexpr int kObstacleBit = 2;
 struct SceneOptions {
   double timestep_s = 0.005;         // 200 Hz; the contact time constant is 0.02 s
   double obstacle_height_m = 1.2;    // obstacles are extruded to this height [m]
-  double wall_height_m = 2.5;        // obstacle rectangles touching the map's border: the outer walls [m]
+  // Obstacle rectangles touching the map's border (the outer walls) [m]; 0: the obstacle height.
+  double wall_height_m = 0.0;
   bool area_geoms = true;            // the world's areas as translucent floor patches
   bool props = true;                 // world.yaml props
   std::vector<Overlay> overlays;     // rules and other polygons

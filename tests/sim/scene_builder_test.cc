@@ -35,6 +35,7 @@ TEST_CASE("scene builder: the tiny world compiles with floor, merged obstacles, 
   const auto robot = models::load_diffdrive_urdf(models::default_robot_urdf());
   SceneOptions opt;
   opt.obstacle_height_m = 1.5;
+  opt.wall_height_m = 2.5;
   Overlay triangle;
   triangle.name = "tri";
   triangle.polygon.points = {{1, 1}, {3, 1}, {2, 3}};

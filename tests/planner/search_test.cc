@@ -301,17 +301,22 @@ TEST_CASE("dijkstra: a path to itself has no edges and weights making a cost non
                     std::invalid_argument);
 }
 
-TEST_CASE("dijkstra: the shortest-path tree gives every vertex its optimal duration") {
+TEST_CASE("dijkstra: the shortest-path tree gives every vertex the path, duration and edge count of a single query") {
   const Fixture f = tiny();
   const EdgeCosts costs(f.graph, f.constraints, f.constraints.initial_weights());
   SearchWorkspace tree, single;
   shortest_path_tree(f.graph, costs, 0, tree);
   REQUIRE(static_cast<int>(tree.settled().size()) == f.graph.num_vertices());
-  for (int v = 0; v < f.graph.num_vertices(); v += 5) {
+  for (int v = 0; v < f.graph.num_vertices(); ++v) {
     const auto p = shortest_path(f.graph, f.constraints, costs, 0, v, single);
     REQUIRE(tree.reached(v));
     REQUIRE(tree.time_s(v) == Approx(p->time_s).epsilon(1e-12));
     REQUIRE(tree.hops(v) == static_cast<int>(p->edges.size()));
+    // the tree's path is the one the single query returns, edge for edge (learners cache trees)
+    std::vector<int> edges;
+    for (int x = v; tree.parent_edge(x) >= 0; x = f.graph.edge(tree.parent_edge(x)).from) edges.push_back(tree.parent_edge(x));
+    std::reverse(edges.begin(), edges.end());
+    REQUIRE(edges == p->edges);
   }
 }
 
@@ -333,4 +338,24 @@ TEST_CASE("waypoints: the path's points with the planned speed of each segment")
     for (const int e : p->edges) half = half || f.graph.edge(e).speed == Speed::kHalf;
   }
   REQUIRE(half);
+}
+
+TEST_CASE("dijkstra: on the facility the tree's paths equal single queries under random weights") {
+  const World world = load_world(default_world_dir());
+  const LatticeGraph g = build_lattice_graph(world, {});
+  const ConstraintSet set = build_constraints(g, load_rules(facility_rules("large")));
+  std::mt19937_64 rng(11);
+  SearchWorkspace tree, single;
+  for (int trial = 0; trial < 2; ++trial) {
+    const EdgeCosts costs(g, set, random_weights(set, rng));
+    const int source = trial * 1571;
+    shortest_path_tree(g, costs, source, tree);
+    for (int v = 0; v < g.num_vertices(); v += 37) {
+      const auto p = shortest_path(g, set, costs, source, v, single);
+      std::vector<int> edges;
+      for (int x = v; tree.parent_edge(x) >= 0; x = g.edge(tree.parent_edge(x)).from) edges.push_back(tree.parent_edge(x));
+      std::reverse(edges.begin(), edges.end());
+      REQUIRE(edges == p->edges);
+    }
+  }
 }

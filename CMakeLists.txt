@@ -22,6 +22,7 @@ enable_testing()
 # one library per top-level folder, linked in one direction:
 # worlds -> planner -> learning; worlds, models -> sim -> render; everything -> app
 add_subdirectory(worlds)
+add_subdirectory(learning)
 add_subdirectory(app)
 add_subdirectory(tests)
 add_subdirectory(bench)

@@ -7,3 +7,4 @@ target_compile_definitions(aplnav_test_main PUBLIC
   APLNAV_BINARY="$<TARGET_FILE:aplnav>")
 
 add_subdirectory(worlds)
+add_subdirectory(learning)

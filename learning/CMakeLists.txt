@@ -1,4 +1,13 @@
+# The learner (paper sections 3.3-3.5, 4.2.3): feasible space, policies, sessions, users, logs, study.
+# No MuJoCo or OpenGL here.
+find_package(Threads REQUIRED)
 aplnav_library(aplnav_learning
   SOURCES
     feasible_space.cc
-  DEPS aplnav_worlds GLPK::GLPK Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers)
+    problem.cc
+    policy.cc
+    query_selection.cc
+    session.cc
+    users.cc
+    session_log.cc
+  DEPS aplnav_worlds GLPK::GLPK Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers Threads::Threads)

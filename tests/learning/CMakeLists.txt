@@ -1,3 +1,5 @@
 # Tests of learning/: one file per source file.
 set(here ${CMAKE_CURRENT_SOURCE_DIR})
 aplnav_test(${here}/feasible_space_test.cc DEPS aplnav_learning)
+aplnav_test(${here}/policy_test.cc DEPS aplnav_learning)
+aplnav_test(${here}/session_test.cc DEPS aplnav_learning)

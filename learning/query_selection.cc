@@ -1,0 +1,135 @@
+// Algorithm 3, in parallel over tasks (see query_selection.h).
+#include "learning/query_selection.h"
+
+#include <algorithm>
+#include <exception>
+#include <thread>
+
+#include "learning/random.h"
+
+namespace aplnav::learning {
+namespace {
+
+// The outcome of the policy for one task.
+struct TaskResult {
+  std::vector<Candidate> candidates;
+  PolicyStats stats;
+};
+
+TaskResult evaluate_task(const Problem& problem, FeasibleSpace& space, LpCache& cache, const TaskState& state,
+                         int task, const PolicyOptions& policy, std::uint64_t iteration_seed) {
+  TaskResult r;
+  TaskView view;
+  for (const PathInfo& p : state.shown) view.shown.push_back(&p);
+  view.best = &state.best_weight;
+  const PathFn path_of = [&problem, task](const Eigen::VectorXd& w) { return problem.optimal_path(task, w); };
+  r.candidates = propose(policy, space, cache, view, path_of, derive_seed(iteration_seed, static_cast<std::uint64_t>(task)),
+                         &r.stats);
+  return r;
+}
+
+// The policy's candidates for every task in `list`, in list order, on `jobs` threads. Worker 0 is the
+// calling thread with `space`; the others build their own copy of F (GLPK objects stay per thread).
+std::vector<TaskResult> evaluate_tasks(const Problem& problem, FeasibleSpace& space, const std::vector<TaskState>& tasks,
+                                       const std::vector<int>& list, const SelectionOptions& options,
+                                       std::uint64_t iteration_seed) {
+  std::vector<TaskResult> results(list.size());
+  const int jobs = std::max(1, std::min<int>(options.jobs, static_cast<int>(list.size())));
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(jobs));
+
+  auto work = [&](int worker, FeasibleSpace& f) {
+    LpCache cache;
+    for (std::size_t j = static_cast<std::size_t>(worker); j < list.size(); j += static_cast<std::size_t>(jobs)) {
+      const int task = list[j];
+      results[j] = evaluate_task(problem, f, cache, tasks[static_cast<std::size_t>(task)], task, options.policy,
+                                 iteration_seed);
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int worker = 1; worker < jobs; ++worker) {
+    threads.emplace_back([&, worker] {
+      try {
+        {
+          FeasibleSpace local(space.lower(), space.upper(), space.rows());
+          work(worker, local);
+        }
+        release_thread_lp_memory();
+      } catch (...) {
+        errors[static_cast<std::size_t>(worker)] = std::current_exception();
+      }
+    });
+  }
+  try {
+    work(0, space);
+  } catch (...) {
+    errors[0] = std::current_exception();
+  }
+  for (std::thread& t : threads) t.join();
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+  return results;
+}
+
+// The best (task, candidate) of `list` by time saving, first in order on ties.
+std::optional<QueryChoice> best_of(const std::vector<TaskState>& tasks, const std::vector<int>& list,
+                                   std::vector<TaskResult>& results) {
+  std::optional<QueryChoice> choice;
+  PolicyStats total;
+  for (std::size_t j = 0; j < list.size(); ++j) {
+    total.lp_solves += results[j].stats.lp_solves;
+    total.path_searches += results[j].stats.path_searches;
+    total.vertices_expanded += results[j].stats.vertices_expanded;
+    const TaskState& state = tasks[static_cast<std::size_t>(list[j])];
+    for (Candidate& c : results[j].candidates) {
+      const double saving = state.best.time_s - c.path.time_s;
+      if (choice && !(saving > choice->time_saving_s)) continue;
+      if (!choice) choice.emplace();
+      choice->task = list[j];
+      choice->time_saving_s = saving;
+      choice->alternative = std::move(c);
+    }
+  }
+  if (choice) choice->stats = total;
+  return choice;
+}
+
+}  // namespace
+
+std::optional<QueryChoice> select_query(const Problem& problem, FeasibleSpace& space,
+                                        const std::vector<TaskState>& tasks, const SelectionOptions& options,
+                                        std::mt19937_64& rng, std::uint64_t iteration_seed) {
+  const int n = static_cast<int>(tasks.size());
+  if (n == 0 || space.dim() == 0) return std::nullopt;
+
+  // L: a random subset of the tasks, or all of them
+  std::vector<int> list;
+  const bool sampling = options.sample > 0 && options.sample < n;
+  if (sampling) {
+    list = sample_indices(rng, n, options.sample);
+  } else {
+    for (int i = 0; i < n; ++i) list.push_back(i);
+  }
+  std::vector<TaskResult> results = evaluate_tasks(problem, space, tasks, list, options, iteration_seed);
+  std::optional<QueryChoice> choice = best_of(tasks, list, results);
+  if (choice) {
+    choice->evaluated = list;
+    return choice;
+  }
+  if (!sampling) return std::nullopt;
+
+  // nothing in L': search the other tasks before calling the session converged
+  std::vector<int> rest;
+  for (int i = 0; i < n; ++i) {
+    if (!std::binary_search(list.begin(), list.end(), i)) rest.push_back(i);
+  }
+  results = evaluate_tasks(problem, space, tasks, rest, options, iteration_seed);
+  choice = best_of(tasks, rest, results);
+  if (choice) {
+    choice->evaluated = list;
+    choice->widened = true;
+  }
+  return choice;
+}
+
+}  // namespace aplnav::learning

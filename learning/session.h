@@ -1,0 +1,107 @@
+// A learning session (paper sections 3.4, 3.5, 4.2.3): the mutable state of learning one user's
+// specification over all tasks of a problem. Each iteration selects a query by Algorithm 3, the user
+// answers, the answer's half-space (eq. 2) joins the shared feasible space F, and the task's best path
+// is updated. Learning is passive across tasks: the other tasks see the smaller F, but their best
+// paths stay the ones approved (or initial) until they are asked.
+//
+// Inconsistent feedback. An answer whose half-space would leave F empty (possible with noisy or human
+// users, and when a task's best weight has left F through passive learning) is kept as an answer
+// (counted, and the chosen path still becomes or stays the best one), but its half-space is set aside:
+// F stays as it was, so learning goes on. The shown path is still recorded, so it is not asked again.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "learning/feasible_space.h"
+#include "learning/problem.h"
+#include "learning/query_selection.h"
+
+namespace aplnav::learning {
+
+struct SessionOptions {
+  PolicyOptions policy;
+  int iterations = 20;  // the query budget
+  int sample = 5;       // |L'| of Algorithm 3; <= 0: all tasks
+  std::uint64_t seed = 1;
+  int jobs = 1;         // threads for Algorithm 3
+};
+
+// The user's answer: keep the current best path or take the alternative.
+enum class Choice { kBest, kAlternative };
+const char* to_string(Choice c);  // "best" | "alternative"
+
+// One query: a task with its current best path and an alternative.
+struct Query {
+  int iteration = 0;  // 0-based
+  int task = -1;
+  PathInfo best;
+  PathInfo alternative;
+  Vertex alternative_weight;
+  double time_saving_s = 0.0;
+  std::vector<int> evaluated;
+  bool widened = false;
+  PolicyStats stats;
+};
+
+// What an answer did.
+struct AnswerOutcome {
+  HalfSpace halfspace;        // eq. 2 for the answer
+  bool inconsistent = false;  // it would have emptied F and was set aside
+  bool accepted = false;      // the alternative was chosen
+};
+
+class Session {
+ public:
+  // Computes w^0 and every task's P^0 (section 3.4).
+  Session(const Problem& problem, SessionOptions options);
+
+  const Problem& problem() const { return problem_; }
+  const SessionOptions& options() const { return options_; }
+  const FeasibleSpace& space() const { return space_; }
+  const std::vector<TaskState>& tasks() const { return tasks_; }
+  const Eigen::VectorXd& initial_weights() const { return w0_; }
+
+  int iteration() const { return answered_; }  // queries answered so far
+  bool converged() const { return converged_; }
+  bool done() const { return converged_ || answered_ >= options_.iterations; }
+
+  // Selects the next query (Algorithm 3), or returns nullopt and marks the session converged when no
+  // task has a new alternative. A query must be answered before the next one is asked.
+  // @pre !done() and no query pending.
+  std::optional<Query> next_query();
+  // Applies the answer to the pending query.
+  // @pre a query is pending.
+  AnswerOutcome answer(Choice choice);
+
+  // w_final = argmax 1.w over F (section 4.2.3).
+  Eigen::VectorXd final_weights();
+
+  int accepted() const { return accepted_; }
+  int inconsistent() const { return static_cast<int>(set_aside_.size()); }
+  const std::vector<HalfSpace>& set_aside() const { return set_aside_; }
+  // Share of iterations whose alternative was chosen (alpha_all), and share of the tasks asked at
+  // least once whose alternative was chosen at least once (alpha_tasks); 0 before any answer.
+  double alpha_all() const;
+  double alpha_tasks() const;
+
+ private:
+  const Problem& problem_;
+  SessionOptions options_;
+  FeasibleSpace space_;
+  Eigen::VectorXd w0_;
+  std::vector<TaskState> tasks_;
+  std::mt19937_64 rng_;
+  std::optional<Query> pending_;
+  int answered_ = 0;
+  int accepted_ = 0;
+  bool converged_ = false;
+  std::vector<HalfSpace> set_aside_;
+};
+
+// The optimal paths of all tasks of a problem for w, on `jobs` threads, in task order.
+std::vector<PathInfo> all_optimal_paths(const Problem& problem, const Eigen::VectorXd& w, int jobs);
+
+}  // namespace aplnav::learning

@@ -1,0 +1,320 @@
+// The JSON Lines session log and the session runner (see session_log.h).
+#include "learning/session_log.h"
+
+#include <unistd.h>
+
+#include <cinttypes>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "worlds/input_error.h"
+
+namespace aplnav::learning {
+namespace {
+
+using nlohmann::json;
+
+json vector_json(const Eigen::VectorXd& v) {
+  json a = json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
+  return a;
+}
+
+std::string hex(std::uint64_t h) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016" PRIx64, h);
+  return buf;
+}
+
+json path_json(const Problem& problem, const PathInfo& p) {
+  json roads = json::array();
+  for (int k = 0; k < problem.dim() && k < static_cast<int>(p.phi.size()); ++k) {
+    const ConstraintInfo& c = problem.constraints()[static_cast<std::size_t>(k)];
+    if (c.penalty || p.phi[static_cast<std::size_t>(k)] <= 0) continue;
+    if (std::find(roads.begin(), roads.end(), c.rule_id) == roads.end()) roads.push_back(c.rule_id);
+  }
+  return {{"time_s", p.time_s},
+          {"phi", p.phi},
+          {"violated", problem.violated_rules(p)},
+          {"violated_constraints", problem.violated_constraints(p)},
+          {"roads", roads},
+          {"edges", p.edges},
+          {"vertices", p.vertices},
+          {"hash", hex(p.hash)}};
+}
+
+json query_record(const Problem& problem, const Query& q) {
+  json alt = path_json(problem, q.alternative);
+  alt["weight"] = vector_json(q.alternative_weight.w);
+  return {{"type", "query"},
+          {"iteration", q.iteration},
+          {"task", problem.task_name(q.task)},
+          {"task_index", q.task},
+          {"evaluated", q.evaluated},
+          {"widened", q.widened},
+          {"time_saving_s", q.time_saving_s},
+          {"best", path_json(problem, q.best)},
+          {"alternative", alt},
+          {"stats", {{"lp_solves", q.stats.lp_solves}, {"path_searches", q.stats.path_searches},
+                     {"vertices_expanded", q.stats.vertices_expanded}}}};
+}
+
+json answer_record(const Problem& problem, const Query& q, Choice c, const AnswerOutcome& o) {
+  return {{"type", "answer"},
+          {"iteration", q.iteration},
+          {"task", problem.task_name(q.task)},
+          {"choice", to_string(c)},
+          {"accepted", o.accepted},
+          {"inconsistent", o.inconsistent},
+          {"halfspace", {{"a", vector_json(o.halfspace.a)}, {"b", o.halfspace.b}}}};
+}
+
+// The first top-level key in which two records differ, for messages.
+std::string first_difference(const json& logged, const json& now) {
+  for (auto it = now.begin(); it != now.end(); ++it) {
+    if (!logged.contains(it.key())) return "'" + it.key() + "' is missing in the log";
+    if (logged[it.key()] != it.value()) return "'" + it.key() + "' differs";
+  }
+  for (auto it = logged.begin(); it != logged.end(); ++it) {
+    if (!now.contains(it.key())) return "the log has an extra '" + it.key() + "'";
+  }
+  return "they differ";
+}
+
+std::string line_of(const std::string& path, std::size_t index) { return path + ":" + std::to_string(index + 1); }
+
+double mean_excess(const std::vector<PathInfo>& paths, const std::vector<PathInfo>& optimal, const Eigen::VectorXd& w) {
+  if (paths.empty()) return 0.0;
+  double sum = 0.0;
+  for (std::size_t t = 0; t < paths.size(); ++t) {
+    const double best = path_cost(optimal[t], w);
+    sum += best > 0.0 ? path_cost(paths[t], w) / best - 1.0 : 0.0;
+  }
+  return sum / static_cast<double>(paths.size());
+}
+
+}  // namespace
+
+LogWriter::LogWriter(const std::string& path, bool sync) : path_(path), sync_(sync) {
+  file_ = std::fopen(path.c_str(), "ab");
+  if (!file_) throw InputError("session log " + path + ": cannot open for appending (does its folder exist?)");
+}
+
+LogWriter::~LogWriter() {
+  if (file_) std::fclose(file_);
+}
+
+void LogWriter::write(const json& record) {
+  const std::string line = record.dump() + "\n";
+  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
+    throw InputError("session log " + path_ + ": write failed (disk full?)");
+  if (sync_) ::fsync(::fileno(file_));
+}
+
+std::vector<json> read_log(const std::string& path, bool repair) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("session log " + path + ": cannot be read (missing file?)");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  const std::string text = buf.str();
+  in.close();
+
+  std::vector<json> records;
+  std::size_t pos = 0;
+  std::size_t line = 0;
+  while (pos < text.size()) {
+    const std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) {
+      // a record cut off by a crash
+      if (repair) std::filesystem::resize_file(path, pos);
+      break;
+    }
+    const std::string_view content(text.data() + pos, end - pos);
+    json record = json::parse(content, nullptr, false);
+    if (record.is_discarded() || !record.is_object() || !record.contains("type") || !record["type"].is_string())
+      throw InputError("session log " + line_of(path, line) + ": not a JSON object with a \"type\"; is this an aplnav session log?");
+    records.push_back(std::move(record));
+    pos = end + 1;
+    ++line;
+  }
+  return records;
+}
+
+json read_log_header(const std::string& path) {
+  const std::vector<json> records = read_log(path, false);
+  if (records.empty()) throw InputError("session log " + path + ": empty; it holds no session header");
+  const json& h = records.front();
+  if (h["type"] != "session" || h.value("format", "") != kLogFormat)
+    throw InputError("session log " + line_of(path, 0) + ": not a session header of format " + kLogFormat);
+  return h;
+}
+
+json metrics_json(const SpecMetrics& m) {
+  return {{"time_ratio_task", m.time_ratio_task},
+          {"time_ratio_global", m.time_ratio_global},
+          {"entropy_ratio", m.entropy_ratio}};
+}
+
+json session_header(const Problem& problem, const SessionOptions& options, const User& user, const json& context) {
+  json constraints = json::array();
+  for (const ConstraintInfo& c : problem.constraints()) {
+    constraints.push_back({{"id", c.id}, {"rule", c.rule_id}, {"kind", c.penalty ? "penalty" : "reward"},
+                           {"lower", c.lower}, {"upper", c.upper}});
+  }
+  json tasks = json::array();
+  for (int t = 0; t < problem.num_tasks(); ++t) tasks.push_back(problem.task_name(t));
+  return {{"type", "session"},
+          {"format", kLogFormat},
+          {"policy", to_string(options.policy.kind)},
+          {"k", options.policy.k},
+          {"i_max", options.policy.i_max},
+          {"iterations", options.iterations},
+          {"sample", options.sample},
+          {"seed", options.seed},
+          {"constraints", constraints},
+          {"tasks", tasks},
+          {"user", user.describe()},
+          {"context", context}};
+}
+
+SessionOptions options_from_header(const json& header) {
+  auto need = [&](const char* key) -> const json& {
+    if (!header.contains(key)) throw InputError(std::string("session header: missing \"") + key + "\"");
+    return header[key];
+  };
+  auto integer = [&](const char* key) {
+    const json& v = need(key);
+    if (!v.is_number_integer()) throw InputError(std::string("session header: \"") + key + "\" is not an integer");
+    return v.get<int>();
+  };
+  SessionOptions o;
+  const json& policy = need("policy");
+  if (!policy.is_string()) throw InputError("session header: \"policy\" is not a string");
+  o.policy.kind = policy_from_string(policy.get<std::string>());
+  o.policy.k = integer("k");
+  o.policy.i_max = integer("i_max");
+  o.iterations = integer("iterations");
+  o.sample = integer("sample");
+  const json& seed = need("seed");
+  if (!seed.is_number_unsigned()) throw InputError("session header: \"seed\" is not a non-negative integer");
+  o.seed = seed.get<std::uint64_t>();
+  return o;
+}
+
+SessionReport run_session(const Problem& problem, const SessionOptions& options, User& user, const json& context,
+                          const RunOptions& run) {
+  Session session(problem, options);
+  const json header = session_header(problem, options, user, context);
+
+  // the log: started, or read back to be replayed
+  std::vector<json> replay;
+  std::unique_ptr<LogWriter> log;
+  if (run.resume) {
+    replay = read_log(run.log_path, true);
+    if (replay.empty()) throw InputError("session log " + run.log_path + ": empty; nothing to resume");
+    if (replay.front() != header)
+      throw InputError("session log " + line_of(run.log_path, 0) + ": the header does not fit this session (" +
+                       first_difference(replay.front(), header) + ")");
+    log = std::make_unique<LogWriter>(run.log_path, run.sync);
+  } else if (!run.log_path.empty()) {
+    std::error_code ec;
+    if (std::filesystem::exists(run.log_path, ec) && std::filesystem::file_size(run.log_path, ec) > 0)
+      throw InputError("session log " + run.log_path + ": exists already; resume it with --resume or choose another file");
+    log = std::make_unique<LogWriter>(run.log_path, run.sync);
+    log->write(header);
+  }
+  std::size_t next = 1;  // the next logged record to replay
+
+  auto check = [&](const json& now, const char* what) {
+    const json& logged = replay[next];
+    if (logged != now)
+      throw InputError("session log " + line_of(run.log_path, next) + ": the recomputed " + what +
+                       " differs from the logged one (" + first_difference(logged, now) +
+                       "); the log was written with other inputs or another version");
+    ++next;
+  };
+
+  // the iterations
+  std::vector<int> inconsistent_iterations;
+  while (!session.done()) {
+    std::optional<Query> q = session.next_query();
+    if (!q) break;
+    const json qrec = query_record(problem, *q);
+    const bool replayed_query = next < replay.size();
+    if (replayed_query) check(qrec, "query");
+    else if (log) log->write(qrec);
+
+    Choice choice = Choice::kBest;
+    if (next < replay.size()) {
+      // a logged answer
+      const json& logged = replay[next];
+      if (logged["type"] != "answer" || !logged.contains("choice") || !logged["choice"].is_string())
+        throw InputError("session log " + line_of(run.log_path, next) + ": expected the answer to iteration " +
+                         std::to_string(q->iteration + 1));
+      const Choice was = logged["choice"] == "alternative" ? Choice::kAlternative : Choice::kBest;
+      choice = user.simulated() ? user.choose(*q, problem) : was;
+      if (choice != was)
+        throw InputError("session log " + line_of(run.log_path, next) + ": the simulated user answers '" +
+                         to_string(choice) + "' where the log says '" + to_string(was) + "'");
+      const AnswerOutcome outcome = session.answer(choice);
+      if (outcome.inconsistent) inconsistent_iterations.push_back(q->iteration);
+      check(answer_record(problem, *q, choice, outcome), "answer");
+    } else {
+      // ask
+      if (run.on_query) run.on_query(*q);
+      choice = user.choose(*q, problem);
+      const AnswerOutcome outcome = session.answer(choice);
+      if (outcome.inconsistent) inconsistent_iterations.push_back(q->iteration);
+      if (log) log->write(answer_record(problem, *q, choice, outcome));
+    }
+  }
+
+  // the final specification and its evaluation
+  SessionReport report;
+  report.iterations = session.iteration();
+  report.converged = session.converged();
+  report.accepted = session.accepted();
+  report.inconsistent = session.inconsistent();
+  report.inconsistent_iterations = inconsistent_iterations;
+  report.alpha_all = session.alpha_all();
+  report.alpha_tasks = session.alpha_tasks();
+  for (const TaskState& t : session.tasks()) report.tasks_asked += t.times_asked > 0;
+  report.w_final = session.final_weights();
+  json final_record = {{"type", "final"},
+                       {"iterations", report.iterations},
+                       {"converged", report.converged},
+                       {"accepted", report.accepted},
+                       {"inconsistent_answers", report.inconsistent},
+                       {"inconsistent_iterations", inconsistent_iterations},
+                       {"alpha_all", report.alpha_all},
+                       {"alpha_tasks", report.alpha_tasks},
+                       {"tasks_asked", report.tasks_asked},
+                       {"w_final", vector_json(report.w_final)}};
+  if (run.metrics) {
+    report.initial = problem.metrics(session.initial_weights());
+    report.final_spec = problem.metrics(report.w_final);
+    final_record["metrics"] = {{"initial", metrics_json(report.initial)}, {"final", metrics_json(report.final_spec)}};
+  }
+  if (const Eigen::VectorXd* w_star = user.hidden_weights(); w_star && w_star->size() == problem.dim()) {
+    const std::vector<PathInfo> optimal = all_optimal_paths(problem, *w_star, options.jobs);
+    const std::vector<PathInfo> final_paths = all_optimal_paths(problem, report.w_final, options.jobs);
+    std::vector<PathInfo> initial_paths;
+    for (const TaskState& t : session.tasks()) initial_paths.push_back(t.shown.front());
+    report.has_hidden = true;
+    report.hidden_excess_initial = mean_excess(initial_paths, optimal, *w_star);
+    report.hidden_excess_final = mean_excess(final_paths, optimal, *w_star);
+    report.hidden_in_final_space = session.space().contains(*w_star);
+    final_record["hidden"] = {{"cost_excess_initial", report.hidden_excess_initial},
+                              {"cost_excess_final", report.hidden_excess_final},
+                              {"w_star_in_final_space", report.hidden_in_final_space}};
+  }
+  if (next < replay.size()) check(final_record, "final record");
+  else if (log) log->write(final_record);
+  if (next < replay.size())
+    throw InputError("session log " + line_of(run.log_path, next) + ": records after the end of the session");
+  report.final_record = std::move(final_record);
+  return report;
+}
+
+}  // namespace aplnav::learning

@@ -1,0 +1,119 @@
+// The session log: JSON Lines, one record per event, each written and flushed before the session goes
+// on, so a crash loses nothing; and running a session with it, including resuming an interrupted log.
+//
+// Records ("type"):
+//   session  the header: format, policy, k, i_max, iterations, sample, seed, constraints (id, rule,
+//            kind, lower, upper), tasks, user (kind, hidden weights, beta, seed) and the caller's
+//            context (world, rules file and text, lattice options)
+//   query    iteration, task, L' evaluated, time saving, and both paths (time_s, cost under w^0,
+//            phi per constraint, violated rules and constraints, edges, vertices, hash), the
+//            alternative's weight
+//   answer   iteration, task, choice (best | alternative), accepted, inconsistent, the half-space
+//   final    iterations, converged, accepted, inconsistent answers (and their iterations), alpha_all,
+//            alpha_tasks, w_final, metrics of the initial and final specifications, and for simulated
+//            users an evaluation against the hidden weights
+// Keys are sorted and numbers printed to round-trip, so the same session gives the same bytes. Nothing
+// time-of-day or machine dependent is logged.
+//
+// Resuming: the log's records are replayed: each logged query is recomputed and must match (task and
+// both paths), each logged answer is applied (a simulated user is asked again and must agree, which
+// keeps a noisy user's generator in step), then the session continues live, appending. A last line cut
+// off by a crash is dropped. Truncating a complete log after any record and resuming it reproduces the
+// complete log byte for byte.
+#pragma once
+
+#include <cstdio>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "learning/problem.h"
+#include "learning/session.h"
+#include "learning/users.h"
+
+namespace aplnav::learning {
+
+inline constexpr const char* kLogFormat = "aplnav-session/1";
+
+// Appends records to a JSON Lines file, flushing each (and fsync-ing it if `sync`).
+class LogWriter {
+ public:
+  // @throws InputError if the file cannot be opened for appending.
+  LogWriter(const std::string& path, bool sync);
+  ~LogWriter();
+  LogWriter(const LogWriter&) = delete;
+  LogWriter& operator=(const LogWriter&) = delete;
+  // @throws InputError if the write fails.
+  void write(const nlohmann::json& record);
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  bool sync_ = false;
+};
+
+// The complete records of a log. A last line without its newline (cut off by a crash) is dropped and,
+// if `repair`, cut from the file.
+// @throws InputError naming file:line for an unreadable file or a complete line that is not a JSON
+//   object with a "type".
+std::vector<nlohmann::json> read_log(const std::string& path, bool repair);
+
+// The first record of a log, checked to be a session header of this format.
+// @throws InputError as read_log, or if the first record is not a header.
+nlohmann::json read_log_header(const std::string& path);
+
+// The metrics of a specification as a JSON object, and back.
+nlohmann::json metrics_json(const SpecMetrics& m);
+
+// How a session is run.
+struct RunOptions {
+  std::string log_path;     // "" for no log
+  bool resume = false;      // continue the log at log_path instead of starting it
+  bool sync = false;        // fsync every record (for people; simulated sessions only flush)
+  bool metrics = true;      // compute the metrics of the initial and final specifications
+  std::function<void(const Query&)> on_query;  // called before the user is asked (e.g. to render)
+};
+
+// What a session came to.
+struct SessionReport {
+  int iterations = 0;
+  bool converged = false;
+  int accepted = 0;
+  int inconsistent = 0;
+  std::vector<int> inconsistent_iterations;
+  double alpha_all = 0.0;
+  double alpha_tasks = 0.0;
+  int tasks_asked = 0;
+  Eigen::VectorXd w_final;
+  SpecMetrics initial;
+  SpecMetrics final_spec;
+  // against the hidden weights (simulated users only): mean over tasks of the relative excess hidden
+  // cost C*(P) / C*(P*) - 1 of the initial and final specifications' paths over the w*-optimal P*
+  bool has_hidden = false;
+  double hidden_excess_initial = 0.0;
+  double hidden_excess_final = 0.0;
+  bool hidden_in_final_space = false;  // w* in F at the end
+  nlohmann::json final_record;         // the final record as logged
+};
+
+// Runs a session to its end (budget or convergence) with `user`, logging as described above.
+// `context` goes into the header as is. With options.resume, the log at options.log_path must start
+// with the header this call would write (same options, constraints, tasks, user and context).
+// @throws InputError if a resumed log does not fit (names the line and what differs).
+SessionReport run_session(const Problem& problem, const SessionOptions& options, User& user,
+                          const nlohmann::json& context, const RunOptions& run);
+
+// The header record run_session writes for these inputs.
+nlohmann::json session_header(const Problem& problem, const SessionOptions& options, const User& user,
+                              const nlohmann::json& context);
+
+// Session options as recorded in a header.
+// @throws InputError naming the field if the header lacks one or has a wrong type.
+SessionOptions options_from_header(const nlohmann::json& header);
+
+}  // namespace aplnav::learning

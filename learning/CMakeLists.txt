@@ -9,5 +9,6 @@ aplnav_library(aplnav_learning
     query_selection.cc
     session.cc
     users.cc
+    stats.cc
     session_log.cc
   DEPS aplnav_worlds GLPK::GLPK Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers Threads::Threads)

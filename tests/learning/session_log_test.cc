@@ -1,0 +1,196 @@
+// Tests of the session log and runner (learning/session_log.h): resuming a log cut after any record
+// reproduces the uninterrupted session byte for byte.
+#include "learning/session_log.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <catch2/catch.hpp>
+
+#include "tests/learning/enumerated_problem.h"
+#include "worlds/input_error.h"
+
+using namespace aplnav::learning;
+using aplnav::learning::testing::EnumeratedProblem;
+using aplnav::learning::testing::hidden_weight;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void write_all(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out << text;
+}
+
+// The byte offsets just after each record.
+std::vector<std::size_t> record_ends(const std::string& text) {
+  std::vector<std::size_t> ends;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '\n') ends.push_back(i + 1);
+  }
+  return ends;
+}
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    path = fs::temp_directory_path() / ("aplnav_log_test_" + std::to_string(::getpid()));
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+std::unique_ptr<User> make_user(const std::string& kind, const Problem& p, std::uint64_t seed) {
+  if (kind == "sim") return std::make_unique<LinearUser>(hidden_weight(p, seed));
+  return std::make_unique<BoltzmannUser>(hidden_weight(p, seed), 0.3, seed);
+}
+
+SessionOptions options(std::uint64_t seed) {
+  SessionOptions o;
+  o.iterations = 8;
+  o.sample = 2;
+  o.seed = seed;
+  return o;
+}
+
+const nlohmann::json kContext = {{"world", "grid 4x3"}, {"rules", "inline"}};
+
+}  // namespace
+
+TEST_CASE("session log: every record is a JSON line of the documented types") {
+  TempDir dir;
+  EnumeratedProblem problem(4, 3, 2, 3, {{0, 11}, {11, 0}, {3, 8}, {8, 3}});
+  auto user = make_user("sim", problem, 3);
+  RunOptions run;
+  run.log_path = (dir.path / "a.jsonl").string();
+  const SessionReport report = run_session(problem, options(5), *user, kContext, run);
+  const auto records = read_log(run.log_path, false);
+  REQUIRE(records.size() == 2 + 2 * static_cast<std::size_t>(report.iterations));
+  CHECK(records.front()["type"] == "session");
+  CHECK(records.front()["format"] == kLogFormat);
+  CHECK(records.front()["context"] == kContext);
+  CHECK(records.front()["user"]["kind"] == "sim");
+  for (int i = 0; i < report.iterations; ++i) {
+    const auto& q = records[static_cast<std::size_t>(1 + 2 * i)];
+    const auto& a = records[static_cast<std::size_t>(2 + 2 * i)];
+    CHECK(q["type"] == "query");
+    CHECK(q["iteration"] == i);
+    CHECK(q["best"]["phi"].size() == static_cast<std::size_t>(problem.dim()));
+    CHECK(q["alternative"].contains("violated"));
+    CHECK(q["evaluated"].size() == 2);
+    CHECK(a["type"] == "answer");
+    CHECK(a["iteration"] == i);
+  }
+  const auto& fin = records.back();
+  CHECK(fin["type"] == "final");
+  CHECK(fin["iterations"] == report.iterations);
+  CHECK(fin["w_final"].size() == static_cast<std::size_t>(problem.dim()));
+  CHECK(fin["metrics"]["initial"].contains("time_ratio_task"));
+  CHECK(fin["hidden"]["w_star_in_final_space"] == true);
+}
+
+TEST_CASE("session log: resuming a log cut after any record reproduces the session byte for byte") {
+  TempDir dir;
+  for (const std::string kind : {"sim", "noisy"}) {
+    EnumeratedProblem problem(4, 3, 4, 3, {{0, 11}, {11, 0}, {3, 8}, {8, 3}, {1, 10}});
+    const fs::path full = dir.path / ("full_" + kind + ".jsonl");
+    {
+      auto user = make_user(kind, problem, 8);
+      RunOptions run;
+      run.log_path = full.string();
+      run_session(problem, options(9), *user, kContext, run);
+    }
+    const std::string expected = read_all(full);
+    const auto ends = record_ends(expected);
+    REQUIRE(ends.size() >= 4);
+    for (std::size_t cut = 0; cut < ends.size(); ++cut) {
+      // after a whole record, and in the middle of the next one (a crash mid-write)
+      for (const bool partial : {false, true}) {
+        if (partial && cut + 1 >= ends.size()) continue;
+        const std::size_t at = partial ? ends[cut] + (ends[cut + 1] - ends[cut]) / 2 : ends[cut];
+        const fs::path part = dir.path / "part.jsonl";
+        write_all(part, expected.substr(0, at));
+        auto user = make_user(kind, problem, 8);  // a fresh user, as after a crash
+        RunOptions run;
+        run.log_path = part.string();
+        run.resume = true;
+        INFO(kind << " user, cut after record " << cut + 1 << (partial ? " and half of the next" : ""));
+        run_session(problem, options(9), *user, kContext, run);
+        CHECK(read_all(part) == expected);
+      }
+    }
+  }
+}
+
+TEST_CASE("session log: a log of another session is refused with the line and the difference") {
+  TempDir dir;
+  EnumeratedProblem problem(4, 3, 2, 2, {{0, 11}, {11, 0}});
+  auto user = make_user("sim", problem, 3);
+  RunOptions run;
+  run.log_path = (dir.path / "a.jsonl").string();
+  run_session(problem, options(5), *user, kContext, run);
+  // starting again on it
+  CHECK_THROWS_WITH(run_session(problem, options(5), *user, kContext, run), Catch::Contains("exists already"));
+  // resuming it with another seed
+  run.resume = true;
+  CHECK_THROWS_WITH(run_session(problem, options(6), *user, kContext, run),
+                    Catch::Contains("a.jsonl:1") && Catch::Contains("'seed' differs"));
+}
+
+TEST_CASE("session log: an edited answer is caught when a simulated user is re-asked") {
+  TempDir dir;
+  EnumeratedProblem problem(4, 3, 2, 3, {{0, 11}, {11, 0}, {3, 8}});
+  auto user = make_user("sim", problem, 3);
+  RunOptions run;
+  run.log_path = (dir.path / "a.jsonl").string();
+  run_session(problem, options(5), *user, kContext, run);
+  auto records = read_log(run.log_path, false);
+  REQUIRE(records.size() >= 3);
+  // flip the first answer and cut the log after it
+  records[2]["choice"] = records[2]["choice"] == "best" ? "alternative" : "best";
+  std::string text;
+  for (std::size_t i = 0; i < 3; ++i) text += records[i].dump() + "\n";
+  write_all(run.log_path, text);
+  run.resume = true;
+  CHECK_THROWS_WITH(run_session(problem, options(5), *user, kContext, run),
+                    Catch::Contains("a.jsonl:3") && Catch::Contains("simulated user answers"));
+}
+
+TEST_CASE("session log: garbage in the middle of a log is an error naming the line") {
+  TempDir dir;
+  const fs::path p = dir.path / "bad.jsonl";
+  write_all(p, "{\"type\":\"session\"}\nnot json\n{\"type\":\"query\"}\n");
+  CHECK_THROWS_WITH(read_log(p.string(), false), Catch::Contains("bad.jsonl:2") && Catch::Contains("not a JSON object"));
+  CHECK_THROWS_WITH(read_log_header(p.string()), Catch::Contains("bad.jsonl:2"));
+  write_all(p, "{\"type\":\"query\"}\n");
+  CHECK_THROWS_WITH(read_log_header(p.string()), Catch::Contains("not a session header"));
+  CHECK_THROWS_WITH(read_log((dir.path / "missing.jsonl").string(), false), Catch::Contains("cannot be read"));
+}
+
+TEST_CASE("session log: the header gives back the session options") {
+  EnumeratedProblem problem(4, 3, 2, 2, {{0, 11}});
+  LinearUser user(hidden_weight(problem, 1));
+  SessionOptions o = options(77);
+  o.policy.kind = PolicyKind::kVertexSearch;
+  o.policy.k = 2;
+  o.policy.i_max = 13;
+  const auto header = session_header(problem, o, user, kContext);
+  const SessionOptions back = options_from_header(header);
+  CHECK(back.policy.kind == PolicyKind::kVertexSearch);
+  CHECK(back.policy.k == 2);
+  CHECK(back.policy.i_max == 13);
+  CHECK(back.iterations == o.iterations);
+  CHECK(back.sample == o.sample);
+  CHECK(back.seed == 77);
+  auto broken = header;
+  broken.erase("i_max");
+  CHECK_THROWS_WITH(options_from_header(broken), Catch::Contains("i_max"));
+}

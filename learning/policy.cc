@@ -48,10 +48,10 @@ PolicyKind policy_from_string(const std::string& name) {
 }
 
 std::optional<Vertex> LpCache::minimize(FeasibleSpace& space, const Eigen::VectorXd& c, PolicyStats* stats) {
+  if (stats) ++stats->lp_queries;
   std::vector<double> key(c.data(), c.data() + c.size());
   const auto it = memo_.find(key);
   if (it != memo_.end()) return it->second;
-  if (stats) ++stats->lp_solves;
   auto v = space.minimize(c);
   memo_.emplace(std::move(key), v);
   return v;
@@ -136,7 +136,7 @@ std::vector<Candidate> random_vertices(FeasibleSpace& space, int k, int i_max, s
       const double width = space.upper()[j] - space.lower()[j];
       c[j] = width > 0.0 ? standard_normal(rng) / width : 0.0;
     }
-    if (stats) ++stats->lp_solves;
+    if (stats) ++stats->lp_queries;
     const std::optional<Vertex> w = space.minimize(c);
     if (!w) continue;
     PathInfo p = search(path_of, w->w, stats);

@@ -38,9 +38,10 @@ struct Candidate {
   PathInfo path;
 };
 
-// Counters of the work a policy did (deterministic, so they may be logged).
+// Counters of the work a policy did for its tasks. They do not depend on how tasks are spread over
+// threads (an LP answered from a worker's cache counts as asked), so they may be logged.
 struct PolicyStats {
-  int lp_solves = 0;
+  int lp_queries = 0;  // LP optima asked for
   int path_searches = 0;
   int vertices_expanded = 0;
 };

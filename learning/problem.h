@@ -43,7 +43,7 @@ struct ConstraintInfo {
 // The metrics of a specification (section 3.6).
 struct SpecMetrics {
   double time_ratio_task = 0.0;
-  double time_ratio_global = 0.0;
+  double time_ratio_global = 0.0;  // NaN when not computed
   double entropy_ratio = 0.0;
 };
 

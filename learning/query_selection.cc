@@ -37,9 +37,13 @@ std::vector<TaskResult> evaluate_tasks(const Problem& problem, FeasibleSpace& sp
   const int jobs = std::max(1, std::min<int>(options.jobs, static_cast<int>(list.size())));
   std::vector<std::exception_ptr> errors(static_cast<std::size_t>(jobs));
 
+  // contiguous blocks: tasks that share a start (adjacent in the world's task order) share a worker,
+  // and with it the cached shortest-path trees of that start
   auto work = [&](int worker, FeasibleSpace& f) {
     LpCache cache;
-    for (std::size_t j = static_cast<std::size_t>(worker); j < list.size(); j += static_cast<std::size_t>(jobs)) {
+    const std::size_t begin = list.size() * static_cast<std::size_t>(worker) / static_cast<std::size_t>(jobs);
+    const std::size_t end = list.size() * static_cast<std::size_t>(worker + 1) / static_cast<std::size_t>(jobs);
+    for (std::size_t j = begin; j < end; ++j) {
       const int task = list[j];
       results[j] = evaluate_task(problem, f, cache, tasks[static_cast<std::size_t>(task)], task, options.policy,
                                  iteration_seed);
@@ -77,7 +81,7 @@ std::optional<QueryChoice> best_of(const std::vector<TaskState>& tasks, const st
   std::optional<QueryChoice> choice;
   PolicyStats total;
   for (std::size_t j = 0; j < list.size(); ++j) {
-    total.lp_solves += results[j].stats.lp_solves;
+    total.lp_queries += results[j].stats.lp_queries;
     total.path_searches += results[j].stats.path_searches;
     total.vertices_expanded += results[j].stats.vertices_expanded;
     const TaskState& state = tasks[static_cast<std::size_t>(list[j])];

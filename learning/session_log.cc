@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cinttypes>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -56,7 +57,7 @@ json query_record(const Problem& problem, const Query& q) {
           {"time_saving_s", q.time_saving_s},
           {"best", path_json(problem, q.best)},
           {"alternative", alt},
-          {"stats", {{"lp_solves", q.stats.lp_solves}, {"path_searches", q.stats.path_searches},
+          {"stats", {{"lp_queries", q.stats.lp_queries}, {"path_searches", q.stats.path_searches},
                      {"vertices_expanded", q.stats.vertices_expanded}}}};
 }
 
@@ -151,9 +152,11 @@ json read_log_header(const std::string& path) {
 }
 
 json metrics_json(const SpecMetrics& m) {
-  return {{"time_ratio_task", m.time_ratio_task},
-          {"time_ratio_global", m.time_ratio_global},
-          {"entropy_ratio", m.entropy_ratio}};
+  // undefined values (the global ratio when not computed) as null, which reads back as it was written
+  auto number = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  return {{"time_ratio_task", number(m.time_ratio_task)},
+          {"time_ratio_global", number(m.time_ratio_global)},
+          {"entropy_ratio", number(m.entropy_ratio)}};
 }
 
 json session_header(const Problem& problem, const SessionOptions& options, const User& user, const json& context) {

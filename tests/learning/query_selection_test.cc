@@ -66,7 +66,7 @@ TEST_CASE("query selection: exact Algorithm 3 asks the task whose alternative sa
 TEST_CASE("query selection: the choice does not depend on the number of threads") {
   EnumeratedProblem problem(4, 3, 8, 3, kTasks);
   for (const int sample : {0, 3}) {
-    std::vector<int> tasks;
+    std::vector<int> tasks, searches, lps;
     std::vector<std::vector<double>> weights;
     for (const int jobs : {1, 2, 3, 7}) {
       FeasibleSpace f(problem.lower(), problem.upper());
@@ -78,11 +78,15 @@ TEST_CASE("query selection: the choice does not depend on the number of threads"
       const auto c = select_query(problem, f, states, opt, rng, 9);
       REQUIRE(c);
       tasks.push_back(c->task);
+      searches.push_back(c->stats.path_searches);
+      lps.push_back(c->stats.lp_queries);
       weights.emplace_back(c->alternative.vertex.w.data(), c->alternative.vertex.w.data() + c->alternative.vertex.w.size());
     }
     for (std::size_t i = 1; i < tasks.size(); ++i) {
       CHECK(tasks[i] == tasks[0]);
       CHECK(weights[i] == weights[0]);
+      CHECK(searches[i] == searches[0]);
+      CHECK(lps[i] == lps[0]);
     }
   }
 }

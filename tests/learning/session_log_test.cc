@@ -2,6 +2,8 @@
 // reproduces the uninterrupted session byte for byte.
 #include "learning/session_log.h"
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>

@@ -1,0 +1,218 @@
+// The participant generator (see participants.h).
+#include "learning/participants.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "learning/random.h"
+#include "worlds/input_error.h"
+
+namespace aplnav::learning {
+namespace {
+
+struct Rect {
+  Vec2 lo;
+  Vec2 hi;
+};
+
+// The map's extent, kept a little inside so that polygons never touch its border.
+Rect map_extent(const World& world) {
+  const Vec2 lo = world.grid.origin() + Vec2(0.05, 0.05);
+  const Vec2 hi = world.grid.origin() + Vec2(world.grid.width_m() - 0.05, world.grid.height_m() - 0.05);
+  return {lo, hi};
+}
+
+Rect clamp(const Rect& r, const Rect& extent) {
+  Rect c{r.lo.cwiseMax(extent.lo), r.hi.cwiseMin(extent.hi)};
+  return c;
+}
+
+bool usable(const Rect& r) { return r.hi.x() - r.lo.x() > 0.2 && r.hi.y() - r.lo.y() > 0.2; }
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", v);
+  return buf;
+}
+
+std::string polygon_yaml(const Rect& r) {
+  return "[[" + number(r.lo.x()) + ", " + number(r.lo.y()) + "], [" + number(r.hi.x()) + ", " + number(r.lo.y()) +
+         "], [" + number(r.hi.x()) + ", " + number(r.hi.y()) + "], [" + number(r.lo.x()) + ", " + number(r.hi.y()) + "]]";
+}
+
+std::vector<int> areas_of(const World& world, std::initializer_list<AreaKind> kinds) {
+  std::vector<int> out;
+  for (int i = 0; i < static_cast<int>(world.areas.size()); ++i) {
+    const Area& a = world.areas[static_cast<std::size_t>(i)];
+    if (a.impassable) continue;
+    if (std::find(kinds.begin(), kinds.end(), a.kind) != kinds.end()) out.push_back(i);
+  }
+  return out;
+}
+
+Rect bounds_of(const Area& a) { return {a.polygon.min_corner(), a.polygon.max_corner()}; }
+
+// A traversable point, uniform in `r` (up to 50 tries), or nullopt.
+std::optional<Vec2> free_point_in(const World& world, const Rect& r, std::mt19937_64& rng) {
+  for (int i = 0; i < 50; ++i) {
+    const Vec2 p(uniform_real(rng, r.lo.x(), r.hi.x()), uniform_real(rng, r.lo.y(), r.hi.y()));
+    if (world.traversable(p)) return p;
+  }
+  return std::nullopt;
+}
+
+// A random sub-rectangle of r covering 50-100% of each side.
+Rect sub_rect(const Rect& r, std::mt19937_64& rng) {
+  const Vec2 size = r.hi - r.lo;
+  const Vec2 part(size.x() * uniform_real(rng, 0.5, 1.0), size.y() * uniform_real(rng, 0.5, 1.0));
+  const Vec2 lo(r.lo.x() + uniform_real(rng, 0.0, size.x() - part.x()), r.lo.y() + uniform_real(rng, 0.0, size.y() - part.y()));
+  return {lo, lo + part};
+}
+
+// A rectangle of 4-10 m per side around a free point, for worlds without suitable areas.
+std::optional<Rect> random_zone(const World& world, const Rect& extent, std::mt19937_64& rng) {
+  const auto p = free_point_in(world, extent, rng);
+  if (!p) return std::nullopt;
+  const Vec2 half(uniform_real(rng, 2.0, 5.0), uniform_real(rng, 2.0, 5.0));
+  return clamp(Rect{*p - half, *p + half}, extent);
+}
+
+struct Road {
+  Rect rect;
+  int heading_deg = 0;
+};
+
+// A road grown along free space from a seed point (see the file comment of participants.h).
+std::optional<Road> draw_road(const World& world, const Rect& extent, bool two_way, std::mt19937_64& rng) {
+  const std::vector<int> lanes = areas_of(world, {AreaKind::kHighPedestrianTraffic, AreaKind::kStorage});
+  for (int attempt = 0; attempt < 200; ++attempt) {
+    // a seed point and an axis
+    std::optional<Vec2> seed;
+    int axis = static_cast<int>(uniform_index(rng, 2));  // 0: along x, 1: along y
+    if (!lanes.empty() && uniform01(rng) < 0.6) {
+      const Rect r = bounds_of(world.areas[static_cast<std::size_t>(lanes[uniform_index(rng, lanes.size())])]);
+      seed = free_point_in(world, r, rng);
+      axis = (r.hi.x() - r.lo.x()) >= (r.hi.y() - r.lo.y()) ? 0 : 1;
+    } else {
+      seed = free_point_in(world, extent, rng);
+    }
+    if (!seed) continue;
+
+    // grow both ways while the centre line is free
+    const double max_len = uniform_real(rng, 8.0, 35.0);
+    const Vec2 dir = axis == 0 ? Vec2(1, 0) : Vec2(0, 1);
+    double back = 0.0, ahead = 0.0;
+    const double step = 0.25;
+    while (back + ahead < max_len && world.traversable(Vec2(*seed + dir * (ahead + step)))) ahead += step;
+    while (back + ahead < max_len && world.traversable(Vec2(*seed - dir * (back + step)))) back += step;
+    if (back + ahead < 6.0) continue;
+
+    // the rectangle and the direction of travel
+    const double half_width = 0.5 * (two_way ? uniform_real(rng, 3.0, 4.2) : uniform_real(rng, 1.6, 2.6));
+    const Vec2 across = axis == 0 ? Vec2(0, 1) : Vec2(1, 0);
+    const Vec2 a = *seed - dir * back, b = *seed + dir * ahead;
+    Rect r{a.cwiseMin(b) - across * half_width, a.cwiseMax(b) + across * half_width};
+    r = clamp(r, extent);
+    if (!usable(r)) continue;
+    const bool forward = uniform_index(rng, 2) == 0;
+    Road road;
+    road.rect = r;
+    road.heading_deg = axis == 0 ? (forward ? 0 : 180) : (forward ? 90 : 270);
+    return road;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+Participant generate_participant(const World& world, std::uint64_t seed, int index) {
+  std::mt19937_64 rng(seed);
+  Participant p;
+  p.index = index;
+  p.seed = seed;
+  const Rect extent = map_extent(world);
+  if (world.free_fraction() <= 0.0) throw InputError("participants: world '" + world.name + "' has no free space to draw rules on");
+
+  // the counts
+  const int total = uniform01(rng) < 0.3 ? uniform_int(rng, 10, 38) : uniform_int(rng, 10, 28);
+  p.avoid_zones = uniform01(rng) < 0.5 ? uniform_int(rng, 1, std::min(9, total - 1)) : uniform_int(rng, 1, std::min(5, total - 1));
+  p.speed_zones = uniform_int(rng, 0, std::min(19, total - p.avoid_zones));
+  const int roads = total - p.avoid_zones - p.speed_zones;
+  p.strictness = std::pow(10.0, uniform_real(rng, -0.6, 0.6));
+
+  std::string yaml = "# A simulated participant's rule set (aplnav study, participant " + std::to_string(index + 1) +
+                     ", seed " + std::to_string(seed) + ").\nrules:\n";
+  char id[32];
+
+  // roads
+  int drawn = 0;
+  for (int i = 0; i < roads; ++i) {
+    const bool two_way = uniform_index(rng, 2) == 0;
+    const auto road = draw_road(world, extent, two_way, rng);
+    if (!road) continue;
+    std::snprintf(id, sizeof id, "road_%02d", ++drawn);
+    yaml += std::string("  - {id: ") + id + ", type: " + (two_way ? "two_way_road" : "one_way_road") +
+            ", heading_deg: " + std::to_string(road->heading_deg) + ",\n     polygon: " + polygon_yaml(road->rect) + "}\n";
+    (two_way ? p.two_way_roads : p.one_way_roads)++;
+  }
+
+  // avoid zones over pedestrian, work and break areas
+  const std::vector<int> avoid_areas =
+      areas_of(world, {AreaKind::kHighPedestrianTraffic, AreaKind::kHumanWorkArea, AreaKind::kHumanBreakArea});
+  for (int i = 0; i < p.avoid_zones; ++i) {
+    std::optional<Rect> r;
+    if (!avoid_areas.empty()) {
+      r = clamp(sub_rect(bounds_of(world.areas[static_cast<std::size_t>(avoid_areas[uniform_index(rng, avoid_areas.size())])]), rng), extent);
+    } else {
+      r = random_zone(world, extent, rng);
+    }
+    if (!r || !usable(*r)) {
+      --p.avoid_zones;
+      --i;
+      continue;
+    }
+    std::snprintf(id, sizeof id, "avoid_%02d", i + 1);
+    yaml += std::string("  - {id: ") + id + ", type: avoid,\n     polygon: " + polygon_yaml(*r) + "}\n";
+  }
+
+  // speed zones near docks, work and pedestrian areas
+  const std::vector<int> speed_areas =
+      areas_of(world, {AreaKind::kLoadingDock, AreaKind::kHumanWorkArea, AreaKind::kHighPedestrianTraffic});
+  for (int i = 0; i < p.speed_zones; ++i) {
+    std::optional<Rect> r;
+    if (!speed_areas.empty()) {
+      Rect a = bounds_of(world.areas[static_cast<std::size_t>(speed_areas[uniform_index(rng, speed_areas.size())])]);
+      const double grow = uniform_real(rng, 0.0, 3.0);
+      a.lo -= Vec2(grow, grow);
+      a.hi += Vec2(grow, grow);
+      r = clamp(uniform01(rng) < 0.5 ? a : sub_rect(a, rng), extent);
+    } else {
+      r = random_zone(world, extent, rng);
+    }
+    if (!r || !usable(*r)) {
+      --p.speed_zones;
+      --i;
+      continue;
+    }
+    std::snprintf(id, sizeof id, "speed_%02d", i + 1);
+    yaml += std::string("  - {id: ") + id + ", type: speed_limit, factor: 0.5,\n     polygon: " + polygon_yaml(*r) + "}\n";
+  }
+  p.rules_yaml = yaml;
+  return p;
+}
+
+Eigen::VectorXd draw_hidden_weights(const std::vector<ConstraintInfo>& constraints, double strictness, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  Eigen::VectorXd w(static_cast<Eigen::Index>(constraints.size()));
+  const double lo = std::log10(0.05), hi = std::log10(20.0);
+  for (std::size_t k = 0; k < constraints.size(); ++k) {
+    const ConstraintInfo& c = constraints[k];
+    const double v = c.penalty ? strictness * std::pow(10.0, uniform_real(rng, lo, hi)) : uniform_real(rng, 0.05, 0.95) * c.lower;
+    w[static_cast<Eigen::Index>(k)] = std::clamp(v, c.lower, c.upper);
+  }
+  return w;
+}
+
+}  // namespace aplnav::learning

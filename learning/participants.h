@@ -1,0 +1,59 @@
+// Simulated study participants (paper sections 4.2, 5.2): a rule set drawn on any world with the
+// spread of Table 1, and hidden weights w* for the simulated user.
+//
+// Rule counts. Table 1 gives 10-38 traffic rules per participant (mean 21), roads 0-40 (mean 15),
+// avoid zones 1-9 (mean 4) and speed zones 0-19 (mean 8). Its per-type means add up to 27, not 21
+// (its road column seems to count something other than rules), so the generator keeps the spread of
+// the total and splits it: the total T is uniform on 10..38 with probability 0.3 and on 10..28
+// otherwise (mean about 20.5); avoid zones are uniform on 1..min(9, T - 1) with probability 0.5 and on
+// 1..min(5, T - 1) otherwise (mean about 4); speed zones uniform on 0..min(19, T - avoid); the rest
+// are roads (at most 40 by construction), each one-way or two-way with probability 1/2.
+//
+// Geometry, in map coordinates, rectangles only, all inside the map:
+//  - roads lie along corridors and aisles: a seed point in a corridor (high pedestrian traffic) or
+//    storage area (probability 0.6) or anywhere in free space, grown along the area's long side (or a
+//    random axis) while the centre line stays traversable, 6-35 m long, 1.6-2.6 m wide (one-way) or
+//    3.0-4.2 m (two-way), direction of travel either way along it;
+//  - avoid zones cover 50-100% of each side of a pedestrian, work or break area;
+//  - speed zones cover a loading dock, work or pedestrian area grown by 0-3 m on each side, factor 0.5.
+//
+// Hidden weights (seconds per edge): each participant has a strictness s = 10^U(-0.6, 0.6); a penalty
+// constraint's weight is s * 10^U(log10 0.05, log10 20) (log-uniform over 0.05-20 s per edge before
+// the strictness), a reward's is f * l_k with f = U(0.05, 0.95) (between no and almost the largest
+// reward); every weight is clamped into [l_k, u_k], so w* lies in the initial F.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "learning/problem.h"
+#include "worlds/world.h"
+
+namespace aplnav::learning {
+
+struct Participant {
+  int index = 0;
+  std::uint64_t seed = 0;
+  int one_way_roads = 0;
+  int two_way_roads = 0;
+  int avoid_zones = 0;
+  int speed_zones = 0;
+  double strictness = 1.0;  // s, the factor on penalty weights
+  std::string rules_yaml;   // the rule set in rules.yaml form (planner/rules.h)
+
+  int roads() const { return one_way_roads + two_way_roads; }
+  int rules() const { return roads() + avoid_zones + speed_zones; }
+};
+
+// Draws participant `index` of a study on `world` from `seed` (as described above).
+// @throws InputError if the world has no traversable space to draw on.
+Participant generate_participant(const World& world, std::uint64_t seed, int index);
+
+// Draws w* for a participant's constraints (as described above) from `seed`.
+Eigen::VectorXd draw_hidden_weights(const std::vector<ConstraintInfo>& constraints, double strictness,
+                                    std::uint64_t seed);
+
+}  // namespace aplnav::learning

@@ -1,0 +1,55 @@
+// The learner's Problem (learning/problem.h) on the planner: the world's tasks on the lattice
+// multigraph, the specification's constraints with their bounds, optimal paths by the planner's
+// deterministic Dijkstra, and the planner's metrics.
+//
+// Speed. Algorithm 3 asks for the optimal paths of many tasks under the same few weight vectors
+// (minVertex's argmin 1.w is the same for every task). Each thread therefore keeps, for the last few
+// weight vectors it saw, the edge costs and one single-source shortest-path tree per start vertex; a
+// task's path is read off the tree of its start. The tree gives exactly the path the targeted search
+// gives (the search settles vertices in the same order either way), so caching changes no result.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <vector>
+
+#include "learning/problem.h"
+#include "planner/constraints.h"
+#include "planner/lattice_graph.h"
+#include "planner/metrics.h"
+#include "planner/search.h"
+
+namespace aplnav::learning {
+
+class PlannerProblem : public Problem {
+ public:
+  // `graph`, `constraints` and `baseline` must outlive the problem. `metrics` sets the threads and
+  // whether the global time ratio (one search per vertex) is computed.
+  PlannerProblem(const planner::LatticeGraph& graph, const planner::ConstraintSet& constraints,
+                 const planner::MetricsBaseline& baseline, planner::MetricsOptions metrics = {});
+
+  int num_tasks() const override { return static_cast<int>(graph_.tasks().size()); }
+  std::string task_name(int task) const override { return graph_.tasks()[static_cast<std::size_t>(task)].name; }
+  const std::vector<ConstraintInfo>& constraints() const override { return info_; }
+  PathInfo optimal_path(int task, const Eigen::VectorXd& w) const override;
+  SpecMetrics metrics(const Eigen::VectorXd& w) const override;
+
+  // The planner's description of the optimal path (violated rules, roads, cost) for a task.
+  planner::Path planner_path(int task, const Eigen::VectorXd& w) const;
+
+  const planner::LatticeGraph& graph() const { return graph_; }
+  const planner::ConstraintSet& constraint_set() const { return constraints_; }
+
+ private:
+  const planner::LatticeGraph& graph_;
+  const planner::ConstraintSet& constraints_;
+  const planner::MetricsBaseline& baseline_;
+  planner::MetricsOptions metrics_options_;
+  std::vector<ConstraintInfo> info_;
+  std::uint64_t serial_;  // tells this problem's cached trees from another's
+};
+
+// PathInfo from a planner path.
+PathInfo to_path_info(const planner::Path& path);
+
+}  // namespace aplnav::learning

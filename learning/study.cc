@@ -1,0 +1,428 @@
+// The synthetic study (see study.h).
+#include "learning/study.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "learning/participants.h"
+#include "learning/planner_problem.h"
+#include "learning/random.h"
+#include "learning/session_log.h"
+#include "learning/stats.h"
+#include "learning/users.h"
+#include "planner/constraints.h"
+#include "planner/metrics.h"
+#include "planner/rules.h"
+#include "worlds/input_error.h"
+#include "worlds/world.h"
+
+namespace aplnav::learning {
+namespace fs = std::filesystem;
+namespace {
+
+std::string fmt(const char* format, double v) {
+  if (!std::isfinite(v)) return "n/a";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+// A CSV number: empty when undefined (e.g. the global time ratio when it was not computed).
+std::string csv_num(double v) { return std::isfinite(v) ? fmt("%.6f", v) : std::string(); }
+
+std::string p_value(double p) {
+  if (!std::isfinite(p)) return "n/a";
+  if (p < 0.001) return "< 0.001";
+  return fmt("%.3f", p);
+}
+
+std::string pad(std::string s, std::size_t width) {
+  if (s.size() < width) s.append(width - s.size(), ' ');
+  return s;
+}
+
+void write_file(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw InputError("study: cannot write " + path.string());
+  out << text;
+  if (!out) throw InputError("study: writing " + path.string() + " failed");
+}
+
+std::string participant_name(int index) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "p%02d", index + 1);
+  return buf;
+}
+
+// One participant, start to end.
+ParticipantRow run_participant(const StudyOptions& opt, const World& world, const std::string& world_path,
+                               const planner::LatticeGraph& graph, const planner::MetricsBaseline& baseline, int index) {
+  const std::uint64_t seed = derive_seed(opt.session.seed, static_cast<std::uint64_t>(index));
+  const std::string name = participant_name(index);
+
+  // the rule set and its constraints
+  const Participant part = generate_participant(world, derive_seed(seed, 1), index);
+  const fs::path rules_path = fs::path(opt.out_dir) / "rules" / (name + ".yaml");
+  write_file(rules_path, part.rules_yaml);
+  const planner::RuleSet rules = planner::parse_rules(part.rules_yaml, rules_path.string());
+  planner::ConstraintOptions copt;
+  copt.eps = opt.eps;
+  const planner::ConstraintSet constraints = planner::build_constraints(graph, rules, copt);
+  planner::MetricsOptions mopt;
+  mopt.threads = 1;
+  mopt.global = opt.global_metrics;
+  const PlannerProblem problem(graph, constraints, baseline, mopt);
+
+  // the simulated user with hidden weights
+  const Eigen::VectorXd w_star = draw_hidden_weights(problem.constraints(), part.strictness, derive_seed(seed, 2));
+  std::unique_ptr<User> user;
+  if (opt.user == "noisy") user = std::make_unique<BoltzmannUser>(w_star, opt.beta, derive_seed(seed, 4));
+  else user = std::make_unique<LinearUser>(w_star);
+
+  // the session, logged
+  SessionOptions so = opt.session;
+  so.seed = derive_seed(seed, 3);
+  so.jobs = 1;
+  const nlohmann::json context = {
+      {"world", world_path},
+      {"world_name", world.name},
+      {"rules", "rules/" + name + ".yaml"},  // relative to the study folder, so logs do not depend on it
+      {"rules_yaml", part.rules_yaml},
+      {"lattice", {{"spacing_m", opt.lattice.spacing_m}, {"robot_radius_m", opt.lattice.robot_radius_m},
+                   {"v_max_mps", opt.lattice.v_max_mps}, {"connectivity", opt.lattice.connectivity}}},
+      {"eps", opt.eps},
+      {"global_metrics", opt.global_metrics},
+      {"study", {{"participant", index + 1}, {"seed", opt.session.seed}}}};
+  RunOptions run;
+  run.log_path = (fs::path(opt.out_dir) / "logs" / (name + ".jsonl")).string();
+  fs::remove(run.log_path);
+  const SessionReport r = run_session(problem, so, *user, context, run);
+
+  ParticipantRow row;
+  row.participant = index + 1;
+  row.seed = seed;
+  row.n_rules = part.rules();
+  row.n_roads = part.roads();
+  row.n_one_way = part.one_way_roads;
+  row.n_two_way = part.two_way_roads;
+  row.n_avoid = part.avoid_zones;
+  row.n_speed = part.speed_zones;
+  row.n_constraints = problem.dim();
+  row.strictness = part.strictness;
+  row.iterations = r.iterations;
+  row.converged = r.converged;
+  row.accepted = r.accepted;
+  row.alpha_all = r.alpha_all;
+  row.alpha_tasks = r.alpha_tasks;
+  row.tasks_asked = r.tasks_asked;
+  row.time_ratio_task_initial = r.initial.time_ratio_task;
+  row.time_ratio_task_final = r.final_spec.time_ratio_task;
+  row.time_ratio_global_initial = r.initial.time_ratio_global;
+  row.time_ratio_global_final = r.final_spec.time_ratio_global;
+  row.entropy_ratio_initial = r.initial.entropy_ratio;
+  row.entropy_ratio_final = r.final_spec.entropy_ratio;
+  row.inconsistent_answers = r.inconsistent;
+  row.hidden_cost_excess_initial = r.hidden_excess_initial;
+  row.hidden_cost_excess_final = r.hidden_excess_final;
+  row.w_star_in_final_space = r.hidden_in_final_space;
+  return row;
+}
+
+// A column of the rows.
+template <typename F>
+std::vector<double> column(const std::vector<ParticipantRow>& rows, F get) {
+  std::vector<double> v;
+  for (const ParticipantRow& r : rows) v.push_back(get(r));
+  return v;
+}
+
+// One metric's line of the table: initial and final mean (SD), change, paired t, F-test, correlation.
+std::string metric_line(const std::string& name, const std::vector<double>& initial, const std::vector<double>& final_v,
+                        Tail tail) {
+  const Summary a = summarize(initial), b = summarize(final_v);
+  if (!std::isfinite(a.mean)) return "  " + pad(name, 20) + "not computed (--no-global)\n";
+  const TTest t = paired_t_test(initial, final_v, tail);
+  const FTest f = f_test(initial, final_v);
+  std::vector<double> change;
+  for (std::size_t i = 0; i < initial.size(); ++i) change.push_back(final_v[i] - initial[i]);
+  const Correlation c = pearson(initial, change);
+  std::string line = "  " + pad(name, 20);
+  line += pad(fmt("%.3f", a.mean) + " (" + fmt("%.3f", a.sd) + ")", 18);
+  line += pad(fmt("%.3f", b.mean) + " (" + fmt("%.3f", b.sd) + ")", 18);
+  line += pad(fmt("%+.1f%%", 100.0 * (b.mean - a.mean) / a.mean), 9);
+  line += pad("t=" + fmt("%.2f", t.t) + " p " + p_value(t.p), 21);
+  line += pad("F=" + fmt("%.2f", f.f) + " p " + p_value(f.p), 19);
+  line += "r=" + fmt("%.2f", c.r) + " p " + p_value(c.p) + "\n";
+  return line;
+}
+
+std::string dat_rows(const std::vector<std::pair<double, double>>& pts) {
+  std::string s;
+  for (const auto& [x, y] : pts) s += fmt("%.6f", x) + " " + fmt("%.6f", y) + "\n";
+  return s;
+}
+
+// The outline of a violin at x = centre for values v (half width 0.35 at the densest point).
+std::string violin(const std::vector<double>& v, double centre) {
+  const auto k = kernel_density(v, 80);
+  if (k.empty()) return fmt("%.6f", centre - 0.3) + " " + fmt("%.6f", v.empty() ? 0.0 : v[0]) + "\n" +
+                        fmt("%.6f", centre + 0.3) + " " + fmt("%.6f", v.empty() ? 0.0 : v[0]) + "\n";
+  double peak = 0.0;
+  for (const auto& p : k) peak = std::max(peak, p.second);
+  std::vector<std::pair<double, double>> outline;
+  for (const auto& [y, d] : k) outline.emplace_back(centre + 0.35 * d / peak, y);
+  for (auto it = k.rbegin(); it != k.rend(); ++it) outline.emplace_back(centre - 0.35 * it->second / peak, it->first);
+  outline.push_back(outline.front());
+  return dat_rows(outline);
+}
+
+bool on_path(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  if (!path) return false;
+  std::stringstream dirs(path);
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    std::error_code ec;
+    if (!dir.empty() && fs::exists(fs::path(dir) / program, ec)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::string participants_csv(const std::vector<ParticipantRow>& rows) {
+  std::string s =
+      "participant,seed,n_rules,n_roads,n_one_way,n_two_way,n_avoid,n_speed,n_constraints,strictness,iterations,"
+      "converged,accepted,alpha_all,alpha_tasks,tasks_asked,time_ratio_task_initial,time_ratio_task_final,"
+      "time_ratio_global_initial,time_ratio_global_final,entropy_ratio_initial,entropy_ratio_final,"
+      "inconsistent_answers,hidden_cost_excess_initial,hidden_cost_excess_final,w_star_in_final_space\n";
+  for (const ParticipantRow& r : rows) {
+    s += std::to_string(r.participant) + "," + std::to_string(r.seed) + "," + std::to_string(r.n_rules) + "," +
+         std::to_string(r.n_roads) + "," + std::to_string(r.n_one_way) + "," + std::to_string(r.n_two_way) + "," +
+         std::to_string(r.n_avoid) + "," + std::to_string(r.n_speed) + "," + std::to_string(r.n_constraints) + "," +
+         fmt("%.4f", r.strictness) + "," + std::to_string(r.iterations) + "," + (r.converged ? "1" : "0") + "," +
+         std::to_string(r.accepted) + "," + csv_num(r.alpha_all) + "," + csv_num(r.alpha_tasks) + "," +
+         std::to_string(r.tasks_asked) + "," + csv_num(r.time_ratio_task_initial) + "," +
+         csv_num(r.time_ratio_task_final) + "," + csv_num(r.time_ratio_global_initial) + "," +
+         csv_num(r.time_ratio_global_final) + "," + csv_num(r.entropy_ratio_initial) + "," +
+         csv_num(r.entropy_ratio_final) + "," + std::to_string(r.inconsistent_answers) + "," +
+         csv_num(r.hidden_cost_excess_initial) + "," + csv_num(r.hidden_cost_excess_final) + "," +
+         (r.w_star_in_final_space ? "1" : "0") + "\n";
+  }
+  return s;
+}
+
+std::string results_table(const std::vector<ParticipantRow>& rows, const std::string& title) {
+  std::string s = title + "\n";
+  const int n = static_cast<int>(rows.size());
+  const Summary rules = summarize(column(rows, [](const ParticipantRow& r) { return r.n_rules; }));
+  const Summary cons = summarize(column(rows, [](const ParticipantRow& r) { return r.n_constraints; }));
+  s += "specifications: " + std::to_string(n) + " participants, rules mean " + fmt("%.1f", rules.mean) + " median " +
+       fmt("%.0f", rules.median) + " [" + fmt("%.0f", rules.min) + ", " + fmt("%.0f", rules.max) + "], constraints mean " +
+       fmt("%.1f", cons.mean) + " [" + fmt("%.0f", cons.min) + ", " + fmt("%.0f", cons.max) + "]\n";
+  const Summary iters = summarize(column(rows, [](const ParticipantRow& r) { return r.iterations; }));
+  int converged = 0, accepting = 0, inconsistent_people = 0, inconsistent_answers = 0;
+  for (const ParticipantRow& r : rows) {
+    converged += r.converged;
+    accepting += r.accepted > 0;
+    inconsistent_people += r.inconsistent_answers > 0;
+    inconsistent_answers += r.inconsistent_answers;
+  }
+  s += "iterations: mean " + fmt("%.1f", iters.mean) + ", " + std::to_string(converged) +
+       " sessions converged before the budget\n\n";
+
+  // H1a: acceptance
+  const std::vector<double> a_all = column(rows, [](const ParticipantRow& r) { return r.alpha_all; });
+  const std::vector<double> a_tasks = column(rows, [](const ParticipantRow& r) { return r.alpha_tasks; });
+  const Summary sa = summarize(a_all), st = summarize(a_tasks);
+  s += "acceptance of alternatives (H1a)       mean    SD\n";
+  s += "  alpha_all                             " + fmt("%.3f", sa.mean) + "   " + fmt("%.3f", sa.sd) + "\n";
+  s += "  alpha_tasks                           " + fmt("%.3f", st.mean) + "   " + fmt("%.3f", st.sd) + "\n";
+  s += "  participants who accepted an alternative: " + std::to_string(accepting) + " of " + std::to_string(n) + "\n";
+  const Correlation sr = spearman(column(rows, [](const ParticipantRow& r) { return r.n_rules; }), a_tasks);
+  const Correlation sc = spearman(column(rows, [](const ParticipantRow& r) { return r.n_constraints; }), a_tasks);
+  s += "  Spearman(rules, alpha_tasks) = " + fmt("%.2f", sr.r) + " (p " + p_value(sr.p) +
+       "), Spearman(constraints, alpha_tasks) = " + fmt("%.2f", sc.r) + " (p " + p_value(sc.p) + ")\n\n";
+
+  // H1b: the metrics
+  s += "metrics (H1b)         initial M (SD)    final M (SD)      change   paired one-sided t   "
+       "F-test variances   Pearson(initial, change)\n";
+  s += metric_line("time ratio, task", column(rows, [](const ParticipantRow& r) { return r.time_ratio_task_initial; }),
+                   column(rows, [](const ParticipantRow& r) { return r.time_ratio_task_final; }), Tail::kLess);
+  s += metric_line("time ratio, global",
+                   column(rows, [](const ParticipantRow& r) { return r.time_ratio_global_initial; }),
+                   column(rows, [](const ParticipantRow& r) { return r.time_ratio_global_final; }), Tail::kLess);
+  s += metric_line("entropy ratio", column(rows, [](const ParticipantRow& r) { return r.entropy_ratio_initial; }),
+                   column(rows, [](const ParticipantRow& r) { return r.entropy_ratio_final; }), Tail::kGreater);
+  s += "  (t-tests one-sided: time ratios final < initial, entropy ratio final > initial; F-tests two-sided)\n\n";
+
+  // against the hidden weights
+  const Summary hi = summarize(column(rows, [](const ParticipantRow& r) { return r.hidden_cost_excess_initial; }));
+  const Summary hf = summarize(column(rows, [](const ParticipantRow& r) { return r.hidden_cost_excess_final; }));
+  s += "hidden-cost excess over the w*-optimal paths: initial " + fmt("%.1f%%", 100 * hi.mean) + ", final " +
+       fmt("%.1f%%", 100 * hf.mean) + "\n";
+  s += "inconsistent feedback: " + std::to_string(inconsistent_people) + " of " + std::to_string(n) +
+       " participants, " + std::to_string(inconsistent_answers) + " answers set aside\n";
+  return s;
+}
+
+bool write_plots(const std::vector<ParticipantRow>& rows, const std::string& dir, std::string& note) {
+  fs::create_directories(dir);
+  const fs::path d(dir);
+  auto col = [&](double ParticipantRow::*m) { return column(rows, [m](const ParticipantRow& r) { return r.*m; }); };
+  const auto ti = col(&ParticipantRow::time_ratio_task_initial), tf = col(&ParticipantRow::time_ratio_task_final);
+  const auto gi = col(&ParticipantRow::time_ratio_global_initial), gf = col(&ParticipantRow::time_ratio_global_final);
+  const auto ei = col(&ParticipantRow::entropy_ratio_initial), ef = col(&ParticipantRow::entropy_ratio_final);
+
+  // Fig. 7: violins of the time ratios, initial and final, with the means
+  write_file(d / "fig7_task_initial.dat", violin(ti, 1.0));
+  write_file(d / "fig7_task_final.dat", violin(tf, 2.0));
+  write_file(d / "fig7_global_initial.dat", violin(gi, 1.0));
+  write_file(d / "fig7_global_final.dat", violin(gf, 2.0));
+  write_file(d / "fig7_means.dat", "# x task global\n1 " + fmt("%.6f", summarize(ti).mean) + " " +
+                                       fmt("%.6f", summarize(gi).mean) + "\n2 " + fmt("%.6f", summarize(tf).mean) + " " +
+                                       fmt("%.6f", summarize(gf).mean) + "\n");
+  const bool has_global = std::any_of(gi.begin(), gi.end(), [](double v) { return std::isfinite(v); });
+  const std::string global_panel =
+      has_global ? "set title 'global time ratio'\n"
+                   "plot 'fig7_global_initial.dat' with filledcurves closed lc rgb '#d62728' title 'initial', \\\n"
+                   "     'fig7_global_final.dat' with filledcurves closed lc rgb '#1f77b4' title 'final', \\\n"
+                   "     'fig7_means.dat' using 1:3 with linespoints pt 7 ps 1.5 lc rgb 'black' title 'mean'\n"
+                 : "";
+  write_file(d / "fig7.gp",
+             std::string("# Fig. 7 of the paper: time ratios of the initial and final specifications (violins, mean marked)\n"
+             "reset\n"
+             "set terminal pngcairo size ") + (has_global ? "1000" : "500") + ",500 font ',11'\n"
+             "set output 'fig7_time_ratio.png'\n"
+             "set multiplot layout 1," + (has_global ? "2" : "1") + "\n"
+             "set xrange [0.4:2.6]\n"
+             "set xtics ('initial' 1, 'final' 2)\n"
+             "set ylabel 'time ratio'\n"
+             "set grid ytics\n"
+             "set style fill transparent solid 0.5 border\n"
+             "set title 'task time ratio'\n"
+             "plot 'fig7_task_initial.dat' with filledcurves closed lc rgb '#d62728' title 'initial', \\\n"
+             "     'fig7_task_final.dat' with filledcurves closed lc rgb '#1f77b4' title 'final', \\\n"
+             "     'fig7_means.dat' using 1:2 with linespoints pt 7 ps 1.5 lc rgb 'black' title 'mean'\n" +
+             global_panel + "unset multiplot\n");
+
+  // Fig. 8: task time ratio against entropy ratio, initial to final per participant, 95% ellipses
+  std::string pairs = "# time_ratio_initial entropy_initial time_ratio_final entropy_final\n";
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    pairs += fmt("%.6f", ti[i]) + " " + fmt("%.6f", ei[i]) + " " + fmt("%.6f", tf[i]) + " " + fmt("%.6f", ef[i]) + "\n";
+  write_file(d / "fig8_pairs.dat", pairs);
+  write_file(d / "fig8_ellipse_initial.dat", dat_rows(confidence_ellipse(ti, ei)));
+  write_file(d / "fig8_ellipse_final.dat", dat_rows(confidence_ellipse(tf, ef)));
+  write_file(d / "fig8.gp",
+             "# Fig. 8 of the paper: task time ratio and entropy ratio, initial (red) and final (blue)\n"
+             "reset\n"
+             "set terminal pngcairo size 800,600 font ',11'\n"
+             "set output 'fig8_time_entropy.png'\n"
+             "set xlabel 'task time ratio'\n"
+             "set ylabel 'entropy ratio'\n"
+             "set grid\n"
+             "set key bottom right\n"
+             "plot 'fig8_pairs.dat' using 1:2:($3-$1):($4-$2) with vectors nohead lc rgb '#999999' notitle, \\\n"
+             "     'fig8_pairs.dat' using 1:2 with points pt 7 lc rgb '#d62728' title 'initial', \\\n"
+             "     'fig8_pairs.dat' using 3:4 with points pt 7 lc rgb '#1f77b4' title 'final', \\\n"
+             "     'fig8_ellipse_initial.dat' with lines lc rgb '#d62728' title '95% ellipse', \\\n"
+             "     'fig8_ellipse_final.dat' with lines lc rgb '#1f77b4' notitle\n");
+
+  // draw them, if gnuplot is there
+  if (!on_path("gnuplot")) {
+    note = "gnuplot is not installed (Debian package gnuplot-nox); the scripts are in " + dir;
+    return false;
+  }
+  const std::string cmd = "cd '" + d.string() + "' && gnuplot fig7.gp fig8.gp > gnuplot.log 2>&1";
+  if (std::system(cmd.c_str()) != 0) {
+    note = "gnuplot failed; see " + (d / "gnuplot.log").string();
+    return false;
+  }
+  return true;
+}
+
+StudyResult run_study(const StudyOptions& opt, const std::function<void(const std::string&)>& progress) {
+  // the options
+  if (opt.participants < 1) throw InputError("study: --participants must be at least 1, not " + std::to_string(opt.participants));
+  if (opt.jobs < 1) throw InputError("study: --jobs must be at least 1, not " + std::to_string(opt.jobs));
+  if (opt.user != "sim" && opt.user != "noisy") throw InputError("study: --user must be sim or noisy, not '" + opt.user + "'");
+  if (!(opt.beta > 0.0)) throw InputError("study: --beta must be positive [1/s]");
+  if (opt.out_dir.empty()) throw InputError("study: --out DIR is required");
+  const fs::path out(opt.out_dir);
+  std::error_code ec;
+  for (const char* sub : {"rules", "logs", "plots"}) {
+    fs::create_directories(out / sub, ec);
+    if (ec) throw InputError("study: cannot create " + (out / sub).string() + ": " + ec.message());
+  }
+
+  // the world, its graph and the unconstrained baseline, shared by every participant
+  const std::string world_path = opt.world_path.empty() ? default_world_dir() : opt.world_path;
+  const World world = load_world(world_path);
+  const planner::LatticeGraph graph = planner::build_lattice_graph(world, opt.lattice);
+  planner::MetricsOptions mopt;
+  mopt.threads = opt.jobs;
+  mopt.global = opt.global_metrics;
+  const planner::MetricsBaseline baseline = planner::compute_baseline(graph, mopt);
+
+  // the participants, in parallel, each into its own row
+  std::vector<ParticipantRow> rows(static_cast<std::size_t>(opt.participants));
+  std::atomic<int> next{0};
+  std::mutex report;
+  std::exception_ptr error;
+  auto work = [&] {
+    for (;;) {
+      const int i = next++;
+      if (i >= opt.participants) break;
+      try {
+        rows[static_cast<std::size_t>(i)] = run_participant(opt, world, world_path, graph, baseline, i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(report);
+        if (!error) error = std::current_exception();
+        next = opt.participants;
+        break;
+      }
+      if (progress) {
+        const ParticipantRow& r = rows[static_cast<std::size_t>(i)];
+        std::lock_guard<std::mutex> lock(report);
+        progress(participant_name(i) + ": " + std::to_string(r.n_rules) + " rules, " + std::to_string(r.iterations) +
+                 " iterations, alpha_all " + fmt("%.2f", r.alpha_all) + ", task time ratio " +
+                 fmt("%.3f", r.time_ratio_task_initial) + " -> " + fmt("%.3f", r.time_ratio_task_final));
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 1; t < std::min(opt.jobs, opt.participants); ++t) {
+    threads.emplace_back([&] {
+      work();
+      release_thread_lp_memory();
+    });
+  }
+  work();
+  for (std::thread& t : threads) t.join();
+  if (error) std::rethrow_exception(error);
+
+  // the outputs
+  StudyResult result;
+  result.rows = rows;
+  const std::string title = "aplnav study: " + std::to_string(opt.participants) + " simulated participants (" +
+                            opt.user + " users) on " + world.name + ", policy " + to_string(opt.session.policy.kind) +
+                            ", " + std::to_string(opt.session.iterations) + " iterations, L' = " +
+                            (opt.session.sample > 0 ? std::to_string(opt.session.sample) : std::string("all tasks")) +
+                            ", seed " + std::to_string(opt.session.seed);
+  result.table = results_table(rows, title);
+  write_file(out / "participants.csv", participants_csv(rows));
+  write_file(out / "results.txt", result.table);
+  if (opt.plots) result.plotted = write_plots(rows, (out / "plots").string(), result.plot_note);
+  return result;
+}
+
+}  // namespace aplnav::learning

@@ -1,0 +1,79 @@
+// The synthetic replication of the paper's study (section 5): simulated participants draw rule sets on
+// a world (learning/participants.h), each runs a learning session against a simulated user with hidden
+// weights, and the results are summarised as in section 5.3: acceptance (alpha_all, alpha_tasks), the
+// task and global time ratios and the entropy ratio of the initial and final specifications with
+// paired one-sided t-tests, F-tests on the variances and the correlation between initial value and
+// change, and plots in the manner of Figs. 7 and 8.
+//
+// Outputs in the study folder: participants.csv (one row per participant), results.txt (the table),
+// rules/pNN.yaml (each participant's rules), logs/pNN.jsonl (each session log, resumable with
+// `aplnav learn --resume`), plots/ (gnuplot scripts, their data and, when gnuplot is installed, PNGs).
+//
+// Determinism: participant i's rules, hidden weights, session and user all derive from (seed, i), and
+// participants run in parallel on `jobs` threads into their own slots, so the same seed gives the
+// same CSV, table and logs whatever the number of threads.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "learning/session.h"
+#include "planner/lattice_graph.h"
+
+namespace aplnav::learning {
+
+struct StudyOptions {
+  std::string world_path;            // "" for the embedded facility
+  planner::LatticeOptions lattice;
+  double eps = 0.01;                 // reward lower bound -(1 - eps) t_min
+  int participants = 31;
+  SessionOptions session;            // policy, iterations, sample, base seed (jobs is ignored)
+  std::string user = "sim";          // sim | noisy
+  double beta = 1.0;                 // the noisy user's rationality [1/s]
+  int jobs = 2;                      // participants in parallel
+  std::string out_dir;               // required
+  bool plots = true;
+  bool global_metrics = true;        // the global time ratio (one search per vertex, the slow part)
+};
+
+// One participant's results (one CSV row).
+struct ParticipantRow {
+  int participant = 0;  // 1-based
+  std::uint64_t seed = 0;
+  int n_rules = 0, n_roads = 0, n_one_way = 0, n_two_way = 0, n_avoid = 0, n_speed = 0, n_constraints = 0;
+  double strictness = 1.0;
+  int iterations = 0;
+  bool converged = false;
+  int accepted = 0;
+  double alpha_all = 0.0, alpha_tasks = 0.0;
+  int tasks_asked = 0;
+  double time_ratio_task_initial = 0.0, time_ratio_task_final = 0.0;
+  double time_ratio_global_initial = 0.0, time_ratio_global_final = 0.0;
+  double entropy_ratio_initial = 0.0, entropy_ratio_final = 0.0;
+  int inconsistent_answers = 0;
+  double hidden_cost_excess_initial = 0.0, hidden_cost_excess_final = 0.0;
+  bool w_star_in_final_space = false;
+};
+
+struct StudyResult {
+  std::vector<ParticipantRow> rows;
+  std::string table;       // results.txt
+  bool plotted = false;    // gnuplot made the PNGs
+  std::string plot_note;   // why not, if not
+};
+
+// Runs the study and writes its outputs. `progress` gets one line per finished participant.
+// @throws InputError for a bad world, options or output folder.
+StudyResult run_study(const StudyOptions& options, const std::function<void(const std::string&)>& progress = {});
+
+// The CSV header and rows.
+std::string participants_csv(const std::vector<ParticipantRow>& rows);
+// The results table of section 5.3 for these rows; `title` heads it.
+std::string results_table(const std::vector<ParticipantRow>& rows, const std::string& title);
+// Writes the Fig. 7 and Fig. 8 plot data and gnuplot scripts to `dir` and runs gnuplot when it is on
+// the PATH; returns true if the PNGs were made, else sets `note`.
+bool write_plots(const std::vector<ParticipantRow>& rows, const std::string& dir, std::string& note);
+
+}  // namespace aplnav::learning

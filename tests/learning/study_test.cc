@@ -1,0 +1,125 @@
+// Tests of the synthetic study (learning/study.h): small studies on the tiny world. The paper-sized
+// study is in study_long_test.cc, labelled `long`.
+#include "learning/study.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <catch2/catch.hpp>
+
+#include "learning/session_log.h"
+#include "learning/stats.h"
+
+using namespace aplnav::learning;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& name) {
+    path = fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+StudyOptions tiny_study(const fs::path& out, int jobs) {
+  StudyOptions o;
+  o.world_path = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny";
+  o.participants = 4;
+  o.session.iterations = 4;
+  o.session.sample = 3;
+  o.session.seed = 11;
+  o.jobs = jobs;
+  o.out_dir = out.string();
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("study: a small study writes one CSV row per participant, the table, logs, rules and plots") {
+  TempDir dir("aplnav_study_test");
+  const StudyResult r = run_study(tiny_study(dir.path, 2));
+  REQUIRE(r.rows.size() == 4);
+  const std::string csv = read_all(dir.path / "participants.csv");
+  std::istringstream lines(csv);
+  std::string header;
+  std::getline(lines, header);
+  for (const char* col : {"n_rules", "alpha_all", "alpha_tasks", "time_ratio_task_initial", "time_ratio_task_final",
+                          "time_ratio_global_initial", "time_ratio_global_final", "entropy_ratio_initial",
+                          "entropy_ratio_final", "inconsistent_answers"})
+    CHECK_THAT(header, Catch::Contains(col));
+  int rows = 0;
+  for (std::string line; std::getline(lines, line);) ++rows;
+  CHECK(rows == 4);
+  for (int i = 1; i <= 4; ++i) {
+    const std::string name = "p0" + std::to_string(i);
+    CHECK(fs::exists(dir.path / "rules" / (name + ".yaml")));
+    const auto records = read_log((dir.path / "logs" / (name + ".jsonl")).string(), false);
+    REQUIRE(records.size() >= 2);
+    CHECK(records.back()["type"] == "final");
+  }
+  for (const ParticipantRow& row : r.rows) {
+    CHECK(row.n_rules >= 10);
+    CHECK(row.iterations <= 4);
+    CHECK(row.time_ratio_task_initial >= 1.0 - 1e-9);
+    CHECK(row.time_ratio_global_initial > 0.0);
+    CHECK(row.entropy_ratio_initial <= 1.0 + 1e-9);
+    CHECK(row.w_star_in_final_space);  // deterministic users never contradict themselves
+    CHECK(row.inconsistent_answers == 0);
+  }
+  CHECK_THAT(r.table, Catch::Contains("alpha_all") && Catch::Contains("time ratio, task") &&
+                          Catch::Contains("time ratio, global") && Catch::Contains("entropy ratio") &&
+                          Catch::Contains("F-test") && Catch::Contains("Pearson"));
+  CHECK(read_all(dir.path / "results.txt") == r.table);
+  CHECK(fs::exists(dir.path / "plots" / "fig7.gp"));
+  CHECK(fs::exists(dir.path / "plots" / "fig8.gp"));
+  if (r.plotted) {
+    CHECK(fs::file_size(dir.path / "plots" / "fig7_time_ratio.png") > 1000);
+    CHECK(fs::file_size(dir.path / "plots" / "fig8_time_entropy.png") > 1000);
+  } else {
+    WARN("plots not drawn: " << r.plot_note);
+  }
+}
+
+TEST_CASE("study: the same seed gives the same CSV and logs whatever the number of threads") {
+  TempDir a("aplnav_study_jobs1"), b("aplnav_study_jobs3");
+  StudyOptions one = tiny_study(a.path, 1), three = tiny_study(b.path, 3);
+  one.plots = three.plots = false;
+  run_study(one);
+  run_study(three);
+  CHECK(read_all(a.path / "participants.csv") == read_all(b.path / "participants.csv"));
+  CHECK(read_all(a.path / "results.txt") == read_all(b.path / "results.txt"));
+  for (int i = 1; i <= 4; ++i) {
+    const std::string log = "logs/p0" + std::to_string(i) + ".jsonl";
+    CHECK(read_all(a.path / log) == read_all(b.path / log));
+  }
+}
+
+TEST_CASE("study: noisy users and bad options") {
+  TempDir dir("aplnav_study_noisy");
+  StudyOptions o = tiny_study(dir.path, 2);
+  o.user = "noisy";
+  o.beta = 0.05;
+  o.plots = false;
+  const StudyResult r = run_study(o);
+  CHECK(r.rows.size() == 4);
+  StudyOptions bad = tiny_study(dir.path, 2);
+  bad.user = "oracle";
+  CHECK_THROWS_WITH(run_study(bad), Catch::Contains("sim or noisy"));
+  bad = tiny_study(dir.path, 2);
+  bad.participants = 0;
+  CHECK_THROWS_WITH(run_study(bad), Catch::Contains("--participants"));
+}

@@ -11,4 +11,7 @@ aplnav_library(aplnav_learning
     users.cc
     stats.cc
     session_log.cc
-  DEPS aplnav_worlds GLPK::GLPK Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
+    planner_problem.cc
+    participants.cc
+    study.cc
+  DEPS aplnav_planner aplnav_worlds GLPK::GLPK Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers Threads::Threads)

@@ -68,6 +68,8 @@ const std::vector<int>& tree_for(CostEntry& e, const planner::LatticeGraph& grap
 
 }  // namespace
 
+void PlannerProblem::forget_thread_cache() { cache.entries.clear(); }
+
 PathInfo to_path_info(const planner::Path& path) {
   PathInfo p;
   p.edges = path.edges;

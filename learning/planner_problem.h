@@ -37,6 +37,9 @@ class PlannerProblem : public Problem {
   // The planner's description of the optimal path (violated rules, roads, cost) for a task.
   planner::Path planner_path(int task, const Eigen::VectorXd& w) const;
 
+  // Drops the calling thread's cached costs and trees (for benchmarks that must not reuse them).
+  static void forget_thread_cache();
+
   const planner::LatticeGraph& graph() const { return graph_; }
   const planner::ConstraintSet& constraint_set() const { return constraints_; }
 

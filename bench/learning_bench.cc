@@ -101,9 +101,12 @@ void BM_DefaultStudy(benchmark::State& state) {
     const StudyResult r = run_study(o);
     benchmark::DoNotOptimize(r.rows.size());
   }
+  // memory and CPU of the whole process, all threads
   struct rusage usage {};
   getrusage(RUSAGE_SELF, &usage);
   state.counters["max_rss_MB"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
+  state.counters["process_cpu_s"] = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                                    1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
   std::filesystem::remove_all(out);
 }
 BENCHMARK(BM_DefaultStudy)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();

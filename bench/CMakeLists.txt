@@ -2,6 +2,10 @@
 add_executable(aplnav_bench EXCLUDE_FROM_ALL
   bench_main.cc
   worlds_bench.cc
+  planner_bench.cc
+  sim_bench.cc
+  render_bench.cc
   learning_bench.cc)
-target_link_libraries(aplnav_bench PRIVATE aplnav_worlds aplnav_learning benchmark::benchmark)
+target_link_libraries(aplnav_bench PRIVATE aplnav_worlds aplnav_planner aplnav_sim aplnav_render aplnav_learning
+  Boost::headers benchmark::benchmark)
 target_compile_definitions(aplnav_bench PRIVATE APLNAV_SHARED_DATA_DIR="${APLNAV_SHARED_DATA_DIR}")

@@ -14,6 +14,7 @@ add_subdirectory(learning)
 add_subdirectory(app)
 add_subdirectory(models)
 add_subdirectory(sim)
+add_subdirectory(render)
 
 # configuration stops with the Debian package to install when a dependency is missing
 add_test(NAME build/missing-dependency-names-its-debian-package

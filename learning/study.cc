@@ -330,7 +330,7 @@ bool write_plots(const std::vector<ParticipantRow>& rows, const std::string& dir
              "set xlabel 'task time ratio'\n"
              "set ylabel 'entropy ratio'\n"
              "set grid\n"
-             "set key bottom right\n"
+             "set key top right\n"
              "plot 'fig8_pairs.dat' using 1:2:($3-$1):($4-$2) with vectors nohead lc rgb '#999999' notitle, \\\n"
              "     'fig8_pairs.dat' using 1:2 with points pt 7 lc rgb '#d62728' title 'initial', \\\n"
              "     'fig8_pairs.dat' using 3:4 with points pt 7 lc rgb '#1f77b4' title 'final', \\\n"

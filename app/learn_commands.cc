@@ -229,7 +229,8 @@ int run_learn(const LearnFlags& f, const CLI::App& cmd) {
     options.seed = f.seed;
 
     // world and rules
-    const std::string world_path = f.world.empty() ? default_world_dir() : f.world;
+    // absolute, so that --resume works from any folder
+    const std::string world_path = fs::absolute(f.world.empty() ? default_world_dir() : f.world).lexically_normal().string();
     std::string rules_path = f.rules;
     if (rules_path.empty()) {
       for (const char* candidate : {"rules.yaml", "rules/typical.yaml"}) {

@@ -365,7 +365,8 @@ StudyResult run_study(const StudyOptions& opt, const std::function<void(const st
   }
 
   // the world, its graph and the unconstrained baseline, shared by every participant
-  const std::string world_path = opt.world_path.empty() ? default_world_dir() : opt.world_path;
+  const std::string world_path =
+      fs::absolute(opt.world_path.empty() ? default_world_dir() : opt.world_path).lexically_normal().string();
   const World world = load_world(world_path);
   const planner::LatticeGraph graph = planner::build_lattice_graph(world, opt.lattice);
   planner::MetricsOptions mopt;

@@ -192,6 +192,7 @@ int run_learn(const LearnFlags& f, const CLI::App& cmd) {
   nlohmann::json context;
   std::string log_path;
   const bool resume = !f.resume.empty();
+  if (f.jobs < 1) throw InputError("--jobs " + std::to_string(f.jobs) + ": give at least 1 thread");
 
   if (resume) {
     // every setting comes from the log's header

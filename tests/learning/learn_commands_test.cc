@@ -140,6 +140,12 @@ TEST_CASE("learn command: bad flags are errors that say what would be right") {
   r = aplnav("learn " + kTiny + " --user sim --policy greedy " + log);
   CHECK(r.code == 2);
   CHECK_THAT(r.out, Catch::Contains("minvertex, vertexsearch or random"));
+  r = aplnav("learn " + kTiny + " --user sim --jobs 0 " + log);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Catch::Contains("at least 1 thread"));
+  r = aplnav("learn " + kTiny + " --user sim --iterations -3 " + log);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Catch::Contains("--iterations must be >= 0"));
   r = aplnav("learn " + kTiny + " --user sim");
   CHECK(r.code == 2);
   CHECK_THAT(r.out, Catch::Contains("--log FILE is required"));

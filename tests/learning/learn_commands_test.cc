@@ -1,7 +1,13 @@
 // Tests of `aplnav learn` and `aplnav study` (app/learn_commands.cc), run as the real binary on the
 // tiny world.
+#include <fcntl.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
 
 #include <cstdio>
 #include <filesystem>
@@ -126,6 +132,52 @@ TEST_CASE("learn command: a person at the terminal answers 1 or 2") {
   const Run more = aplnav("learn --resume '" + log2.string() + "'", "2\n2\n");
   INFO(more.out);
   CHECK(more.code == 0);
+}
+
+TEST_CASE("learn command: a session killed while waiting for an answer loses nothing and resumes") {
+  TempDir dir;
+  const fs::path log = dir.path / "k.jsonl";
+  int in[2];
+  REQUIRE(::pipe(in) == 0);
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    // the child: aplnav learn with a terminal user reading from the pipe
+    ::dup2(in[0], 0);
+    ::close(in[1]);
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    const std::string world = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny";
+    const std::string log_arg = log.string();
+    ::execl(APLNAV_BINARY, "aplnav", "learn", "--world", world.c_str(), "--user", "terminal", "--iterations", "3",
+            "--sample", "all", "--no-global", "--log", log_arg.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::close(in[0]);
+  // answer the first query, then wait until the second one is in the log
+  REQUIRE(::write(in[1], "2\n", 2) == 2);
+  auto records = [&] {
+    const std::string text = read_all(log);
+    return static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+  };
+  for (int i = 0; i < 600 && records() < 4; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  REQUIRE(records() == 4);  // header, query 1, answer 1, query 2
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ::close(in[1]);
+  CHECK(WIFSIGNALED(status));
+
+  // every record written before the kill is there, and the session goes on from query 2
+  const std::string before = read_all(log);
+  CHECK_THAT(before, Catch::Contains("\"choice\":\"alternative\""));
+  const Run resumed = aplnav("learn --resume '" + log.string() + "'", "1\n1\n");
+  INFO(resumed.out);
+  CHECK(resumed.code == 0);
+  const std::string after = read_all(log);
+  CHECK(after.substr(0, before.size()) == before);
+  CHECK_THAT(after, Catch::Contains("\"type\":\"final\""));
 }
 
 TEST_CASE("learn command: bad flags are errors that say what would be right") {

@@ -8,6 +8,11 @@ aplnav_library(aplnav_study_render
   SOURCES study_render.cc
   DEPS aplnav_study aplnav_render)
 
+# the interaction phase on the learning session, and the study's results from real participants
+aplnav_library(aplnav_study_learning
+  SOURCES study_learner.cc study_results.cc
+  DEPS aplnav_study aplnav_learning)
+
 # the study interface's HTTP server
 aplnav_library(aplnav_study_server
   SOURCES study_server.cc
@@ -19,7 +24,8 @@ add_executable(aplnav
   plan_commands.cc
   sim_commands.cc
   render_commands.cc
+  learn_commands.cc
   serve_commands.cc)
-target_link_libraries(aplnav PRIVATE aplnav_worlds aplnav_planner aplnav_sim aplnav_render aplnav_study
-  aplnav_study_server CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(aplnav PRIVATE aplnav_worlds aplnav_planner aplnav_sim aplnav_render aplnav_learning
+  aplnav_study aplnav_study_render aplnav_study_learning aplnav_study_server CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(aplnav PRIVATE -Wall -Wextra)

@@ -15,6 +15,7 @@ void add_world_commands(CLI::App& app, Action& action);
 void add_plan_commands(CLI::App& app, Action& action);
 void add_sim_commands(CLI::App& app, Action& action);
 void add_render_commands(CLI::App& app, Action& action);
+void add_learn_commands(CLI::App& app, Action& action);
 void add_serve_commands(CLI::App& app, Action& action);
 
 }  // namespace aplnav::app

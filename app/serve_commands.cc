@@ -1,5 +1,7 @@
 // `aplnav serve` (the study interface for real participants) and `aplnav study export`.
 #include <csignal>
+#include <filesystem>
+#include <fstream>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -9,7 +11,12 @@
 #include "app/study_db.h"
 #include "app/study_export.h"
 #include "app/study_engines.h"
+#include "app/study_learner.h"
+#include "app/study_render.h"
+#include "app/study_results.h"
 #include "app/study_server.h"
+#include "learning/study.h"
+#include "worlds/input_error.h"
 #include "worlds/world.h"
 
 namespace aplnav::app {
@@ -23,7 +30,29 @@ struct ServeOptions {
   std::string web_dir = std::string(APLNAV_SOURCE_DIR) + "/app/web";
   int iterations = 20;
   std::uint64_t seed = 1;
+  std::string policy = "minvertex";
+  std::string sample = "5";
+  bool images = true;
 };
+
+// --sample: a number of tasks, or "all".
+int parse_sample(const std::string& text) {
+  if (text == "all") return 0;
+  try {
+    std::size_t used = 0;
+    const int n = std::stoi(text, &used);
+    if (used == text.size() && n > 0) return n;
+  } catch (const std::exception&) {
+  }
+  throw InputError("--sample " + text + ": give a number of tasks (e.g. 5, as in the study) or 'all'");
+}
+
+// Writes a whole text file. @throws InputError naming it if it cannot be written.
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out) throw InputError(path + ": cannot write; give --out a writable folder");
+}
 
 study::StudyServer* g_server = nullptr;  // for the signal handler only
 
@@ -38,10 +67,16 @@ int run_serve(const ServeOptions& opt) {
   sopt.web_dir = opt.web_dir;
   sopt.iterations = opt.iterations;
   sopt.seed = opt.seed;
-  // the preview runs on the planner; the learning session and the query renderer are not wired in
-  // yet, so the interaction phase answers 503
+  // the preview on the planner, the interaction on the learning session with OSMesa query images
   study::PlannerPreview preview(world);
-  study::StudyServer server(world, db, nullptr, &preview, sopt);
+  std::unique_ptr<study::OsmesaQueryRenderer> renderer;
+  if (opt.images) renderer = std::make_unique<study::OsmesaQueryRenderer>(world);
+  study::LearnerSettings learner;
+  learner.policy.kind = learning::policy_from_string(opt.policy);
+  learner.sample = parse_sample(opt.sample);
+  learner.iterations = opt.iterations;
+  study::LearnerInteraction interaction(world, preview.graph(), learner, renderer.get());
+  study::StudyServer server(world, db, &interaction, &preview, sopt);
   const int port = server.bind(opt.host, opt.port);
   std::printf("aplnav serve: world %s, database %s, %zu participant(s) so far\n", world.name.c_str(),
               opt.db.c_str(), db.participants().size());
@@ -70,24 +105,50 @@ void add_serve_commands(CLI::App& app, Action& action) {
   s->add_option("--iterations", serve->iterations, "Iteration budget of the interaction phase (1..20, default 20)");
   s->add_option("--seed", serve->seed, "Study seed; each participant's session seed derives from it and their id");
   s->add_option("--web", serve->web_dir, "Folder of the page's files (default: app/web of the source tree)");
+  s->add_option("--policy", serve->policy, "Query policy of the learner: minvertex (default, as in the study), "
+                                           "vertexsearch or random");
+  s->add_option("--sample", serve->sample, "Tasks sampled per query by Algorithm 3: a number (default 5, as "
+                                           "in the study) or all");
+  s->add_flag("!--no-images", serve->images, "Show no rendered query images (the page draws the paths itself)");
   s->callback([serve, &action] { action = [serve] { return run_serve(*serve); }; });
 
   // study export
   auto db_path = std::make_shared<std::string>();
   auto out_dir = std::make_shared<std::string>();
+  auto export_world = std::make_shared<std::string>();
+  auto no_global = std::make_shared<bool>(false);
   CLI::App* study = app.add_subcommand("study", "Work with the database of a study run with aplnav serve");
   study->require_subcommand(1);
   CLI::App* e = study->add_subcommand("export", "Write participants, answers, questionnaires and rules as CSV "
                                                 "and rules.yaml files");
   e->add_option("--db", *db_path, "The study database")->required()->check(CLI::ExistingFile);
   e->add_option("--out", *out_dir, "Folder to write into")->required();
-  e->callback([db_path, out_dir, &action] {
-    action = [db_path, out_dir] {
+  e->add_option("--world", *export_world, "The world the study ran on (default: the embedded facility)");
+  e->add_flag("--no-global", *no_global, "Leave out the global time ratio (one search per vertex, the slow part)");
+  e->callback([db_path, out_dir, export_world, no_global, &action] {
+    action = [db_path, out_dir, export_world, no_global] {
       study::StudyDb db(*db_path);
-      const auto summary = study::export_study(db, *out_dir);
+      auto summary = study::export_study(db, *out_dir);
+
+      // the synthetic study's per-participant CSV and results table, from the real sessions
+      const World world = load_world(export_world->empty() ? default_world_dir() : *export_world);
+      study::StudyResultsOptions ropt;
+      ropt.global_metrics = !*no_global;
+      const study::StudyResults results = study::study_results(db, world, ropt);
+      const std::string csv = (std::filesystem::path(*out_dir) / "participants.csv").string();
+      const std::string table = (std::filesystem::path(*out_dir) / "results.txt").string();
+      write_text(csv, learning::participants_csv(results.rows));
+      write_text(table, learning::results_table(results.rows, "Study interface: " + std::to_string(results.rows.size()) +
+                                                                  " participant(s) on " + world.name));
+      summary.files.push_back(csv);
+      summary.files.push_back(table);
+
       std::printf("exported %d participant(s), %d answer(s) to %s\n", summary.participants, summary.answers,
                   out_dir->c_str());
       for (const std::string& f : summary.files) std::printf("  %s\n", f.c_str());
+      for (const std::string& why : results.left_out) {
+        std::printf("  not in participants.csv and results.txt: %s\n", why.c_str());
+      }
       return 0;
     };
   });

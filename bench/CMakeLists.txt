@@ -4,7 +4,10 @@ add_executable(aplnav_bench EXCLUDE_FROM_ALL
   worlds_bench.cc
   planner_bench.cc
   sim_bench.cc
-  render_bench.cc)
-target_link_libraries(aplnav_bench PRIVATE aplnav_worlds aplnav_planner aplnav_sim aplnav_render Boost::headers
-  benchmark::benchmark)
+  render_bench.cc
+  learning_bench.cc
+  study_bench.cc)
+target_link_libraries(aplnav_bench PRIVATE aplnav_worlds aplnav_planner aplnav_sim aplnav_render aplnav_learning
+  aplnav_study_learning aplnav_study_render aplnav_study_server PkgConfig::HTTPLIB
+  Boost::headers benchmark::benchmark)
 target_compile_definitions(aplnav_bench PRIVATE APLNAV_SHARED_DATA_DIR="${APLNAV_SHARED_DATA_DIR}")

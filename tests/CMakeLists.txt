@@ -10,6 +10,7 @@ add_dependencies(aplnav_test_main aplnav)
 
 add_subdirectory(worlds)
 add_subdirectory(planner)
+add_subdirectory(learning)
 add_subdirectory(app)
 add_subdirectory(models)
 add_subdirectory(sim)

@@ -1,4 +1,4 @@
-// `aplnav serve` (the study interface for real participants) and `aplnav study export`.
+// `aplnav serve` (the study interface for real participants) and `aplnav export` (its database as files).
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -112,15 +112,15 @@ void add_serve_commands(CLI::App& app, Action& action) {
   s->add_flag("!--no-images", serve->images, "Show no rendered query images (the page draws the paths itself)");
   s->callback([serve, &action] { action = [serve] { return run_serve(*serve); }; });
 
-  // study export
+  // export
   auto db_path = std::make_shared<std::string>();
   auto out_dir = std::make_shared<std::string>();
   auto export_world = std::make_shared<std::string>();
   auto no_global = std::make_shared<bool>(false);
-  CLI::App* study = app.add_subcommand("study", "Work with the database of a study run with aplnav serve");
-  study->require_subcommand(1);
-  CLI::App* e = study->add_subcommand("export", "Write participants, answers, questionnaires and rules as CSV "
-                                                "and rules.yaml files");
+  // (`aplnav study` is the synthetic study, so the real study's export is a command of its own)
+  CLI::App* e = app.add_subcommand("export", "Write the database of a study run with aplnav serve as files: the "
+                                             "study's participants.csv and results table, the responses, answers, "
+                                             "questionnaires and rules");
   e->add_option("--db", *db_path, "The study database")->required()->check(CLI::ExistingFile);
   e->add_option("--out", *out_dir, "Folder to write into")->required();
   e->add_option("--world", *export_world, "The world the study ran on (default: the embedded facility)");

@@ -5,7 +5,7 @@
 // and timestamps for all of it. Every write is its own committed transaction (synchronous=FULL) unless
 // grouped in a StudyDb::Transaction, so an answer is on disk before the server replies to it.
 //
-// No HTTP here: the server (study_server.h) and `aplnav study export` both use this store.
+// No HTTP here: the server (study_server.h) and `aplnav export` both use this store.
 // Thread-safe: one connection, every call serialised by a mutex.
 #pragma once
 

@@ -1,4 +1,4 @@
-// `aplnav study export`: a study database written out as files a researcher analyses, one row per
+// `aplnav export`: a study database written out as files a researcher analyses, one row per
 // participant, per answer and per questionnaire item, and each participant's rules as rules.yaml.
 // No HTTP here.
 #pragma once

@@ -1,4 +1,4 @@
-// `aplnav study export`: the CSV files and rules.yaml files written from a study database.
+// `aplnav export`: the CSV files and rules.yaml files written from a study database.
 #include <catch2/catch.hpp>
 
 #include "app/study_export.h"
@@ -37,7 +37,7 @@ void fill(StudyDb& db) {
 
 }  // namespace
 
-TEST_CASE("study export: participants, answers, questionnaires and rules are written") {
+TEST_CASE("export: participants, answers, questionnaires and rules are written") {
   TempDir dir;
   StudyDb db(dir.file("s.db"));
   fill(db);
@@ -66,14 +66,14 @@ TEST_CASE("study export: participants, answers, questionnaires and rules are wri
   CHECK(read_file(dir.file("out/rules/P01.yaml")) == "rules:\n  - id: z\n");
 }
 
-TEST_CASE("study export: csv fields are quoted only when needed") {
+TEST_CASE("export: csv fields are quoted only when needed") {
   CHECK(csv_field("plain") == "plain");
   CHECK(csv_field("a,b") == "\"a,b\"");
   CHECK(csv_field("say \"hi\"") == "\"say \"\"hi\"\"\"");
   CHECK(csv_field("two\nlines") == "\"two\nlines\"");
 }
 
-TEST_CASE("study export: an unwritable folder is an input error naming it") {
+TEST_CASE("export: an unwritable folder is an input error naming it") {
   TempDir dir;
   StudyDb db(dir.file("s.db"));
   dir.write("file", "x");

@@ -4,6 +4,8 @@
 // participants with the facility's typical rule set (21 rules). Each benchmark iteration is one answer.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
@@ -84,12 +86,14 @@ void BM_StudyNextQueryFacility(benchmark::State& state) {
   try {
     new_participant();
     int answered = 0;
+    std::vector<double> times_ms;  // per answer, for the median and the worst case
     for (auto _ : state) {
       if (query.is_null()) {
         state.PauseTiming();
         new_participant();
         state.ResumeTiming();
       }
+      const auto t0 = std::chrono::steady_clock::now();
       // answer: the alternative every other time, a reason when asked
       const int k = query["iteration"];
       json a = {{"iteration", k}, {"choice", k % 2 ? query["alternative"] : (query["alternative"] == "A" ? "B" : "A")},
@@ -104,7 +108,11 @@ void BM_StudyNextQueryFacility(benchmark::State& state) {
         benchmark::DoNotOptimize(img->body.size());
       }
       ++answered;
+      times_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
+    std::sort(times_ms.begin(), times_ms.end());
+    state.counters["median_ms"] = times_ms[times_ms.size() / 2];
+    state.counters["max_ms"] = times_ms.back();
     state.counters["participants"] = participants;
     state.counters["answers"] = answered;
   } catch (const std::exception& e) {

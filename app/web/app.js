@@ -546,8 +546,10 @@ async function showInteraction(state) {
   document.querySelectorAll('fieldset.path').forEach((f) => f.classList.remove('chosen'));
   document.getElementById('reason-label').hidden = !q.reason_asked;
   document.getElementById('reason').required = !!q.reason_asked;
+  // the rendered image, fetched with the token while the small map is drawn
+  const imageRequest = q.image === false ? null
+    : fetch(`/api/query/${q.iteration}/image`, { headers: { Authorization: 'Bearer ' + app.token } });
   drawQueryMap(state, q);
-  // the rendered image, fetched with the token
   const img = document.getElementById('query-image');
   img.removeAttribute('src');
   img.dataset.iteration = '';
@@ -560,11 +562,16 @@ async function showInteraction(state) {
     return undefined;
   }
   img.hidden = false;
-  const res = await fetch(`/api/query/${q.iteration}/image`, { headers: { Authorization: 'Bearer ' + app.token } });
+  const res = await imageRequest;
   if (res.ok) {
     if (app.imageUrl) URL.revokeObjectURL(app.imageUrl);
     app.imageUrl = URL.createObjectURL(await res.blob());
-    img.onload = () => { img.dataset.iteration = String(q.iteration); section.dataset.shown = String(q.iteration); };
+    img.onload = () => {
+      img.dataset.iteration = String(q.iteration);
+      // how long the participant waited from their answer until this query was on screen [ms]
+      if (app.answeredAt) section.dataset.waitMs = String(Math.round(performance.now() - app.answeredAt));
+      section.dataset.shown = String(q.iteration);
+    };
     img.src = app.imageUrl;
   } else {
     showError('The query image could not be loaded.');
@@ -572,10 +579,16 @@ async function showInteraction(state) {
   return undefined;
 }
 
+// The small map beside the image: the map and the rules are drawn once, the paths for each query.
+let queryLayers = null;
 function drawQueryMap(state, q) {
-  const svg = document.getElementById('query-map');
-  const layers = drawBase(svg);
-  for (const r of state.rules || []) drawRule(layers.rules, r, '');
+  if (!queryLayers) {
+    queryLayers = drawBase(document.getElementById('query-map'));
+    for (const r of state.rules || []) drawRule(queryLayers.rules, r, '');
+  }
+  const layers = queryLayers;
+  layers.overlay.innerHTML = '';
+  for (const p of document.querySelectorAll('#query-map polygon.rule')) p.classList.remove('highlight');
   for (const label of ['A', 'B']) {
     el('polyline', { class: `query-path ${label}`, points: pointsAttr(q.paths[label].points),
       'data-path': label }, layers.overlay);
@@ -621,6 +634,7 @@ document.getElementById('answer-form').addEventListener('submit', async (ev) => 
     rating_b: Number(value('rating_b')),
   };
   if (!document.getElementById('reason-label').hidden) body.reason = document.getElementById('reason').value;
+  app.answeredAt = performance.now();
   try {
     render(await api('POST', '/api/answer', body));
   } catch (e) { showError(e.message); }

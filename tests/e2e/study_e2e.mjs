@@ -137,7 +137,8 @@ async function answerQuery(page, k, takeAlternative) {
   await page.click('[data-testid="submit-answer"]');
   if (k < ITERATIONS) {
     await page.waitForSelector(`#interaction[data-shown="${k + 1}"]`);
-    latencies.push(Date.now() - t0);
+    const inPage = await page.getAttribute('#interaction', 'data-wait-ms');
+    latencies.push(`${Date.now() - t0} ms (in the page: ${inPage} ms)`);
   }
 }
 
@@ -277,7 +278,7 @@ async function main() {
   assert.match(rules, /id: oneway1\n {4}type: one_way_road/);
 
   console.log(`next-query latency after an answer (click to image shown), world ${path.basename(world)}: ` +
-    latencies.map((ms) => `${ms} ms`).join(', '));
+    latencies.join(', '));
   assert.deepEqual(pageErrors, []);
 }
 

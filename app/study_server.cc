@@ -490,11 +490,16 @@ struct StudyServer::Impl {
     }));
 
     // everything else: a JSON 404 naming the path; bodies of errors without one get a message
-    http.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    const std::size_t limit = options.max_body_bytes;
+    http.set_error_handler([limit](const httplib::Request& req, httplib::Response& res) {
       if (!res.body.empty()) return;
       std::string message;
       if (res.status == 404) message = "no such page or API route: " + req.path;
-      else if (res.status == 413) message = "request too large";
+      else if (res.status == 413) {
+        // a chunked body over the limit: refused like any other oversized request
+        res.status = 400;
+        message = "request body too large; at most " + std::to_string(limit) + " bytes";
+      }
       else if (res.status == 400) message = "bad request (malformed HTTP, or a body without Content-Length)";
       else message = "request failed with status " + std::to_string(res.status);
       res.set_content(json{{"error", message}}.dump(), "application/json");

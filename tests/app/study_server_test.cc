@@ -231,6 +231,22 @@ TEST_CASE("study server: malformed JSON, bad fields, off-map polygons and oversi
   const Reply big = call_raw(s, "PUT", "/api/rules", t, std::string(9000, ' '));
   CHECK(big.status == 400);
   CHECK_THAT(error_of(big), Catch::Contains("at most 8192"));
+  // a chunked body over the limit too
+  {
+    auto c = s.client();
+    const std::string big(9000, ' ');
+    const auto r = c.Put("/api/rules", {{"Authorization", "Bearer " + t}},
+                         [&](std::size_t offset, httplib::DataSink& sink) {
+                           // chunked: no Content-Length for the server to check first
+                           if (offset < big.size()) sink.write(big.data() + offset, 1000);
+                           else sink.done();
+                           return true;
+                         },
+                         "application/json");
+    REQUIRE(r);
+    CHECK(r->status == 400);
+    CHECK_THAT(r->body, Catch::Contains("at most 8192"));
+  }
   // nothing of it was stored
   CHECK_FALSE(db.latest_rules(db.participant_by_code("P1")->id));
   // and the server still answers

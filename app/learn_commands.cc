@@ -21,6 +21,7 @@
 #include "planner/lattice_graph.h"
 #include "planner/metrics.h"
 #include "planner/rules.h"
+#include "render/session_images.h"
 #include "worlds/input_error.h"
 #include "worlds/world.h"
 
@@ -52,6 +53,7 @@ struct LearnFlags {
   int connectivity = 16;
   double eps = 0.01;
   bool no_global = false;
+  std::string images;  // folder for each query's image (render/), "" for none
 };
 
 // Flags of `aplnav study`.
@@ -281,6 +283,15 @@ int run_learn(const LearnFlags& f, const CLI::App& cmd) {
   run.log_path = log_path;
   run.resume = resume;
   run.sync = !user->simulated();
+  // each query's image as it is asked, and its path for whoever answers
+  std::unique_ptr<render::QueryImageWriter> images;
+  if (!f.images.empty()) {
+    images = std::make_unique<render::QueryImageWriter>(setup->world, setup->rules, setup->graph, problem, f.images);
+    run.on_query = [&images](const Query& q) {
+      std::printf("query image: %s\n", images->write(q).c_str());
+      std::fflush(stdout);
+    };
+  }
   std::unique_ptr<User> shown = user->simulated() ? std::make_unique<ReportingUser>(std::move(user)) : std::move(user);
   const SessionReport report = run_session(problem, options, *shown, context, run);
   print_report(report, log_path);
@@ -356,6 +367,7 @@ void add_learn_commands(CLI::App& app, Action& action) {
                 "from the study's distribution with --seed)");
   add_lattice_flags(l, lf->lattice_m, lf->radius_m, lf->v_max_mps, lf->connectivity, lf->eps);
   l->add_flag("--no-global", lf->no_global, "Skip the global time ratio (one search per vertex)");
+  l->add_option("--images", lf->images, "Write each query's image (render/) into this folder as it is asked");
   l->callback([lf, l, &action] { action = [lf, l] { return run_learn(*lf, *l); }; });
 
   // study

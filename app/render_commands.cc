@@ -13,6 +13,7 @@
 #include "render/planner_drawing.h"
 #include "render/query_image.h"
 #include "render/run_frames.h"
+#include "render/session_images.h"
 #include "render/spec_image.h"
 #include "render/world_scene.h"
 #include "sim/simulation.h"
@@ -55,13 +56,29 @@ struct Setup {
   render::WorldModel model;
   std::unique_ptr<render::GlContext> gl;
   std::unique_ptr<render::Renderer> renderer;
+  std::unique_ptr<render::LoggedSession> logged;  // when the pictures come from a session log
 };
 
-std::unique_ptr<Setup> load_setup(const PictureFlags& f) {
+void check_size(const PictureFlags& f) {
   if (f.width < 16 || f.height < 16 || f.width > 4096 || f.height > 4096) {
     throw InputError("--width " + std::to_string(f.width) + " --height " + std::to_string(f.height) +
                      ": image sides must be within 16..4096 pixels");
   }
+}
+
+// The world's model through sim's scene builder, and one renderer for everything a command draws.
+void make_renderer(Setup& s, const PictureFlags& f) {
+  s.scene_dir = std::make_unique<render::ScratchDir>("aplnav-render");
+  s.model = render::build_world_model(s.world, s.scene_dir->path(), f.robot);
+  s.gl = std::make_unique<render::GlContext>();
+  render::RendererOptions ro;
+  ro.max_width = f.width;
+  ro.max_height = f.height;
+  s.renderer = std::make_unique<render::Renderer>(*s.gl, *s.model.model, ro);
+}
+
+std::unique_ptr<Setup> load_setup(const PictureFlags& f) {
+  check_size(f);
   auto s = std::make_unique<Setup>();
   s->world = load_world(f.world.empty() ? default_world_dir() : f.world);
 
@@ -79,15 +96,24 @@ std::unique_ptr<Setup> load_setup(const PictureFlags& f) {
   if (!s->rules_path.empty()) s->rules = planner::load_rules(s->rules_path);
   s->graph = planner::build_lattice_graph(s->world);
   s->constraints = planner::build_constraints(s->graph, s->rules);
+  make_renderer(*s, f);
+  return s;
+}
 
-  // the world's model through sim's scene builder, and one renderer for everything this command draws
-  s->scene_dir = std::make_unique<render::ScratchDir>("aplnav-render");
-  s->model = render::build_world_model(s->world, s->scene_dir->path(), f.robot);
-  s->gl = std::make_unique<render::GlContext>();
-  render::RendererOptions ro;
-  ro.max_width = f.width;
-  ro.max_height = f.height;
-  s->renderer = std::make_unique<render::Renderer>(*s->gl, *s->model.model, ro);
+// The world, rules, graph and constraints a session log names, and a renderer for them.
+std::unique_ptr<Setup> load_setup_from_log(const PictureFlags& f, const std::string& log, const CLI::App& cmd) {
+  for (const char* flag : {"--world", "--rules"}) {
+    if (cmd.count(flag) > 0) throw InputError(std::string("--log takes the world and rules from the log; drop ") + flag);
+  }
+  check_size(f);
+  auto s = std::make_unique<Setup>();
+  s->logged = render::load_logged_session(log);
+  s->world = s->logged->world;
+  s->rules_path = s->logged->header.value("context", nlohmann::json::object()).value("rules", std::string());
+  s->rules = s->logged->rules;
+  s->graph = s->logged->graph;
+  s->constraints = s->logged->constraints;
+  make_renderer(*s, f);
   return s;
 }
 
@@ -175,9 +201,31 @@ struct QueryFlags {
   PictureFlags pic;
   std::string from, to;
   std::string a = "initial", b = "base";
+  std::string log;
+  int iteration = 0;
 };
 
-int run_query(const QueryFlags& f) {
+// The query of a logged iteration.
+int run_logged_query(const QueryFlags& f, const CLI::App& cmd) {
+  for (const char* flag : {"--from", "--to", "--a", "--b"}) {
+    if (cmd.count(flag) > 0) throw InputError(std::string("--log takes the query from the log; drop ") + flag);
+  }
+  if (f.iteration < 1) throw InputError("--log needs --iteration K (1 for the first query)");
+  auto s = load_setup_from_log(f.pic, f.log, cmd);
+  const render::QueryScene scene = render::query_scene_from_log(*s->logged, f.iteration);
+  const render::QueryImage q =
+      render::render_query_image(*s->renderer, s->world, scene, render::QueryImageOptions{f.pic.width, f.pic.height});
+  write_image(q.image, f.pic.out);
+  std::printf("%s on %s\n", scene.subtitle.c_str(), s->world.name.c_str());
+  std::printf("  A (current): %.1f s, violates %s\n", scene.a.duration_s, violations(scene.a).c_str());
+  std::printf("  B (alternative): %.1f s, violates %s\n", scene.b.duration_s, violations(scene.b).c_str());
+  std::printf("  image written to %s\n", f.pic.out.c_str());
+  return 0;
+}
+
+int run_query(const QueryFlags& f, const CLI::App& cmd) {
+  if (!f.log.empty()) return run_logged_query(f, cmd);
+  if (f.from.empty() || f.to.empty()) throw InputError("render query needs --from and --to, or --log and --iteration");
   auto s = load_setup(f.pic);
   const int source = area_vertex(*s, f.from, "--from");
   const int target = area_vertex(*s, f.to, "--to");
@@ -208,21 +256,24 @@ struct SpecFlags {
   PictureFlags pic;
   std::string weights;  // the final weights; "" = the rules alone
   std::string from, to;
+  std::string log;      // a session log: its world, rules and w_final
 };
 
-int run_spec(const SpecFlags& f) {
-  auto s = load_setup(f.pic);
+int run_spec(const SpecFlags& f, const CLI::App& cmd) {
+  if (!f.log.empty() && !f.weights.empty()) throw InputError("--log gives the final weights; drop --weights");
+  auto s = f.log.empty() ? load_setup(f.pic) : load_setup_from_log(f.pic, f.log, cmd);
   if (f.from.empty() != f.to.empty()) throw InputError("--from and --to go together: give both or neither");
   render::SpecScene scene;
   scene.title = "Specification of " + s->world.name + (s->rules_path.empty() ? " (no rules)" : ": " + s->rules_path);
   scene.rules = render::rule_drawings(s->rules);
   const std::vector<double> w0 = s->constraints.initial_weights();
   std::vector<double> w1;
-  if (!f.weights.empty()) {
-    w1 = planner::weights_from_spec(s->constraints, f.weights);
+  if (!f.weights.empty() || s->logged) {
+    w1 = s->logged ? render::final_weights_from_log(*s->logged) : planner::weights_from_spec(s->constraints, f.weights);
     scene.final_strengths = render::rule_strengths(s->constraints, static_cast<int>(s->rules.rules.size()), w0, w1,
                                                    render::map_crossing_time_s(s->graph));
-    scene.right_caption = "final specification (" + f.weights + ")";
+    scene.right_caption = s->logged ? "final specification (after the session)"
+                                    : "final specification (" + f.weights + ")";
   }
   if (!f.from.empty()) {
     const int source = area_vertex(*s, f.from, "--from");
@@ -307,11 +358,13 @@ void add_render_commands(CLI::App& app, Action& action) {
   auto query = std::make_shared<QueryFlags>();
   CLI::App* q = render->add_subcommand("query", "The query image (Fig. 5): two paths of a task, rules, violations");
   add_picture_flags(q, query->pic, false);
-  q->add_option("--from", query->from, "Start area id")->required();
-  q->add_option("--to", query->to, "Goal area id")->required();
+  q->add_option("--log", query->log, "Session log (aplnav learn): draw its query of --iteration");
+  q->add_option("--iteration", query->iteration, "With --log: the query to draw, 1 for the first");
+  q->add_option("--from", query->from, "Start area id (without --log)");
+  q->add_option("--to", query->to, "Goal area id (without --log)");
   q->add_option("--a", query->a, "Weights of path A: initial, base or a weights JSON file")->capture_default_str();
   q->add_option("--b", query->b, "Weights of path B: initial, base or a weights JSON file")->capture_default_str();
-  q->callback([query, &action] { action = [query] { return run_query(*query); }; });
+  q->callback([query, q, &action] { action = [query, q] { return run_query(*query, *q); }; });
 
   // render spec
   auto spec = std::make_shared<SpecFlags>();
@@ -319,9 +372,10 @@ void add_render_commands(CLI::App& app, Action& action) {
       "spec", "The specification image (Figs. 1, 6): rules; with --weights initial beside final, faded rules");
   add_picture_flags(sp, spec->pic, false);
   sp->add_option("--weights", spec->weights, "Final weights: a weights JSON file (or initial, base)");
+  sp->add_option("--log", spec->log, "Session log (aplnav learn): its world, rules and final weights");
   sp->add_option("--from", spec->from, "With --to: draw this task's path under each specification");
   sp->add_option("--to", spec->to, "Goal area id of that task");
-  sp->callback([spec, &action] { action = [spec] { return run_spec(*spec); }; });
+  sp->callback([spec, sp, &action] { action = [spec, sp] { return run_spec(*spec, *sp); }; });
 
   // render run
   auto run = std::make_shared<RunFlags>();

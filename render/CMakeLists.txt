@@ -9,6 +9,7 @@ aplnav_library(aplnav_render
     query_image.cc
     renderer.cc
     run_frames.cc
+    session_images.cc
     spec_image.cc
     world_scene.cc
-  DEPS aplnav_worlds aplnav_planner aplnav_sim mujoco::mujoco PkgConfig::OSMESA)
+  DEPS aplnav_worlds aplnav_planner aplnav_sim aplnav_learning mujoco::mujoco PkgConfig::OSMESA)

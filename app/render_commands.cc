@@ -202,30 +202,51 @@ struct QueryFlags {
   std::string from, to;
   std::string a = "initial", b = "base";
   std::string log;
-  int iteration = 0;
+  std::string iteration;  // K (1-based) or "all"
 };
 
-// The query of a logged iteration.
+// The query of a logged iteration, or every query of the log into a folder.
 int run_logged_query(const QueryFlags& f, const CLI::App& cmd) {
   for (const char* flag : {"--from", "--to", "--a", "--b"}) {
     if (cmd.count(flag) > 0) throw InputError(std::string("--log takes the query from the log; drop ") + flag);
   }
-  if (f.iteration < 1) throw InputError("--log needs --iteration K (1 for the first query)");
+  int iteration = 0;
+  if (f.iteration != "all") {
+    try {
+      std::size_t used = 0;
+      iteration = std::stoi(f.iteration, &used);
+      if (used != f.iteration.size()) iteration = 0;
+    } catch (const std::exception&) {
+      iteration = 0;
+    }
+    if (iteration < 1) {
+      throw InputError("--iteration '" + f.iteration + "': expected a query number K >= 1 (1 for the first) or all");
+    }
+  }
   auto s = load_setup_from_log(f.pic, f.log, cmd);
-  const render::QueryScene scene = render::query_scene_from_log(*s->logged, f.iteration);
-  const render::QueryImage q =
-      render::render_query_image(*s->renderer, s->world, scene, render::QueryImageOptions{f.pic.width, f.pic.height});
-  write_image(q.image, f.pic.out);
-  std::printf("%s on %s\n", scene.subtitle.c_str(), s->world.name.c_str());
-  std::printf("  A (current): %.1f s, violates %s\n", scene.a.duration_s, violations(scene.a).c_str());
-  std::printf("  B (alternative): %.1f s, violates %s\n", scene.b.duration_s, violations(scene.b).c_str());
-  std::printf("  image written to %s\n", f.pic.out.c_str());
+  const int n = render::logged_queries(*s->logged);
+  const int first = iteration ? iteration : 1, last = iteration ? iteration : n;
+  for (int k = first; k <= last; ++k) {
+    const render::QueryScene scene = render::query_scene_from_log(*s->logged, k);
+    const render::QueryImage q =
+        render::render_query_image(*s->renderer, s->world, scene, render::QueryImageOptions{f.pic.width, f.pic.height});
+    char name[32];
+    std::snprintf(name, sizeof(name), "query_%02d.png", k);
+    const std::string path = iteration ? f.pic.out : (fs::path(f.pic.out) / name).string();
+    write_image(q.image, path);
+    std::printf("%s on %s\n", scene.subtitle.c_str(), s->world.name.c_str());
+    std::printf("  A (current): %.1f s, violates %s\n", scene.a.duration_s, violations(scene.a).c_str());
+    std::printf("  B (alternative): %.1f s, violates %s\n", scene.b.duration_s, violations(scene.b).c_str());
+    std::printf("  image written to %s\n", path.c_str());
+  }
+  if (!iteration && n == 0) std::printf("session log %s holds no queries: no images\n", f.log.c_str());
   return 0;
 }
 
 int run_query(const QueryFlags& f, const CLI::App& cmd) {
   if (!f.log.empty()) return run_logged_query(f, cmd);
   if (f.from.empty() || f.to.empty()) throw InputError("render query needs --from and --to, or --log and --iteration");
+  if (!f.iteration.empty()) throw InputError("--iteration goes with --log");
   auto s = load_setup(f.pic);
   const int source = area_vertex(*s, f.from, "--from");
   const int target = area_vertex(*s, f.to, "--to");
@@ -358,8 +379,9 @@ void add_render_commands(CLI::App& app, Action& action) {
   auto query = std::make_shared<QueryFlags>();
   CLI::App* q = render->add_subcommand("query", "The query image (Fig. 5): two paths of a task, rules, violations");
   add_picture_flags(q, query->pic, false);
-  q->add_option("--log", query->log, "Session log (aplnav learn): draw its query of --iteration");
-  q->add_option("--iteration", query->iteration, "With --log: the query to draw, 1 for the first");
+  q->add_option("--log", query->log, "Session log (aplnav learn, aplnav study): draw its query of --iteration");
+  q->add_option("--iteration", query->iteration,
+                "With --log: the query to draw, 1 for the first; 'all' draws every query as -o DIR/query_NN.png");
   q->add_option("--from", query->from, "Start area id (without --log)");
   q->add_option("--to", query->to, "Goal area id (without --log)");
   q->add_option("--a", query->a, "Weights of path A: initial, base or a weights JSON file")->capture_default_str();

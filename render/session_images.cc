@@ -40,8 +40,20 @@ PathDrawing logged_path(const LoggedSession& s, const json& p, const std::string
       d.points.push_back(s.graph.position(v));
     }
     d.violated = p.at("violated").get<std::vector<std::string>>();
+    // the logged edges must join the logged vertices in this graph, or the log is not of this graph
+    const auto vertices = p.at("vertices").get<std::vector<int>>();
+    const auto edges = p.at("edges").get<std::vector<int>>();
+    bool joined = edges.size() + 1 == vertices.size() || (edges.empty() && vertices.size() <= 1);
+    for (std::size_t i = 0; joined && i < edges.size(); ++i) {
+      joined = edges[i] >= 0 && edges[i] < s.graph.num_edges() && s.graph.edge(edges[i]).from == vertices[i] &&
+               s.graph.edge(edges[i]).to == vertices[i + 1];
+    }
+    if (!joined) {
+      throw InputError(where + ": path " + name + "'s edges do not join its vertices in the graph rebuilt from the "
+                       "header (was the world changed since the session?)");
+    }
   } catch (const json::exception& e) {
-    throw InputError(where + ": path " + name + " lacks vertices, time_s or violated (" + e.what() + ")");
+    throw InputError(where + ": path " + name + " lacks vertices, edges, time_s or violated (" + e.what() + ")");
   }
   return d;
 }

@@ -64,9 +64,19 @@ TEST_CASE("session images: render query --log, render spec --log and learn --ima
   REQUIRE(s.exit_code == 0);
   CHECK(read_image(dir.file("spec.png")).width == 1280);
 
+  const auto all = test::run(test::aplnav_binary() + " render query --log " + log + " --iteration all --width 320 --height 180 -o " +
+                             dir.file("all"));
+  INFO(all.output);
+  REQUIRE(all.exit_code == 0);
+  CHECK(std::filesystem::exists(dir.file("all/query_01.png")));
+  CHECK(read_image(dir.file("all/query_01.png")).width == 320);
+
   const auto bad = test::run(test::aplnav_binary() + " render query --log " + log + " --iteration 99 -o " + dir.file("x.png"));
   CHECK(bad.exit_code == 2);
   CHECK_THAT(bad.output, Catch::Contains("--iteration 99"));
+  const auto word = test::run(test::aplnav_binary() + " render query --log " + log + " --iteration first -o " + dir.file("x.png"));
+  CHECK(word.exit_code == 2);
+  CHECK_THAT(word.output, Catch::Contains("expected a query number"));
 }
 
 TEST_CASE("session images: a file that is not a session log is an input error") {

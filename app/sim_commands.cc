@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <unistd.h>
@@ -14,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
+#include "learning/final_spec.h"
 #include "models/robot_model.h"
 #include "planner/constraints.h"
 #include "planner/lattice_graph.h"
@@ -119,7 +121,19 @@ std::vector<sim::Overlay> rule_overlays(const RuleSet& rules) {
 
 std::unique_ptr<Setup> load_setup(const SimFlags& f) {
   auto s = std::make_unique<Setup>();
-  s->world = load_world(f.world.empty() ? default_world_dir() : f.world);
+  // weights final:LOG: the finished session's w_final, on its world, rules and lattice unless given
+  std::optional<learning::FinalSpecification> final_spec;
+  if (f.weights.rfind("final:", 0) == 0) final_spec = learning::read_final_specification(f.weights.substr(6));
+  std::string world_path = f.world;
+  if (final_spec && !final_spec->world().empty()) {
+    if (world_path.empty()) {
+      world_path = final_spec->world();
+    } else if (fs::weakly_canonical(world_path) != fs::weakly_canonical(final_spec->world())) {
+      throw InputError("--weights " + f.weights + ": that session was learned on world " + final_spec->world() +
+                       ", not " + world_path + "; drop --world or pass that world");
+    }
+  }
+  s->world = load_world(world_path.empty() ? default_world_dir() : world_path);
 
   // the robot
   models::RobotLoadOptions ro;
@@ -136,13 +150,6 @@ std::unique_ptr<Setup> load_setup(const SimFlags& f) {
   if (!(f.max_accel > 0)) throw InputError("--max-accel must be positive [m/s^2]");
   s->robot = models::load_diffdrive_urdf(f.robot.empty() ? models::default_robot_urdf() : f.robot, ro);
 
-  // weights final:LOG need the learner's session log
-  if (f.weights.rfind("final:", 0) == 0) {
-    throw InputError("--weights " + f.weights +
-                     ": the final specification of a learning session needs the learning library (issue 4), "
-                     "which this build does not have yet; use initial, base or a weights file");
-  }
-
   // the rules: explicit, or the world's default
   s->rules_path = f.rules;
   if (s->rules_path.empty()) {
@@ -154,13 +161,26 @@ std::unique_ptr<Setup> load_setup(const SimFlags& f) {
       }
     }
   }
-  if (!s->rules_path.empty()) s->rules = load_rules(s->rules_path);
+  if (f.rules.empty() && final_spec && !final_spec->rules_yaml().empty()) {
+    s->rules_path = final_spec->log_path + " (rules of the session)";
+    s->rules = parse_rules(final_spec->rules_yaml(), s->rules_path);
+  } else if (!s->rules_path.empty()) {
+    s->rules = load_rules(s->rules_path);
+  }
 
   // the graph for this robot: its clearance and a speed it can hold while turning
   LatticeOptions lo;
   lo.spacing_m = f.lattice_m;
   lo.robot_radius_m = f.radius_m > 0 ? f.radius_m : s->robot.footprint_radius_m + 0.02;
   lo.v_max_mps = f.v_max_mps > 0 ? f.v_max_mps : std::min(1.0, 0.8 * s->robot.max_speed_mps());
+  if (final_spec && final_spec->context.contains("lattice")) {
+    // the session's own graph, so that w_final means what it meant there (bounds, edge times)
+    const nlohmann::json& l = final_spec->context["lattice"];
+    lo.spacing_m = l.value("spacing_m", lo.spacing_m);
+    if (!(f.radius_m > 0)) lo.robot_radius_m = l.value("robot_radius_m", lo.robot_radius_m);
+    if (!(f.v_max_mps > 0)) lo.v_max_mps = l.value("v_max_mps", lo.v_max_mps);
+    lo.connectivity = l.value("connectivity", lo.connectivity);
+  }
   if (lo.v_max_mps > s->robot.max_speed_mps()) {
     throw InputError("--v-max " + std::to_string(lo.v_max_mps) + " m/s exceeds the robot's top speed of " +
                      std::to_string(s->robot.max_speed_mps()) + " m/s (wheel limit x radius)");
@@ -169,7 +189,12 @@ std::unique_ptr<Setup> load_setup(const SimFlags& f) {
   s->constraints = build_constraints(s->graph, s->rules, {});
   for (const auto& w : s->graph.warnings()) std::fprintf(stderr, "aplnav: warning: %s\n", w.c_str());
   for (const auto& w : s->constraints.warnings()) std::fprintf(stderr, "aplnav: warning: %s\n", w.c_str());
-  s->w = weights_from_spec(s->constraints, f.weights);
+  if (final_spec) {
+    const Eigen::VectorXd w = learning::final_weights_for(*final_spec, s->constraints);
+    s->w.assign(w.data(), w.data() + w.size());
+  } else {
+    s->w = weights_from_spec(s->constraints, f.weights);
+  }
 
   // the scene, in the given folder or a temporary one
   s->scene_dir = f.scene_dir;

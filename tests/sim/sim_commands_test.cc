@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "sim/simulation.h"
 #include "tests/test_util.h"
@@ -116,11 +117,63 @@ TEST_CASE("aplnav sim: bad input exits 2 with a clear error") {
   CHECK_THAT(r.output, Contains("aplnav: error:") && Contains("no area 'nowhere'"));
   r = run(aplnav_binary() + " sim run --from storage_a --to dock_1 --weights final:session.jsonl");
   CHECK(r.exit_code == 2);
-  CHECK_THAT(r.output, Contains("final:session.jsonl") && Contains("learning"));
+  CHECK_THAT(r.output, Contains("session log session.jsonl") && Contains("cannot be read"));
   r = run(aplnav_binary() + " sim run --from storage_a --to dock_1 --robot /nonexistent.urdf");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("/nonexistent.urdf"));
   r = run(aplnav_binary() + " sim run --from storage_a --to dock_1 --v-max 5");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("top speed"));
+}
+
+TEST_CASE("aplnav sim run --weights final:LOG drives the final specification of a learning session") {
+  TempDir dir;
+  const std::string tiny = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny";
+  const auto learn = run(aplnav_binary() + " learn --world " + tiny + " --user sim --iterations 4 --seed 5 --log " +
+                         dir.file("s.jsonl"));
+  INFO(learn.output);
+  REQUIRE(learn.exit_code == 0);
+
+  // the same w_final as a weights file, planned by aplnav plan: the path sim drives must be that one
+  nlohmann::json header, final_record;
+  {
+    std::istringstream lines(aplnav::test::read_file(dir.file("s.jsonl")));
+    std::string line;
+    while (std::getline(lines, line)) {
+      const auto j = nlohmann::json::parse(line);
+      if (j["type"] == "session") header = j;
+      if (j["type"] == "final") final_record = j;
+    }
+  }
+  REQUIRE(final_record.contains("w_final"));
+  nlohmann::json weights = nlohmann::json::object();
+  for (std::size_t k = 0; k < header["constraints"].size(); ++k) {
+    weights[header["constraints"][k]["id"].get<std::string>()] = final_record["w_final"][k];
+  }
+  dir.write("w.json", nlohmann::json({{"weights", weights}}).dump());
+  const auto plan = run(aplnav_binary() + " plan --world " + tiny + " --rules " + tiny + "/rules.yaml --from west --to east --json --weights " +
+                        dir.file("w.json"));
+  INFO(plan.output);
+  REQUIRE(plan.exit_code == 0);
+  const auto planned = json_of(plan.output);
+
+  const auto r = run(aplnav_binary() + " sim run --from west --to east --json --weights final:" + dir.file("s.jsonl") +
+                     " -o " + dir.file("traj.csv"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const auto j = json_of(r.output);
+  CHECK(j["world"] == "tiny");
+  CHECK(j["summary"]["outcome"] == "reached");
+  CHECK(j["summary"]["planned_time_s"].get<double>() == Approx(planned["time_s"].get<double>()).epsilon(1e-9));
+
+  // an unfinished session and another world are refused
+  const std::string header_only = aplnav::test::read_file(dir.file("s.jsonl")).substr(0, aplnav::test::read_file(dir.file("s.jsonl")).find('\n') + 1);
+  dir.write("cut.jsonl", header_only);
+  auto bad = run(aplnav_binary() + " sim run --from west --to east --weights final:" + dir.file("cut.jsonl"));
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.output, Contains("has no final record"));
+  bad = run(aplnav_binary() + " sim run --world " + std::string(APLNAV_SOURCE_DIR) + "/worlds/facility --from west --to east --weights final:" +
+            dir.file("s.jsonl"));
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.output, Contains("was learned on world"));
 }

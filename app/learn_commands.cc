@@ -299,6 +299,7 @@ int run_learn(const LearnFlags& f, const CLI::App& cmd) {
 }
 
 int run_study_command(const StudyFlags& f) {
+  if (f.out.empty()) throw InputError("aplnav study: --out DIR is required (the folder for the study's files)");
   StudyOptions o;
   o.world_path = f.world;
   o.lattice.spacing_m = f.lattice_m;
@@ -385,11 +386,14 @@ void add_learn_commands(CLI::App& app, Action& action) {
   s->add_option("--jobs", sf->jobs, "Participants run in parallel")->capture_default_str();
   s->add_option("--k", sf->k, "Weights each policy call returns")->capture_default_str();
   s->add_option("--i-max", sf->i_max, "vertexSearch's maximum iterations (0: unlimited)")->capture_default_str();
-  s->add_option("--out", sf->out, "Folder for participants.csv, results.txt, logs/, rules/ and plots/")->required();
+  s->add_option("--out", sf->out, "Folder for participants.csv, results.txt, logs/, rules/ and plots/ (required)");
   add_lattice_flags(s, sf->lattice_m, sf->radius_m, sf->v_max_mps, sf->connectivity, sf->eps);
   s->add_flag("--no-global", sf->no_global, "Skip the global time ratio (the slowest metric)");
   s->add_flag("--no-plots", sf->no_plots, "Do not write or draw the plots");
-  s->callback([sf, &action] { action = [sf] { return run_study_command(*sf); }; });
+  s->require_subcommand(0, 1);  // `aplnav study export` (app/serve_commands.cc) exports a real study
+  s->callback([sf, s, &action] {
+    if (s->get_subcommands().empty()) action = [sf] { return run_study_command(*sf); };
+  });
 }
 
 }  // namespace aplnav::app

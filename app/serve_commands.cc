@@ -1,4 +1,4 @@
-// `aplnav serve` (the study interface for real participants) and `aplnav export` (its database as files).
+// `aplnav serve` (the study interface for real participants) and `aplnav study export` (its database as files).
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -117,8 +117,9 @@ void add_serve_commands(CLI::App& app, Action& action) {
   auto out_dir = std::make_shared<std::string>();
   auto export_world = std::make_shared<std::string>();
   auto no_global = std::make_shared<bool>(false);
-  // (`aplnav study` is the synthetic study, so the real study's export is a command of its own)
-  CLI::App* e = app.add_subcommand("export", "Write the database of a study run with aplnav serve as files: the "
+  // `aplnav study export`: a subcommand of the synthetic study's command, which app/learn_commands.cc
+  // registers first (add_learn_commands runs before add_serve_commands in main.cc)
+  CLI::App* e = app.get_subcommand("study")->add_subcommand("export", "Write the database of a study run with aplnav serve as files: the "
                                              "study's participants.csv and results table, the responses, answers, "
                                              "questionnaires and rules");
   e->add_option("--db", *db_path, "The study database")->required()->check(CLI::ExistingFile);

@@ -1,4 +1,4 @@
-// `aplnav serve` and `aplnav export`, run as a researcher runs them.
+// `aplnav serve` and `aplnav study export`, run as a researcher runs them.
 #include <catch2/catch.hpp>
 
 #include <csignal>
@@ -53,16 +53,16 @@ TEST_CASE("aplnav serve: a database that cannot be opened is an error naming it,
   CHECK_THAT(bad_iterations.output, Catch::Contains("1 to 20"));
 }
 
-TEST_CASE("aplnav export: writes the files of a database and lists them") {
+TEST_CASE("aplnav study export: writes the files of a database and lists them") {
   TempDir dir;
   {
     aplnav::study::StudyDb db(dir.file("s.db"));
     db.create_participant("P01", "t", "tiny", 1, "trust");
   }
-  const auto r = run(aplnav_binary() + " export --db " + dir.file("s.db") + " --out " + dir.file("out"));
+  const auto r = run(aplnav_binary() + " study export --db " + dir.file("s.db") + " --out " + dir.file("out"));
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Catch::Contains("exported 1 participant(s), 0 answer(s)") && Catch::Contains("responses.csv"));
   CHECK_THAT(read_file(dir.file("out/responses.csv")), Catch::Contains("\nP01,tiny,1,trust,"));
-  const auto missing = run(aplnav_binary() + " export --db " + dir.file("none.db") + " --out " + dir.file("o"));
+  const auto missing = run(aplnav_binary() + " study export --db " + dir.file("none.db") + " --out " + dir.file("o"));
   CHECK(missing.exit_code != 0);
 }

@@ -1,4 +1,4 @@
-// `aplnav export`: the CSV files and rules.yaml files written from a study database.
+// `aplnav study export`: the CSV files and rules.yaml files written from a study database.
 #include <catch2/catch.hpp>
 
 #include "app/study_export.h"

@@ -1,7 +1,7 @@
 // End-to-end test of the study interface in Debian's chromium, driven by playwright-core: a
 // participant registers, answers the trust question, draws, edits and deletes rules on the map,
 // finishes the specification, answers queries, the server is restarted mid-session and the page
-// carries on, then the questionnaires and the SUS; the rows are checked through `aplnav export`.
+// carries on, then the questionnaires and the SUS; the rows are checked through `aplnav study export`.
 // It also measures (prints, never asserts) how long the next query takes to appear after an answer.
 //
 // usage: node study_e2e.mjs APLNAV_BINARY SOURCE_DIR [WORLD]
@@ -252,7 +252,7 @@ async function main() {
   step('the rows, through');
   // the rows, through the export
   const out = path.join(tmp, 'export');
-  execFileSync(aplnav, ['export', '--db', db, '--out', out, '--world', world]);
+  execFileSync(aplnav, ['study', 'export', '--db', db, '--out', out, '--world', world]);
   const study = readCsv(path.join(out, 'participants.csv'));  // the synthetic study's format
   assert.equal(study.length, 1);
   assert.equal(study[0].n_rules, '2');

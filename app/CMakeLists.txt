@@ -3,6 +3,8 @@ add_executable(aplnav
   world_commands.cc
   plan_commands.cc
   sim_commands.cc
-  render_commands.cc)
-target_link_libraries(aplnav PRIVATE aplnav_worlds aplnav_planner aplnav_sim aplnav_render CLI11::CLI11 nlohmann_json::nlohmann_json)
+  render_commands.cc
+  teleop_commands.cc
+  teleop_window.cc)
+target_link_libraries(aplnav PRIVATE aplnav_worlds aplnav_planner aplnav_sim aplnav_render CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::GLFW)
 target_compile_options(aplnav PRIVATE -Wall -Wextra)

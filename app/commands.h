@@ -15,5 +15,6 @@ void add_world_commands(CLI::App& app, Action& action);
 void add_plan_commands(CLI::App& app, Action& action);
 void add_sim_commands(CLI::App& app, Action& action);
 void add_render_commands(CLI::App& app, Action& action);
+void add_teleop_commands(CLI::App& app, Action& action);
 
 }  // namespace aplnav::app

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   aplnav::app::add_plan_commands(app, action);
   aplnav::app::add_sim_commands(app, action);
   aplnav::app::add_render_commands(app, action);
+  aplnav::app::add_teleop_commands(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -37,6 +37,7 @@ aplnav_require(Catch2 catch2 2)
 aplnav_require(benchmark libbenchmark-dev)
 aplnav_require(Boost libboost-math-dev 1.74)
 aplnav_require_pc(OSMESA osmesa libosmesa6-dev)
+aplnav_require_pc(GLFW glfw3 libglfw3-dev)
 
 # GLPK ships neither a CMake config nor a pkg-config file on Debian 12
 find_path(GLPK_INCLUDE_DIR glpk.h)

@@ -6,4 +6,7 @@ aplnav_library(aplnav_sim
     scene_builder.cc
     path_tracker.cc
     simulation.cc
-  DEPS aplnav_worlds aplnav_models mujoco::mujoco)
+    teleop_source.cc
+    teleop_trial.cc
+    teleop_analysis.cc
+  DEPS aplnav_worlds aplnav_models mujoco::mujoco nlohmann_json::nlohmann_json)

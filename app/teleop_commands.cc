@@ -1,0 +1,536 @@
+// `aplnav teleop` (drive a task by keyboard or script, recording the trial), `aplnav teleop replay`
+// (re-simulate a recorded trial from its command stream) and `aplnav teleop analyze` (rule compliance
+// of the driven path beside the planner's paths for the same task).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "app/commands.h"
+#include "app/teleop_window.h"
+#include "models/robot_model.h"
+#include "planner/constraints.h"
+#include "planner/lattice_graph.h"
+#include "planner/rules.h"
+#include "planner/search.h"
+#include "sim/scene_builder.h"
+#include "sim/simulation.h"
+#include "sim/teleop_analysis.h"
+#include "sim/teleop_source.h"
+#include "sim/teleop_trial.h"
+#include "worlds/input_error.h"
+#include "worlds/world.h"
+
+namespace aplnav::app {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace aplnav::planner;
+
+// What a trial's world is built from; recorded in the header so that replay and analysis rebuild it.
+struct WorldFlags {
+  std::string world;
+  std::string rules;
+  std::string robot;
+  double wheel_speed_limit = 0;  // fallback [rad/s]
+  double max_accel = 1.0;        // [m/s^2]
+  double lattice_m = 1.0;
+  double v_max_mps = 0;          // 0: min(1.0, 80% of the robot's top speed)
+  double timestep_s = 0.005;
+  double obstacle_height_m = 1.2;
+  double wall_height_m = 2.5;
+};
+
+struct Setup {
+  World world;
+  models::DiffDriveRobot robot;
+  std::string robot_urdf;
+  std::string rules_path;
+  RuleSet rules;
+  LatticeGraph graph;
+  ConstraintSet constraints;
+  double v_max_mps = 0;
+  sim::SceneInfo scene;
+  std::string scene_dir;
+  ~Setup() {
+    std::error_code ec;
+    if (!scene_dir.empty()) fs::remove_all(scene_dir, ec);
+  }
+};
+
+std::string absolute(const std::string& p) { return p.empty() ? p : fs::absolute(p).lexically_normal().string(); }
+
+// rule overlays drawn on the floor as `aplnav sim` draws them: roads green, avoid red, speed yellow
+std::vector<sim::Overlay> rule_overlays(const RuleSet& rules) {
+  std::vector<sim::Overlay> out;
+  for (const Rule& r : rules.rules) {
+    sim::Overlay o;
+    o.name = r.id;
+    o.polygon = r.polygon;
+    switch (r.type) {
+      case RuleType::kOneWayRoad:
+      case RuleType::kTwoWayRoad:
+        o.rgba = {0.15, 0.75, 0.25, 0.45};
+        o.direction = r.direction;
+        o.two_way = r.type == RuleType::kTwoWayRoad;
+        break;
+      case RuleType::kAvoid: o.rgba = {0.90, 0.15, 0.15, 0.45}; break;
+      case RuleType::kSpeedLimit: o.rgba = {0.95, 0.85, 0.10, 0.45}; break;
+    }
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+std::unique_ptr<Setup> load_setup(const WorldFlags& f, bool with_scene) {
+  auto s = std::make_unique<Setup>();
+  s->world = load_world(f.world.empty() ? default_world_dir() : f.world);
+
+  // the robot
+  models::RobotLoadOptions ro;
+  ro.fallback_wheel_speed_radps = f.wheel_speed_limit;
+  if (!(f.max_accel > 0)) throw InputError("--max-accel must be positive [m/s^2]");
+  ro.max_accel_mps2 = f.max_accel;
+  s->robot_urdf = f.robot.empty() ? models::default_robot_urdf() : absolute(f.robot);
+  s->robot = models::load_diffdrive_urdf(s->robot_urdf, ro);
+
+  // the rules: explicit, or the world's default
+  s->rules_path = f.rules;
+  if (s->rules_path.empty()) {
+    for (const char* candidate : {"rules.yaml", "rules/typical.yaml"}) {
+      const fs::path p = fs::path(s->world.dir) / candidate;
+      if (fs::exists(p)) {
+        s->rules_path = p.string();
+        break;
+      }
+    }
+  }
+  s->rules_path = absolute(s->rules_path);
+  if (!s->rules_path.empty()) s->rules = load_rules(s->rules_path);
+
+  // the planner's graph, as aplnav sim builds it for this robot
+  LatticeOptions lo;
+  lo.spacing_m = f.lattice_m;
+  lo.robot_radius_m = s->robot.footprint_radius_m + 0.02;
+  lo.v_max_mps = f.v_max_mps > 0 ? f.v_max_mps : std::min(1.0, 0.8 * s->robot.max_speed_mps());
+  s->v_max_mps = lo.v_max_mps;
+  s->graph = build_lattice_graph(s->world, lo);
+  s->constraints = build_constraints(s->graph, s->rules, {});
+
+  // the scene in a temporary folder
+  if (with_scene) {
+    if (!(f.obstacle_height_m > 0) || !(f.wall_height_m > 0)) {
+      throw InputError("--obstacle-height and --wall-height must be positive [m]");
+    }
+    s->scene_dir = (fs::temp_directory_path() / ("aplnav-teleop-" + std::to_string(::getpid()))).string();
+    sim::SceneOptions so;
+    so.timestep_s = f.timestep_s;
+    so.obstacle_height_m = f.obstacle_height_m;
+    so.wall_height_m = f.wall_height_m;
+    so.overlays = rule_overlays(s->rules);
+    s->scene = sim::write_scene(s->world, s->robot, so, s->scene_dir);
+  }
+  return s;
+}
+
+// An endpoint: an area id (its graph vertex) or "x,y" [m].
+Vec2 resolve_point(const Setup& s, const std::string& spec, const char* flag) {
+  if (const auto comma = spec.find(','); comma != std::string::npos) {
+    try {
+      return Vec2(std::stod(spec.substr(0, comma)), std::stod(spec.substr(comma + 1)));
+    } catch (const std::exception&) {
+      throw InputError(std::string(flag) + " " + spec + ": expected an area id or a point x,y in metres");
+    }
+  }
+  const int a = s.graph.find_area(spec);
+  if (a < 0 || s.graph.area_vertex(a) < 0) {
+    std::string ids;
+    for (const auto& id : s.graph.area_ids()) ids += (ids.empty() ? "" : ", ") + id;
+    throw InputError(std::string(flag) + " " + spec + ": world '" + s.world.name + "' has no reachable area '" + spec +
+                     "'; areas: " + ids + " (or give a point x,y)");
+  }
+  return s.graph.position(s.graph.area_vertex(a));
+}
+
+// The header fields that rebuild the trial's setup.
+WorldFlags flags_from_header(const nlohmann::json& h) {
+  WorldFlags f;
+  f.world = h.value("world_dir", std::string());
+  f.rules = h.value("rules", std::string());
+  f.robot = h.value("robot_urdf", std::string());
+  f.wheel_speed_limit = h.value("wheel_speed_limit_fallback_radps", 0.0);
+  f.max_accel = h.value("max_accel_mps2", 1.0);
+  f.lattice_m = h.value("lattice_m", 1.0);
+  f.v_max_mps = h.value("v_max_mps", 0.0);
+  f.timestep_s = h.value("timestep_s", 0.005);
+  f.obstacle_height_m = h.value("obstacle_height_m", 1.2);
+  f.wall_height_m = h.value("wall_height_m", 2.5);
+  return f;
+}
+
+void add_world_flags(CLI::App* cmd, WorldFlags& f) {
+  cmd->add_option("--world", f.world, "World folder or world.yaml (default: the embedded facility)");
+  cmd->add_option("--rules", f.rules,
+                  "rules.yaml of traffic rules (default: <world>/rules.yaml, else <world>/rules/typical.yaml)");
+  cmd->add_option("--robot", f.robot, "Robot URDF (default: models/diffdrive/urdf/diffdrive.urdf)");
+  cmd->add_option("--wheel-speed-limit", f.wheel_speed_limit,
+                  "Wheel speed limit [rad/s] for URDFs whose wheel joints give no <limit velocity>");
+  cmd->add_option("--max-accel", f.max_accel, "Linear acceleration limit [m/s^2]")->capture_default_str();
+  cmd->add_option("--lattice", f.lattice_m, "Planner lattice spacing [m]")->capture_default_str();
+  cmd->add_option("--v-max", f.v_max_mps, "Planned full speed [m/s] (default: min(1.0, 80% of the robot's top speed))");
+  cmd->add_option("--timestep", f.timestep_s, "MuJoCo timestep [s]")->capture_default_str();
+  cmd->add_option("--obstacle-height", f.obstacle_height_m, "Height of obstacles [m]")->capture_default_str();
+  cmd->add_option("--wall-height", f.wall_height_m, "Height of the outer walls [m]")->capture_default_str();
+}
+
+struct TeleopFlags {
+  WorldFlags world;
+  std::string from, to, participant, record, script;
+  bool keyboard = false;
+  bool real_time = false;
+  double key_v_mps = 0.5;
+  double key_omega_radps = 1.0;
+  double goal_tolerance_m = 0.3;
+  double max_time_s = 1800;
+  bool json = false;
+};
+
+int run_teleop(const TeleopFlags& f) {
+  sim::MujocoMessageGuard guard;
+  // check every input before anything is recorded
+  if (f.keyboard == !f.script.empty()) throw InputError("teleop needs exactly one of --keyboard and --script FILE");
+  if (f.from.empty() || f.to.empty()) throw InputError("teleop needs --from A and --to B (area ids or x,y)");
+  if (f.participant.empty()) throw InputError("teleop needs --participant ID");
+  if (!(f.goal_tolerance_m > 0) || !(f.max_time_s > 0) || !(f.key_v_mps > 0) || !(f.key_omega_radps > 0)) {
+    throw InputError("--goal-tolerance, --max-time, --key-speed and --key-turn-rate must be positive");
+  }
+  std::optional<sim::CommandScript> script;
+  if (!f.script.empty()) script = sim::load_command_script(f.script);
+  const auto s = load_setup(f.world, true);
+  sim::TrialTask task;
+  task.start = resolve_point(*s, f.from, "--from");
+  task.goal = resolve_point(*s, f.to, "--to");
+  task.goal_tolerance_m = f.goal_tolerance_m;
+  const Vec2 toward = task.goal - task.start;
+  task.start_theta_rad = std::atan2(toward.y(), toward.x());
+  if (s->v_max_mps > s->robot.max_speed_mps()) {
+    throw InputError("--v-max exceeds the robot's top speed of " + std::to_string(s->robot.max_speed_mps()) + " m/s");
+  }
+
+  // the header: everything replay and analysis need to rebuild the trial
+  nlohmann::ordered_json header;
+  header["participant"] = f.participant;
+  header["world"] = s->world.name;
+  header["world_dir"] = absolute(s->world.dir);
+  header["rules"] = s->rules_path;
+  header["task"] = {{"from", f.from}, {"to", f.to}};
+  header["robot"] = s->robot.name;
+  header["robot_urdf"] = s->robot_urdf;
+  header["wheel_speed_limit_fallback_radps"] = f.world.wheel_speed_limit;
+  header["lattice_m"] = f.world.lattice_m;
+  header["v_max_mps"] = s->v_max_mps;
+  header["obstacle_height_m"] = f.world.obstacle_height_m;
+  header["wall_height_m"] = f.world.wall_height_m;
+  if (script) header["script"] = absolute(f.script);
+
+  sim::Simulation simulation(s->scene.xml_path, s->robot);
+  sim::TrialOptions to;
+  to.keys.v_mps = f.key_v_mps;
+  to.keys.omega_radps = f.key_omega_radps;
+  to.max_time_s = f.max_time_s;
+  std::unique_ptr<sim::TrialRecorder> recorder;
+  if (!f.record.empty()) recorder = std::make_unique<sim::TrialRecorder>(f.record);
+
+  // drive: a script as fast as possible (or paced), or the keyboard through the window
+  sim::TrialResult r;
+  if (script) {
+    sim::ScriptSource source(*script, to.keys, f.real_time);
+    r = sim::run_trial(simulation, s->robot, source, task, to, header, recorder.get());
+  } else {
+    sim::KeySource keys(to.keys);
+    TeleopWindow window(simulation.model(), simulation.data(), keys, task.goal, task.goal_tolerance_m,
+                        "aplnav teleop: " + f.participant + ", " + f.from + " -> " + f.to);
+    r = sim::run_trial(simulation, s->robot, keys, task, to, header, recorder.get(),
+                       [&](const sim::TrialFrame& frame) { return window.update(frame); });
+  }
+
+  if (f.json) {
+    nlohmann::ordered_json j;
+    j["participant"] = f.participant;
+    j["outcome"] = r.outcome;
+    j["steps"] = r.steps;
+    j["time_s"] = r.time_s;
+    j["time_to_goal_s"] = r.time_to_goal_s >= 0 ? nlohmann::ordered_json(r.time_to_goal_s) : nullptr;
+    j["final"] = {r.final_pose.x_m, r.final_pose.y_m, r.final_pose.theta_rad};
+    j["distance_to_goal_m"] = r.distance_to_goal_m;
+    j["driven_m"] = r.driven_m;
+    j["collisions"] = r.collisions;
+    j["commands"] = r.commands;
+    j["states"] = r.states;
+    j["record"] = f.record;
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("teleop %s -> %s on %s, participant %s (%s)\n", f.from.c_str(), f.to.c_str(), s->world.name.c_str(),
+                f.participant.c_str(), script ? ("script " + f.script).c_str() : "keyboard");
+    std::printf("  outcome %s after %.2f s (%ld steps), %.2f m from the goal\n", r.outcome.c_str(), r.time_s, r.steps,
+                r.distance_to_goal_m);
+    std::printf("  driven %.2f m, %d collisions (%.2f s in contact), %d commands, %d states\n", r.driven_m,
+                r.collisions, r.collision_time_s, r.commands, r.states);
+    if (!f.record.empty()) std::printf("  recorded to %s\n", f.record.c_str());
+  }
+  for (const auto& w : guard.warnings()) std::fprintf(stderr, "aplnav: MuJoCo warning: %s\n", w.c_str());
+  return 0;
+}
+
+struct ReplayFlags {
+  std::string log;
+  int trial = 0;
+  bool json = false;
+};
+
+int run_replay(const ReplayFlags& f) {
+  sim::MujocoMessageGuard guard;
+  const sim::TrialLog log = sim::read_trial(f.log, f.trial);
+  const auto s = load_setup(flags_from_header(log.header), true);
+  sim::Simulation simulation(s->scene.xml_path, s->robot);
+  const sim::ReplayResult r = sim::replay_trial(simulation, s->robot, log);
+  const bool ok = r.position_error_m <= 0.01;
+  if (f.json) {
+    nlohmann::ordered_json j;
+    j["log"] = f.log;
+    j["participant"] = log.participant();
+    j["complete"] = log.outcome.has_value();
+    j["torn"] = log.torn;
+    j["steps"] = r.steps;
+    j["commands"] = log.commands.size();
+    j["recorded"] = {r.recorded_pose.x_m, r.recorded_pose.y_m, r.recorded_pose.theta_rad};
+    j["replayed"] = {r.final_pose.x_m, r.final_pose.y_m, r.final_pose.theta_rad};
+    j["position_error_m"] = r.position_error_m;
+    j["heading_error_rad"] = r.heading_error_rad;
+    j["within_1cm"] = ok;
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("replay of %s (participant %s, %s%s): %zu commands, %ld steps\n", f.log.c_str(),
+                log.participant().c_str(), log.outcome ? "complete" : "no outcome: the process died",
+                log.torn ? ", torn last line dropped" : "", log.commands.size(), r.steps);
+    std::printf("  recorded final pose (%.4f, %.4f, %.4f)\n", r.recorded_pose.x_m, r.recorded_pose.y_m,
+                r.recorded_pose.theta_rad);
+    std::printf("  replayed final pose (%.4f, %.4f, %.4f)\n", r.final_pose.x_m, r.final_pose.y_m, r.final_pose.theta_rad);
+    std::printf("  error %.6f m, %.6f rad: %s\n", r.position_error_m, r.heading_error_rad,
+                ok ? "within 1 cm" : "MORE than 1 cm");
+  }
+  return ok ? 0 : 1;
+}
+
+struct AnalyzeFlags {
+  std::string log;
+  std::string rules;
+  std::string weights;  // a weights file (e.g. a final specification)
+  std::string final_log;
+  int trial = 0;
+  bool json = false;
+};
+
+// The rules as analysis zones; speed limits as factor * v_max.
+std::vector<sim::AnalysisZone> zones_of(const RuleSet& rules, double v_max_mps) {
+  std::vector<sim::AnalysisZone> out;
+  for (const Rule& r : rules.rules) {
+    sim::AnalysisZone z;
+    z.id = r.id;
+    z.polygon = r.polygon;
+    z.direction = r.direction;
+    switch (r.type) {
+      case RuleType::kOneWayRoad: z.kind = sim::ZoneKind::kOneWayRoad; break;
+      case RuleType::kTwoWayRoad: z.kind = sim::ZoneKind::kTwoWayRoad; break;
+      case RuleType::kAvoid: z.kind = sim::ZoneKind::kAvoid; break;
+      case RuleType::kSpeedLimit:
+        z.kind = sim::ZoneKind::kSpeedLimit;
+        z.speed_limit_mps = r.speed_factor * v_max_mps;
+        break;
+    }
+    out.push_back(std::move(z));
+  }
+  return out;
+}
+
+nlohmann::ordered_json figures_json(const sim::TrajectoryFigures& f) {
+  nlohmann::ordered_json j;
+  j["reached"] = f.reached;
+  j["time_to_goal_s"] = f.reached ? nlohmann::ordered_json(f.time_to_goal_s) : nullptr;
+  j["duration_s"] = f.duration_s;
+  j["path_length_m"] = f.path_length_m;
+  nlohmann::ordered_json zones = nlohmann::ordered_json::object();
+  for (const auto& z : f.zones) {
+    nlohmann::ordered_json zj;
+    zj["kind"] = sim::to_string(z.kind);
+    zj["time_inside_s"] = z.time_inside_s;
+    zj["distance_inside_m"] = z.distance_inside_m;
+    if (z.kind == sim::ZoneKind::kSpeedLimit) {
+      zj["time_over_limit_s"] = z.time_over_limit_s;
+      zj["distance_over_limit_m"] = z.distance_over_limit_m;
+      zj["max_speed_mps"] = z.max_speed_mps;
+    }
+    if (z.kind == sim::ZoneKind::kOneWayRoad || z.kind == sim::ZoneKind::kTwoWayRoad) {
+      zj["distance_along_m"] = z.distance_along_m;
+      zj["distance_against_m"] = z.distance_against_m;
+    }
+    zones[z.id] = zj;
+  }
+  j["zones"] = zones;
+  return j;
+}
+
+int run_analyze(const AnalyzeFlags& f) {
+  const sim::TrialLog log = sim::read_trial(f.log, f.trial);
+  if (!f.final_log.empty()) {
+    throw InputError("--final " + f.final_log +
+                     ": the final specification of a learning session needs the learning library (issue 4), which "
+                     "this build does not have yet; pass its weights as --weights FILE");
+  }
+  WorldFlags wf = flags_from_header(log.header);
+  if (!f.rules.empty()) wf.rules = f.rules;
+  const auto s = load_setup(wf, false);
+  const auto zones = zones_of(s->rules, s->v_max_mps);
+  const sim::TrialTask task = log.task();
+
+  // the driven trajectory
+  std::vector<sim::TimedPoint> driven;
+  for (const auto& st : log.states) driven.push_back({st.t_s, Vec2(st.x_m, st.y_m)});
+  struct Column {
+    std::string name;
+    sim::TrajectoryFigures figures;
+  };
+  std::vector<Column> columns;
+  columns.push_back({"driven", sim::analyze_trajectory(driven, zones, task.goal, task.goal_tolerance_m)});
+
+  // the planner's paths for the same task under each specification
+  const int source = s->graph.nearest_vertex(task.start);
+  const int target = s->graph.nearest_vertex(task.goal);
+  std::vector<std::pair<std::string, std::string>> specs = {{"initial", "initial"}, {"base", "base"}};
+  if (!f.weights.empty()) specs.emplace_back("weights", f.weights);
+  SearchWorkspace ws;
+  for (const auto& [name, spec] : specs) {
+    const auto w = weights_from_spec(s->constraints, spec);
+    const auto path = shortest_path(s->graph, s->constraints, w, source, target, ws);
+    APLNAV_DEMAND(path.has_value());
+    std::vector<Vec2> pts;
+    std::vector<double> speeds;
+    for (const auto& wp : waypoints(s->graph, *path)) {
+      pts.push_back(wp.position_m);
+      speeds.push_back(wp.speed_mps);
+    }
+    // the planned path starts and ends at the task's points, as the robot does
+    pts.insert(pts.begin(), task.start);
+    speeds.insert(speeds.begin(), speeds.front());
+    pts.push_back(task.goal);
+    speeds.back() = speeds.size() >= 2 ? speeds[speeds.size() - 2] : s->v_max_mps;
+    speeds.push_back(0);
+    columns.push_back({name, sim::analyze_trajectory(sim::timed_polyline(pts, speeds), zones, task.goal, 1e-6)});
+  }
+
+  if (f.json) {
+    nlohmann::ordered_json j;
+    j["log"] = f.log;
+    j["participant"] = log.participant();
+    j["world"] = log.header.value("world", std::string());
+    j["rules"] = s->rules_path;
+    j["task"] = log.header.value("task", nlohmann::json::object());
+    j["complete"] = log.outcome.has_value();
+    j["outcome"] = log.outcome ? log.outcome->value("outcome", std::string()) : std::string("none (the process died)");
+    j["collisions"] = log.outcome ? log.outcome->value("collisions", 0) : 0;
+    j["v_max_mps"] = s->v_max_mps;
+    for (const auto& c : columns) j[c.name] = figures_json(c.figures);
+    j["final"] = nullptr;
+    j["final_note"] = "the final specification needs a learning session (issue 4, not in this build); "
+                      "pass its weights with --weights";
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+
+  // a table: one row per figure, one column per path
+  std::printf("analysis of %s: participant %s, %s %s -> %s, rules %s\n", f.log.c_str(), log.participant().c_str(),
+              log.header.value("world", std::string()).c_str(),
+              log.header["task"].value("from", std::string()).c_str(), log.header["task"].value("to", std::string()).c_str(),
+              s->rules_path.empty() ? "none" : s->rules_path.c_str());
+  std::printf("  outcome %s\n", log.outcome ? log.outcome->value("outcome", std::string()).c_str() : "none (the process died)");
+  std::printf("  %-44s", "figure");
+  for (const auto& c : columns) std::printf(" %10s", c.name.c_str());
+  std::printf("\n");
+  auto row = [&](const std::string& label, auto value) {
+    std::printf("  %-44s", label.c_str());
+    for (const auto& c : columns) std::printf(" %10.2f", value(c.figures));
+    std::printf("\n");
+  };
+  row("time to goal [s] (-1: not reached)", [](const sim::TrajectoryFigures& t) { return t.time_to_goal_s; });
+  row("path length [m]", [](const sim::TrajectoryFigures& t) { return t.path_length_m; });
+  for (std::size_t k = 0; k < zones.size(); ++k) {
+    const auto& z = zones[k];
+    switch (z.kind) {
+      case sim::ZoneKind::kAvoid:
+        row(z.id + ": time inside [s]", [k](const sim::TrajectoryFigures& t) { return t.zones[k].time_inside_s; });
+        break;
+      case sim::ZoneKind::kSpeedLimit:
+        row(z.id + ": time over limit [s]", [k](const sim::TrajectoryFigures& t) { return t.zones[k].time_over_limit_s; });
+        row(z.id + ": distance over limit [m]",
+            [k](const sim::TrajectoryFigures& t) { return t.zones[k].distance_over_limit_m; });
+        break;
+      case sim::ZoneKind::kOneWayRoad:
+      case sim::ZoneKind::kTwoWayRoad:
+        row(z.id + ": distance against [m]", [k](const sim::TrajectoryFigures& t) { return t.zones[k].distance_against_m; });
+        row(z.id + ": distance along (road use) [m]",
+            [k](const sim::TrajectoryFigures& t) { return t.zones[k].distance_along_m; });
+        break;
+    }
+  }
+  std::printf("  final specification: not available (needs a learning session, issue 4); use --weights FILE\n");
+  return 0;
+}
+
+}  // namespace
+
+void add_teleop_commands(CLI::App& app, Action& action) {
+  auto tf = std::make_shared<TeleopFlags>();
+  CLI::App* t = app.add_subcommand("teleop", "Drive a task yourself (keyboard window) or by script, recording the trial");
+  add_world_flags(t, tf->world);
+  t->add_option("--from", tf->from, "Start: an area id or x,y [m]");
+  t->add_option("--to", tf->to, "Goal: an area id or x,y [m]");
+  t->add_flag("--keyboard", tf->keyboard, "Drive in a window: arrows or WASD, space stops, Esc ends");
+  t->add_option("--script", tf->script,
+                "Drive by a command script: lines `<t_s> twist <v> <omega>`, `<t_s> press|release <key>`, `<t_s> end`");
+  t->add_flag("--real-time", tf->real_time, "Step a script in real time (keyboard trials always are)");
+  t->add_option("--participant", tf->participant, "Participant id, recorded in the log");
+  t->add_option("--record", tf->record, "Append the trial to this JSON Lines log");
+  t->add_option("--key-speed", tf->key_v_mps, "Speed while forward/backward is held [m/s]")->capture_default_str();
+  t->add_option("--key-turn-rate", tf->key_omega_radps, "Turn rate while left/right is held [rad/s]")
+      ->capture_default_str();
+  t->add_option("--goal-tolerance", tf->goal_tolerance_m, "The goal is reached this close [m]")->capture_default_str();
+  t->add_option("--max-time", tf->max_time_s, "End the trial after this long [s]")->capture_default_str();
+  t->add_flag("--json", tf->json, "Print JSON instead of text");
+
+  auto rf = std::make_shared<ReplayFlags>();
+  CLI::App* r = t->add_subcommand("replay", "Re-simulate a recorded trial from its commands; exit 0 if within 1 cm");
+  r->add_option("log", rf->log, "Trial log (JSON Lines)")->required();
+  r->add_option("--trial", rf->trial, "Which trial of the log, 1-based (default: the last)");
+  r->add_flag("--json", rf->json, "Print JSON instead of text");
+  r->callback([rf, &action] { action = [rf] { return run_replay(*rf); }; });
+
+  auto af = std::make_shared<AnalyzeFlags>();
+  CLI::App* a = t->add_subcommand("analyze", "Rule compliance of a trial beside the planner's paths for its task");
+  a->add_option("log", af->log, "Trial log (JSON Lines)")->required();
+  a->add_option("--rules", af->rules, "Judge against these rules instead of the trial's");
+  a->add_option("--weights", af->weights, "Also plan with these weights (a JSON weights file, e.g. a final specification)");
+  a->add_option("--final", af->final_log, "A learning session log whose final specification to plan with");
+  a->add_option("--trial", af->trial, "Which trial of the log, 1-based (default: the last)");
+  a->add_flag("--json", af->json, "Print JSON instead of text");
+  a->callback([af, &action] { action = [af] { return run_analyze(*af); }; });
+
+  t->callback([tf, t, &action] {
+    if (t->get_subcommands().empty()) action = [tf] { return run_teleop(*tf); };
+  });
+}
+
+}  // namespace aplnav::app

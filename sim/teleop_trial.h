@@ -1,0 +1,157 @@
+// A teleoperation trial: a command source drives the scene's robot in MuJoCo (in real time for a
+// person, as fast as possible for a script), and everything is recorded as it happens in a JSON Lines
+// log, one object a line, appended and flushed often enough that a killed process loses at most the
+// last flush period:
+//   {"type":"header", participant, world, rules, task, start_time, timestep_s, ...}   once, first
+//   {"type":"command","step":k,"t_s":..,"v_mps":..,"omega_radps":..,"cause":..}  when the request changes
+//   {"type":"state","step":k,"t_s":..,"x_m":..,"y_m":..,"theta_rad":..,"v_mps":..,"omega_radps":..,
+//    "wheel_left_radps":..,"wheel_right_radps":..}                                   every state period
+//   {"type":"collision","step":k,"t_s":..,"x_m":..,"y_m":..,"event":"begin"|"end"}
+//   {"type":"outcome","outcome":"reached"|"ended"|"timeout","step":k,...}              once, last
+// A command takes effect at control step `step` (before MuJoCo step `step` -> `step + 1`); a state is
+// the pose after `step` steps. Since the simulation is deterministic, re-applying the commands at their
+// steps through the same twist limiter reproduces the trajectory (replay_trial). Several trials may be
+// appended to one file; each starts with its header.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "models/robot_model.h"
+#include "sim/simulation.h"
+#include "sim/teleop_source.h"
+#include "worlds/geometry.h"
+
+namespace aplnav::sim {
+
+struct TrialTask {
+  Vec2 start = Vec2::Zero();   // [m]
+  double start_theta_rad = 0;
+  Vec2 goal = Vec2::Zero();    // [m]
+  double goal_tolerance_m = 0.3;
+};
+
+struct TrialOptions {
+  double state_period_s = 0.05;  // robot state logged at 20 Hz
+  double flush_period_s = 0.1;   // log flushed every 0.1 s of simulated time (and of wall-clock time)
+  double max_time_s = 1800;      // the trial ends with "timeout" after this long
+  bool end_at_goal = true;       // the trial ends with "reached" once within the goal tolerance
+  KeyMapping keys;
+};
+
+// What an observer (the window) sees at each control step.
+struct TrialFrame {
+  long step = 0;
+  double t_s = 0;
+  RobotPose pose;
+  double distance_to_goal_m = 0;
+  double driven_m = 0;
+  int collisions = 0;
+  Twist twist;  // the twist currently applied
+};
+
+// Appends JSON lines to a file and flushes them to the operating system on request, so that a killed
+// process leaves every flushed line in the file. A file that does not end with a newline (a torn line
+// of an earlier, killed trial) gets one first.
+class TrialRecorder {
+ public:
+  // @throws InputError if the file cannot be opened for appending.
+  explicit TrialRecorder(const std::string& path);
+  ~TrialRecorder();
+  TrialRecorder(const TrialRecorder&) = delete;
+  TrialRecorder& operator=(const TrialRecorder&) = delete;
+
+  void write(const nlohmann::ordered_json& line);
+  // @throws InputError if writing failed (disk full).
+  void flush();
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  std::FILE* file_ = nullptr;
+};
+
+struct TrialResult {
+  std::string outcome;  // "reached", "ended" or "timeout"
+  long steps = 0;
+  double time_s = 0;
+  double time_to_goal_s = -1;  // -1: not reached
+  RobotPose final_pose;
+  double distance_to_goal_m = 0;
+  double driven_m = 0;
+  int collisions = 0;
+  double collision_time_s = 0;
+  int commands = 0;
+  int states = 0;
+};
+
+// Runs one trial: places the robot at the task's start, then per control step observes, polls the
+// source, logs, limits the twist and steps MuJoCo. `header` gets the trial's own fields added (type,
+// format, start_time, timestep_s, task, key mapping, source, state_period_s) and is written first.
+// `observer` (may be empty) is called every step; returning false ends the trial ("ended").
+// Real-time sources are paced to the wall clock.
+// @throws InputError if the log cannot be written.
+TrialResult run_trial(Simulation& sim, const models::DiffDriveRobot& robot, CommandSource& source,
+                      const TrialTask& task, const TrialOptions& options, nlohmann::ordered_json header,
+                      TrialRecorder* recorder, const std::function<bool(const TrialFrame&)>& observer = {});
+
+// One recorded state.
+struct LoggedState {
+  long step = 0;
+  double t_s = 0, x_m = 0, y_m = 0, theta_rad = 0, v_mps = 0, omega_radps = 0;
+};
+struct LoggedCommand {
+  long step = 0;
+  double t_s = 0;
+  Twist twist;
+  std::string cause;
+};
+struct LoggedCollision {
+  long step = 0;
+  double t_s = 0, x_m = 0, y_m = 0;
+  bool begin = true;
+};
+
+// One trial as read back from a log.
+struct TrialLog {
+  nlohmann::json header;
+  std::vector<LoggedCommand> commands;
+  std::vector<LoggedState> states;
+  std::vector<LoggedCollision> collisions;
+  std::optional<nlohmann::json> outcome;  // absent if the process died before the end
+  bool torn = false;                      // a partial last line was dropped
+  int line = 0;                           // line of the header in the file
+
+  double timestep_s() const;
+  TrialTask task() const;
+  std::string participant() const;
+};
+
+// Reads every trial of a log. A line that is not valid JSON is tolerated only as the last line of a
+// trial (a line torn by a kill), and dropped with `torn` set.
+// @throws InputError naming file:line for an unreadable file, a malformed line elsewhere, a line
+//   without a known "type", missing fields, records before the first header, or steps that go back.
+std::vector<TrialLog> read_trial_log(const std::string& path);
+// The trial number `index` (1-based; 0 = the last one) of a log.
+// @throws InputError as read_trial_log, or if there is no such trial.
+TrialLog read_trial(const std::string& path, int index = 0);
+
+struct ReplayResult {
+  long steps = 0;
+  RobotPose final_pose;      // after `steps` steps
+  RobotPose recorded_pose;   // the log's pose at that step
+  double position_error_m = 0;
+  double heading_error_rad = 0;
+  std::vector<LoggedState> states;  // the re-simulated states at the recorded states' steps
+};
+
+// Re-simulates a trial from its command stream up to its last recorded state (the outcome's step if
+// the trial ended) and compares the poses.
+// @throws InputError if the log has no state to compare with.
+ReplayResult replay_trial(Simulation& sim, const models::DiffDriveRobot& robot, const TrialLog& log);
+
+}  // namespace aplnav::sim

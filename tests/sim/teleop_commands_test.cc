@@ -1,0 +1,192 @@
+// `aplnav teleop`, `teleop replay` and `teleop analyze` end to end on the tiny world, run as a user runs
+// them (app/teleop_commands.cc), including a trial killed with SIGKILL in the middle.
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <csignal>
+#include <nlohmann/json.hpp>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <thread>
+
+#include "sim/teleop_trial.h"
+#include "tests/test_util.h"
+
+using aplnav::test::aplnav_binary;
+using aplnav::test::run;
+using aplnav::test::TempDir;
+using Catch::Matchers::Contains;
+
+extern char** environ;
+
+namespace {
+
+nlohmann::json json_of(const std::string& output) {
+  const auto brace = output.find('{');
+  REQUIRE(brace != std::string::npos);
+  return nlohmann::json::parse(output.substr(brace));
+}
+
+const std::string kTiny = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny";
+
+// east along the south of the central block: down the west area, then east through the road
+const char* kScript =
+    "0 twist 0.6 0\n"
+    "0.2 twist 0.3 -0.9\n"
+    "1.9 twist 0.8 0\n"
+    "4.0 press up\n"
+    "4.5 release up\n"
+    "5.0 twist 0.8 0.1\n"
+    "8.0 end\n";
+
+std::string teleop(const TempDir& dir, const std::string& script, const std::string& extra = "") {
+  return aplnav_binary() + " teleop --world " + kTiny + " --from west --to east --participant p03 --script " + script +
+         " --record " + dir.file("trial.jsonl") + " " + extra;
+}
+
+}  // namespace
+
+TEST_CASE("aplnav teleop: a scripted trial is recorded, replays within 1 cm and is analysed beside the planner") {
+  TempDir dir;
+  const auto script = dir.write("drive.txt", kScript);
+  const auto r = run(teleop(dir, script, "--json"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const auto j = json_of(r.output);
+  CHECK(j["participant"] == "p03");
+  CHECK(j["steps"].get<long>() > 0);
+  CHECK(j["driven_m"].get<double>() > 3.0);
+
+  // the log: header with the study's fields, then the records
+  const auto log = aplnav::sim::read_trial(dir.file("trial.jsonl"));
+  CHECK(log.header["participant"] == "p03");
+  CHECK(log.header["world"] == "tiny");
+  CHECK(log.header["task"]["from"] == "west");
+  CHECK(log.header["task"]["to"] == "east");
+  CHECK(log.header["rules"].get<std::string>().find("worlds/tiny/rules.yaml") != std::string::npos);
+  CHECK(log.header.contains("start_time"));
+  REQUIRE(log.outcome.has_value());
+  CHECK(log.states.size() >= static_cast<std::size_t>(20 * log.states.back().t_s));
+
+  // replay
+  const auto rp = run(aplnav_binary() + " teleop replay --json " + dir.file("trial.jsonl"));
+  INFO(rp.output);
+  REQUIRE(rp.exit_code == 0);
+  const auto rj = json_of(rp.output);
+  CHECK(rj["within_1cm"] == true);
+  CHECK(rj["position_error_m"].get<double>() < 0.01);
+  CHECK(rj["complete"] == true);
+
+  // analysis: the driven path and the planner's, per rule
+  const auto an = run(aplnav_binary() + " teleop analyze --json " + dir.file("trial.jsonl"));
+  INFO(an.output);
+  REQUIRE(an.exit_code == 0);
+  const auto aj = json_of(an.output);
+  for (const char* col : {"driven", "initial", "base"}) {
+    REQUIRE(aj.contains(col));
+    CHECK(aj[col]["path_length_m"].get<double>() > 0);
+    CHECK(aj[col]["zones"].contains("south_road"));
+    CHECK(aj[col]["zones"].contains("walkway_avoid"));
+    CHECK(aj[col]["zones"]["dock_slow"].contains("time_over_limit_s"));
+    CHECK(aj[col]["zones"]["north_road"].contains("distance_against_m"));
+  }
+  CHECK(aj["driven"]["path_length_m"].get<double>() == Approx(j["driven_m"].get<double>()).epsilon(0.02));
+  // the initial specification follows every rule; the base path cuts through the avoid zone
+  CHECK(aj["initial"]["zones"]["walkway_avoid"]["time_inside_s"].get<double>() == 0);
+  CHECK(aj["initial"]["zones"]["dock_slow"]["time_over_limit_s"].get<double>() == 0);
+  CHECK(aj["initial"]["reached"] == true);
+  CHECK(aj["final"].is_null());
+
+  // the table
+  const auto table = run(aplnav_binary() + " teleop analyze " + dir.file("trial.jsonl"));
+  CHECK(table.exit_code == 0);
+  CHECK_THAT(table.output, Contains("walkway_avoid: time inside [s]") && Contains("driven") && Contains("initial"));
+
+  // other rules to judge against
+  const auto rules = dir.write("rules.yaml",
+                               "rules:\n  - id: everywhere\n    type: avoid\n    polygon: [[0.5, 0.5], [11.5, 0.5], "
+                               "[11.5, 7.5], [0.5, 7.5]]\n");
+  const auto other = run(aplnav_binary() + " teleop analyze --json --rules " + rules + " " + dir.file("trial.jsonl"));
+  INFO(other.output);
+  REQUIRE(other.exit_code == 0);
+  const auto oj = json_of(other.output);
+  CHECK(oj["driven"]["zones"].size() == 1);
+  CHECK(oj["driven"]["zones"]["everywhere"]["time_inside_s"].get<double>() > 5.0);
+}
+
+TEST_CASE("aplnav teleop: a trial killed with SIGKILL leaves a readable log that replays") {
+  TempDir dir;
+  const auto script = dir.write("long.txt", "0 twist 0.4 0\n1 twist 0.3 -0.5\n2 twist 0.5 0\n30 end\n");
+  const std::string log_path = dir.file("trial.jsonl");
+  const std::string cmd = "exec " + teleop(dir, script, "--real-time") + " > /dev/null 2>&1";
+  const char* argv[] = {"/bin/sh", "-c", cmd.c_str(), nullptr};
+  pid_t pid = 0;
+  REQUIRE(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ) == 0);
+
+  // wait until the trial has run for 1.5 s of simulated time, then kill it
+  double seen = -1;
+  for (int i = 0; i < 400 && seen < 1.5; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    try {
+      const auto logs = aplnav::sim::read_trial_log(log_path);
+      if (!logs.empty() && !logs.back().states.empty()) seen = logs.back().states.back().t_s;
+    } catch (const std::exception&) {
+      // not yet written
+    }
+  }
+  REQUIRE(::kill(pid, SIGKILL) == 0);
+  int status = 0;
+  REQUIRE(waitpid(pid, &status, 0) == pid);
+  CHECK(WIFSIGNALED(status));
+  REQUIRE(seen >= 1.5);
+
+  // readable, without an outcome, states up to at least what was seen before the kill
+  const auto log = aplnav::sim::read_trial(log_path);
+  CHECK_FALSE(log.outcome.has_value());
+  CHECK(log.participant() == "p03");
+  CHECK(log.states.back().t_s >= seen);
+  CHECK(log.states.back().t_s < 30);
+  CHECK(log.states.size() >= static_cast<std::size_t>(20 * log.states.back().t_s));
+  const auto rp = run(aplnav_binary() + " teleop replay --json " + log_path);
+  INFO(rp.output);
+  CHECK(rp.exit_code == 0);
+  CHECK(json_of(rp.output)["complete"] == false);
+  const auto an = run(aplnav_binary() + " teleop analyze --json " + log_path);
+  CHECK(an.exit_code == 0);
+}
+
+TEST_CASE("aplnav teleop: bad scripts are errors with the line, and what was recorded before stays intact") {
+  TempDir dir;
+  const auto good = dir.write("good.txt", "0 twist 0.5 0\n1 end\n");
+  REQUIRE(run(teleop(dir, good)).exit_code == 0);
+  const std::string before = aplnav::test::read_file(dir.file("trial.jsonl"));
+  REQUIRE(!before.empty());
+
+  const std::pair<const char*, const char*> cases[] = {
+      {"0 twist 0.5 0\n2 press up\n1 release up\n", "bad.txt:3"},
+      {"0 twist 0.5 0\n1 press enter\n", "unknown key 'enter'"},
+      {"0 twist 0.5 0\n1 twist 0.5\n", "bad.txt:2"},
+      {"0 twist 0.5 0\nhello\n", "bad.txt:2"},
+  };
+  for (const auto& [text, expected] : cases) {
+    const auto bad = dir.write("bad.txt", text);
+    const auto r = run(teleop(dir, bad));
+    INFO(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Contains("aplnav: error:") && Contains(expected));
+    CHECK(aplnav::test::read_file(dir.file("trial.jsonl")) == before);
+  }
+
+  // bad flags and logs
+  CHECK_THAT(run(aplnav_binary() + " teleop --world " + kTiny + " --from west --to east --participant p").output,
+             Contains("exactly one of --keyboard and --script"));
+  CHECK_THAT(run(aplnav_binary() + " teleop --world " + kTiny + " --from west --to nowhere --participant p --script " +
+                 good).output,
+             Contains("no reachable area 'nowhere'"));
+  const auto junk = dir.write("junk.jsonl", "{\"type\":\"header\",\"format\":\"something-else\"}\n");
+  const auto rj = run(aplnav_binary() + " teleop replay " + junk);
+  CHECK(rj.exit_code == 2);
+  CHECK_THAT(rj.output, Contains("junk.jsonl:1"));
+  const auto fin = run(aplnav_binary() + " teleop analyze --final session.jsonl " + dir.file("trial.jsonl"));
+  CHECK(fin.exit_code == 2);
+  CHECK_THAT(fin.output, Contains("learning"));
+}

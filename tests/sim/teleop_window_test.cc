@@ -1,0 +1,67 @@
+// The interactive teleoperation window (app/teleop_window.cc) under a virtual X server, driven by keys
+// that xdotool sends: the trial it records shows the robot moving. Skips when xvfb-run or xdotool is
+// missing (Debian packages xvfb and xdotool).
+#include <catch2/catch.hpp>
+#include <cstdlib>
+
+#include "sim/teleop_trial.h"
+#include "tests/test_util.h"
+
+using aplnav::test::TempDir;
+
+namespace {
+
+bool have(const char* program) { return std::system((std::string("command -v ") + program + " > /dev/null 2>&1").c_str()) == 0; }
+
+}  // namespace
+
+TEST_CASE("teleop window: arrow keys sent to the window drive the robot, and Esc ends the recorded trial") {
+  if (!have("xvfb-run") || !have("xdotool")) {
+    WARN("xvfb-run or xdotool not installed (Debian xvfb, xdotool): the window test is skipped");
+    return;
+  }
+  TempDir dir;
+  const std::string log = dir.file("trial.jsonl");
+  const std::string binary = APLNAV_BINARY;
+  const std::string world = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny";
+  // the driver: start the window, wait for it, hold Up for 1.5 s, then left for 0.5 s, then Esc
+  const std::string script = dir.write("drive.sh",
+      "#!/bin/sh\n"
+      "'" + binary + "' teleop --world " + world + " --from west --to east --keyboard --participant kb "
+      "--record " + log + " --max-time 60 > " + dir.file("out.txt") + " 2>&1 &\n"
+      "P=$!\n"
+      "W=''\n"
+      "for i in $(seq 1 200); do W=$(xdotool search --name 'aplnav teleop' 2>/dev/null | head -1); "
+      "[ -n \"$W\" ] && break; sleep 0.1; done\n"
+      "[ -n \"$W\" ] || { kill $P; echo 'no window'; exit 3; }\n"
+      "sleep 0.5\n"
+      "xdotool keydown --window $W Up; sleep 1.5; xdotool keydown --window $W Left; sleep 0.5\n"
+      "xdotool keyup --window $W Left; xdotool keyup --window $W Up; sleep 0.3\n"
+      "xdotool key --window $W Escape\n"
+      "wait $P\n");
+  const auto r = aplnav::test::run("timeout 120 xvfb-run -a -s '-screen 0 1280x1024x24' sh " + script);
+  INFO(r.output << aplnav::test::read_file(dir.file("out.txt")));
+  REQUIRE(r.exit_code == 0);
+
+  const auto trial = aplnav::sim::read_trial(log);
+  REQUIRE(trial.outcome.has_value());
+  CHECK((*trial.outcome)["outcome"] == "ended");
+  CHECK(trial.header["source"] == "keyboard");
+  CHECK(trial.header["real_time"] == true);
+  bool up = false, left = false;
+  for (const auto& c : trial.commands) {
+    up = up || c.cause.find("up pressed") != std::string::npos;
+    left = left || c.cause.find("left pressed") != std::string::npos;
+  }
+  CHECK(up);
+  CHECK(left);
+  // it moved: forward about 0.5 m/s for over a second, and turned left
+  const auto& first = trial.states.front();
+  const auto& last = trial.states.back();
+  CHECK(std::hypot(last.x_m - first.x_m, last.y_m - first.y_m) > 0.4);
+  CHECK(std::remainder(last.theta_rad - first.theta_rad, 2 * M_PI) > 0.1);
+  // and the recording replays
+  const auto rp = aplnav::test::run(std::string("'") + binary + "' teleop replay " + log);
+  INFO(rp.output);
+  CHECK(rp.exit_code == 0);
+}

@@ -216,13 +216,18 @@ void TwistLimiter::update(const Twist& request, double dt_s, double& left_radps,
     r *= wheel_limit_radps_ / peak;
   }
 
-  // each wheel's rim accelerates at most at the robot's linear acceleration limit
+  // each wheel's rim accelerates at most at the robot's linear acceleration limit; both wheels' changes
+  // are scaled together, so that the twist moves straight towards the request (independent clamping
+  // would let the wheel with less to change arrive first and the robot swerve)
   const double l_now = (current_.v_mps - 0.5 * track_width_m_ * current_.omega_radps) / wheel_radius_m_;
   const double r_now = (current_.v_mps + 0.5 * track_width_m_ * current_.omega_radps) / wheel_radius_m_;
   if (max_accel_mps2_ > 0) {
     const double step = max_accel_mps2_ * dt_s / wheel_radius_m_;
-    l = std::clamp(l, l_now - step, l_now + step);
-    r = std::clamp(r, r_now - step, r_now + step);
+    const double change = std::max(std::abs(l - l_now), std::abs(r - r_now));
+    if (change > step) {
+      l = l_now + (l - l_now) * (step / change);
+      r = r_now + (r - r_now) * (step / change);
+    }
   }
   left_radps = l;
   right_radps = r;

@@ -132,8 +132,9 @@ class KeySource : public CommandSource {
 };
 
 // Turns requested twists into wheel set points the robot can follow: the wheel rates are scaled down
-// together (keeping the path's curvature) to the wheel speed limit, and the linear speed changes by at
-// most max_accel * dt per step. Deterministic: the same requests give the same set points.
+// together (keeping the path's curvature) to the wheel speed limit, and move towards them with each
+// wheel's rim accelerating at most at max_accel (both wheels' changes scaled together, so the twist
+// moves straight from the current one to the request). Deterministic: the same requests give the same set points.
 class TwistLimiter {
  public:
   explicit TwistLimiter(const models::DiffDriveRobot& robot);

@@ -125,3 +125,22 @@ TEST_CASE("teleop twist limiter: wheel rates stay within the speed limit and cha
   CHECK(lim.current().v_mps == Approx(0.2));
   CHECK(l == Approx(r));
 }
+
+TEST_CASE("teleop twist limiter: a change of request moves the twist straight towards it, without swerving") {
+  const auto robot = models::load_diffdrive_urdf(models::default_robot_urdf());
+  TwistLimiter lim(robot);
+  double l = 0, r = 0;
+  // turning on the spot, then straight ahead: omega falls while v rises, in proportion
+  for (int i = 0; i < 2000; ++i) lim.update(Twist{0, -1.0}, 0.005, l, r);
+  REQUIRE(lim.current().omega_radps == Approx(-1.0));
+  int transition = 0;
+  for (int i = 0; i < 2000; ++i) {
+    lim.update(Twist{0.6, 0.0}, 0.005, l, r);
+    const Twist c = lim.current();
+    // on the segment from (0, -1) to (0.6, 0): (v - 0) / 0.6 == (omega + 1) / 1
+    CHECK(c.v_mps / 0.6 == Approx(c.omega_radps + 1.0).margin(1e-9));
+    transition += c.v_mps < 0.6 - 1e-9;
+  }
+  CHECK(transition > 10);
+  CHECK(lim.current().v_mps == Approx(0.6));
+}

@@ -176,6 +176,13 @@ TEST_CASE("aplnav teleop: bad scripts are errors with the line, and what was rec
     CHECK(aplnav::test::read_file(dir.file("trial.jsonl")) == before);
   }
 
+  // the keyboard needs a display; without one the command says what to do instead
+  const auto headless = run("env -u DISPLAY -u WAYLAND_DISPLAY " + aplnav_binary() + " teleop --world " + kTiny +
+                            " --from west --to east --participant p --keyboard --record " + dir.file("trial.jsonl"));
+  CHECK(headless.exit_code == 2);
+  CHECK_THAT(headless.output, Contains("needs a display") && Contains("--script"));
+  CHECK(aplnav::test::read_file(dir.file("trial.jsonl")) == before);
+
   // bad flags and logs
   CHECK_THAT(run(aplnav_binary() + " teleop --world " + kTiny + " --from west --to east --participant p").output,
              Contains("exactly one of --keyboard and --script"));

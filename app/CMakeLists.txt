@@ -5,6 +5,8 @@ add_executable(aplnav
   sim_commands.cc
   render_commands.cc
   teleop_commands.cc
-  teleop_window.cc)
-target_link_libraries(aplnav PRIVATE aplnav_worlds aplnav_planner aplnav_sim aplnav_render CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::GLFW)
+  teleop_window.cc
+  learn_commands.cc)
+target_link_libraries(aplnav PRIVATE aplnav_worlds aplnav_planner aplnav_sim aplnav_render aplnav_learning CLI11::CLI11
+  nlohmann_json::nlohmann_json PkgConfig::GLFW)
 target_compile_options(aplnav PRIVATE -Wall -Wextra)

@@ -1,0 +1,114 @@
+// Speed of the learner (issue 4, item 9): one query selection (Algorithm 3 with minVertex) on the
+// facility with its large rule set, exact over all 72 tasks (target: median <= 100 ms) and over L' = 5
+// (<= 25 ms), after 0 and after 10 answers of a simulated user; and the default synthetic study
+// (31 participants x 20 iterations, all metrics, --jobs 2: <= 120 s and 1 GB).
+#include <sys/resource.h>
+
+#include <filesystem>
+#include <memory>
+
+#include <benchmark/benchmark.h>
+
+#include "learning/participants.h"
+#include "learning/planner_problem.h"
+#include "learning/query_selection.h"
+#include "learning/random.h"
+#include "learning/session.h"
+#include "learning/study.h"
+#include "learning/users.h"
+#include "planner/constraints.h"
+#include "planner/lattice_graph.h"
+#include "planner/metrics.h"
+#include "planner/rules.h"
+#include "worlds/world.h"
+
+namespace {
+
+using namespace aplnav;
+using namespace aplnav::learning;
+
+// The facility with the large rule set, built once.
+struct Facility {
+  World world = load_world(default_world_dir());
+  planner::RuleSet rules = planner::load_rules(default_world_dir() + "/rules/large.yaml");
+  planner::LatticeGraph graph = planner::build_lattice_graph(world, {});
+  planner::ConstraintSet constraints = planner::build_constraints(graph, rules);
+  planner::MetricsBaseline baseline = planner::compute_baseline(graph, [] {
+    planner::MetricsOptions o;
+    o.global = false;
+    return o;
+  }());
+};
+
+const Facility& facility() {
+  static const Facility f;
+  return f;
+}
+
+// range(0): |L'| (0: all tasks); range(1): answers given before the measured selection.
+void BM_SelectQuery(benchmark::State& state) {
+  const Facility& f = facility();
+  const PlannerProblem problem(f.graph, f.constraints, f.baseline);
+  SessionOptions o;
+  o.sample = static_cast<int>(state.range(0));
+  o.seed = 7;
+  o.jobs = 2;
+  o.iterations = 1000;
+  Session session(problem, o);
+  LinearUser user(draw_hidden_weights(problem.constraints(), 1.0, 99));
+  for (int i = 0; i < state.range(1) && !session.done(); ++i) {
+    const auto q = session.next_query();
+    if (!q) break;
+    session.answer(user.choose(*q, problem));
+  }
+  FeasibleSpace space = session.space();
+  SelectionOptions sel;
+  sel.sample = o.sample;
+  sel.jobs = 2;
+  std::mt19937_64 rng(1);
+  int evaluated = 0;
+  std::uint64_t round = 0;
+  for (auto _ : state) {
+    // no path of an earlier round may help this one
+    PlannerProblem::forget_thread_cache();
+    const auto c = select_query(problem, space, session.tasks(), sel, rng, ++round);
+    benchmark::DoNotOptimize(c);
+    if (c) evaluated = static_cast<int>(c->evaluated.size());
+  }
+  state.counters["constraints"] = problem.dim();
+  state.counters["tasks_evaluated"] = evaluated;
+  state.counters["rows_of_F"] = space.num_rows();
+}
+BENCHMARK(BM_SelectQuery)
+    ->ArgNames({"sample", "answers"})
+    ->Args({0, 0})
+    ->Args({0, 10})
+    ->Args({5, 0})
+    ->Args({5, 10})
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(7)
+    ->ReportAggregatesOnly(true)
+    ->UseRealTime();
+
+// The default study: 31 participants x 20 iterations, every metric, two threads.
+void BM_DefaultStudy(benchmark::State& state) {
+  const std::filesystem::path out = std::filesystem::temp_directory_path() / "aplnav_bench_study";
+  for (auto _ : state) {
+    std::filesystem::remove_all(out);
+    StudyOptions o;
+    o.out_dir = out.string();
+    o.jobs = 2;
+    const StudyResult r = run_study(o);
+    benchmark::DoNotOptimize(r.rows.size());
+  }
+  // memory and CPU of the whole process, all threads
+  struct rusage usage {};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["max_rss_MB"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
+  state.counters["process_cpu_s"] = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                                    1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  std::filesystem::remove_all(out);
+}
+BENCHMARK(BM_DefaultStudy)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+}  // namespace

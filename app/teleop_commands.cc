@@ -12,6 +12,7 @@
 
 #include "app/commands.h"
 #include "app/teleop_window.h"
+#include "learning/final_spec.h"
 #include "models/robot_model.h"
 #include "planner/constraints.h"
 #include "planner/lattice_graph.h"
@@ -384,13 +385,32 @@ nlohmann::ordered_json figures_json(const sim::TrajectoryFigures& f) {
   return j;
 }
 
+// Figures of the planner's optimal path for the task under weights w, from the trial's start through
+// the lattice path to its goal, timed by the edges' speeds.
+sim::TrajectoryFigures planned_figures(const LatticeGraph& graph, const ConstraintSet& constraints,
+                                       const std::vector<double>& w, const sim::TrialTask& task,
+                                       const std::vector<sim::AnalysisZone>& zones) {
+  SearchWorkspace ws;
+  const auto path = shortest_path(graph, constraints, w, graph.nearest_vertex(task.start),
+                                  graph.nearest_vertex(task.goal), ws);
+  APLNAV_DEMAND(path.has_value());  // the graph is strongly connected
+  std::vector<Vec2> pts{task.start};
+  std::vector<double> speeds;
+  for (const auto& wp : waypoints(graph, *path)) {
+    pts.push_back(wp.position_m);
+    speeds.push_back(wp.speed_mps);
+  }
+  // the leg from the start to the first vertex at the first edge's speed, to the goal at the last one's
+  const double first = speeds.size() > 1 ? speeds.front() : graph.options().v_max_mps;
+  speeds.insert(speeds.begin(), first);
+  speeds.back() = speeds.size() > 2 ? speeds[speeds.size() - 2] : first;
+  pts.push_back(task.goal);
+  speeds.push_back(0);
+  return sim::analyze_trajectory(sim::timed_polyline(pts, speeds), zones, task.goal, 1e-6);
+}
+
 int run_analyze(const AnalyzeFlags& f) {
   const sim::TrialLog log = sim::read_trial(f.log, f.trial);
-  if (!f.final_log.empty()) {
-    throw InputError("--final " + f.final_log +
-                     ": the final specification of a learning session needs the learning library (issue 4), which "
-                     "this build does not have yet; pass its weights as --weights FILE");
-  }
   WorldFlags wf = flags_from_header(log.header);
   if (!f.rules.empty()) wf.rules = f.rules;
   const auto s = load_setup(wf, false);
@@ -408,28 +428,39 @@ int run_analyze(const AnalyzeFlags& f) {
   columns.push_back({"driven", sim::analyze_trajectory(driven, zones, task.goal, task.goal_tolerance_m)});
 
   // the planner's paths for the same task under each specification
-  const int source = s->graph.nearest_vertex(task.start);
-  const int target = s->graph.nearest_vertex(task.goal);
   std::vector<std::pair<std::string, std::string>> specs = {{"initial", "initial"}, {"base", "base"}};
   if (!f.weights.empty()) specs.emplace_back("weights", f.weights);
-  SearchWorkspace ws;
   for (const auto& [name, spec] : specs) {
     const auto w = weights_from_spec(s->constraints, spec);
-    const auto path = shortest_path(s->graph, s->constraints, w, source, target, ws);
-    APLNAV_DEMAND(path.has_value());
-    std::vector<Vec2> pts;
-    std::vector<double> speeds;
-    for (const auto& wp : waypoints(s->graph, *path)) {
-      pts.push_back(wp.position_m);
-      speeds.push_back(wp.speed_mps);
+    columns.push_back({name, planned_figures(s->graph, s->constraints, w, task, zones)});
+  }
+
+  // the final specification: planned on the session's own rules and lattice, so that w_final means
+  // what it meant there, and judged by the same zones as the driven path
+  nlohmann::ordered_json final_info = nullptr;
+  if (!f.final_log.empty()) {
+    const auto spec = learning::read_final_specification(f.final_log);
+    if (!spec.world().empty() && fs::weakly_canonical(spec.world()) != fs::weakly_canonical(s->world.dir)) {
+      throw InputError("--final " + f.final_log + ": that session was learned on world " + spec.world() +
+                       ", the trial was driven on " + s->world.dir);
     }
-    // the planned path starts and ends at the task's points, as the robot does
-    pts.insert(pts.begin(), task.start);
-    speeds.insert(speeds.begin(), speeds.front());
-    pts.push_back(task.goal);
-    speeds.back() = speeds.size() >= 2 ? speeds[speeds.size() - 2] : s->v_max_mps;
-    speeds.push_back(0);
-    columns.push_back({name, sim::analyze_trajectory(sim::timed_polyline(pts, speeds), zones, task.goal, 1e-6)});
+    const RuleSet session_rules = spec.rules_yaml().empty()
+                                      ? s->rules
+                                      : parse_rules(spec.rules_yaml(), f.final_log + " (rules of the session)");
+    LatticeOptions lo = s->graph.options();
+    if (spec.context.contains("lattice")) {
+      const nlohmann::json& l = spec.context["lattice"];
+      lo.spacing_m = l.value("spacing_m", lo.spacing_m);
+      lo.robot_radius_m = l.value("robot_radius_m", lo.robot_radius_m);
+      lo.v_max_mps = l.value("v_max_mps", lo.v_max_mps);
+      lo.connectivity = l.value("connectivity", lo.connectivity);
+    }
+    const LatticeGraph graph = build_lattice_graph(s->world, lo);
+    const ConstraintSet constraints = build_constraints(graph, session_rules, {});
+    const Eigen::VectorXd wf = learning::final_weights_for(spec, constraints);
+    const std::vector<double> w(wf.data(), wf.data() + wf.size());
+    columns.push_back({"final", planned_figures(graph, constraints, w, task, zones)});
+    final_info = {{"log", f.final_log}, {"iterations", spec.iterations}, {"converged", spec.converged}};
   }
 
   if (f.json) {
@@ -444,9 +475,8 @@ int run_analyze(const AnalyzeFlags& f) {
     j["collisions"] = log.outcome ? log.outcome->value("collisions", 0) : 0;
     j["v_max_mps"] = s->v_max_mps;
     for (const auto& c : columns) j[c.name] = figures_json(c.figures);
-    j["final"] = nullptr;
-    j["final_note"] = "the final specification needs a learning session (issue 4, not in this build); "
-                      "pass its weights with --weights";
+    if (f.final_log.empty()) j["final"] = nullptr;
+    j["final_session"] = final_info;
     std::printf("%s\n", j.dump(2).c_str());
     return 0;
   }
@@ -486,7 +516,7 @@ int run_analyze(const AnalyzeFlags& f) {
         break;
     }
   }
-  std::printf("  final specification: not available (needs a learning session, issue 4); use --weights FILE\n");
+  if (f.final_log.empty()) std::printf("  (pass --final SESSION_LOG for the final specification's path)\n");
   return 0;
 }
 
@@ -523,7 +553,7 @@ void add_teleop_commands(CLI::App& app, Action& action) {
   a->add_option("log", af->log, "Trial log (JSON Lines)")->required();
   a->add_option("--rules", af->rules, "Judge against these rules instead of the trial's");
   a->add_option("--weights", af->weights, "Also plan with these weights (a JSON weights file, e.g. a final specification)");
-  a->add_option("--final", af->final_log, "A learning session log whose final specification to plan with");
+  a->add_option("--final", af->final_log, "A finished learning session's log (aplnav learn): also plan with its final specification");
   a->add_option("--trial", af->trial, "Which trial of the log, 1-based (default: the last)");
   a->add_flag("--json", af->json, "Print JSON instead of text");
   a->callback([af, &action] { action = [af] { return run_analyze(*af); }; });

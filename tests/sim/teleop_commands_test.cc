@@ -4,6 +4,7 @@
 #include <chrono>
 #include <csignal>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <thread>
@@ -94,7 +95,7 @@ TEST_CASE("aplnav teleop: a scripted trial is recorded, replays within 1 cm and 
   CHECK(aj["initial"]["zones"]["walkway_avoid"]["time_inside_s"].get<double>() == 0);
   CHECK(aj["initial"]["zones"]["dock_slow"]["time_over_limit_s"].get<double>() == 0);
   CHECK(aj["initial"]["reached"] == true);
-  CHECK(aj["final"].is_null());
+  CHECK(aj["final"].is_null());  // no --final session given
 
   // the table
   const auto table = run(aplnav_binary() + " teleop analyze " + dir.file("trial.jsonl"));
@@ -193,7 +194,43 @@ TEST_CASE("aplnav teleop: bad scripts are errors with the line, and what was rec
   const auto rj = run(aplnav_binary() + " teleop replay " + junk);
   CHECK(rj.exit_code == 2);
   CHECK_THAT(rj.output, Contains("junk.jsonl:1"));
-  const auto fin = run(aplnav_binary() + " teleop analyze --final session.jsonl " + dir.file("trial.jsonl"));
+  const auto fin = run(aplnav_binary() + " teleop analyze --final " + dir.file("none.jsonl") + " " + dir.file("trial.jsonl"));
   CHECK(fin.exit_code == 2);
-  CHECK_THAT(fin.output, Contains("learning"));
+  CHECK_THAT(fin.output, Contains("none.jsonl"));
+}
+
+TEST_CASE("aplnav teleop analyze --final: the final specification's path of a learning session stands beside the trial") {
+  TempDir dir;
+  const auto script = dir.write("drive.txt", kScript);
+  REQUIRE(run(teleop(dir, script)).exit_code == 0);
+  const auto learn = run(aplnav_binary() + " learn --world " + kTiny + " --user sim --iterations 4 --seed 5 --log " +
+                         dir.file("s.jsonl"));
+  INFO(learn.output);
+  REQUIRE(learn.exit_code == 0);
+
+  // the final column is the path `aplnav sim run --weights final:LOG` plans for the same task
+  const auto an = run(aplnav_binary() + " teleop analyze --json --final " + dir.file("s.jsonl") + " " +
+                      dir.file("trial.jsonl"));
+  INFO(an.output);
+  REQUIRE(an.exit_code == 0);
+  const auto j = json_of(an.output);
+  REQUIRE(j.contains("final"));
+  CHECK(j["final"]["reached"] == true);
+  CHECK(j["final_session"]["iterations"].get<int>() >= 1);
+  const auto sim = run(aplnav_binary() + " sim run --json --from west --to east --weights final:" + dir.file("s.jsonl"));
+  INFO(sim.output);
+  REQUIRE(sim.exit_code == 0);
+  const auto sj = json_of(sim.output);
+  CHECK(j["final"]["time_to_goal_s"].get<double>() == Approx(sj["summary"]["planned_time_s"].get<double>()).epsilon(1e-9));
+  CHECK(j["final"]["path_length_m"].get<double>() == Approx(sj["summary"]["path_length_m"].get<double>()).epsilon(1e-9));
+  const auto table = run(aplnav_binary() + " teleop analyze --final " + dir.file("s.jsonl") + " " + dir.file("trial.jsonl"));
+  CHECK(table.exit_code == 0);
+  CHECK_THAT(table.output, Contains("final"));
+
+  // an interrupted session has no final specification yet
+  const std::string text = aplnav::test::read_file(dir.file("s.jsonl"));
+  dir.write("cut.jsonl", text.substr(0, text.find('\n') + 1));
+  const auto cut = run(aplnav_binary() + " teleop analyze --final " + dir.file("cut.jsonl") + " " + dir.file("trial.jsonl"));
+  CHECK(cut.exit_code == 2);
+  CHECK_THAT(cut.output, Contains("cut.jsonl"));
 }

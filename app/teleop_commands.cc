@@ -211,6 +211,15 @@ int run_teleop(const TeleopFlags& f) {
   }
   std::optional<sim::CommandScript> script;
   if (!f.script.empty()) script = sim::load_command_script(f.script);
+  // trials are appended: only to a file that already reads as a trial log
+  if (!f.record.empty() && fs::exists(f.record) && fs::file_size(f.record) > 0) {
+    try {
+      sim::read_trial_log(f.record);
+    } catch (const InputError& e) {
+      throw InputError("--record " + f.record + " exists and is not a trial log (" + e.what() +
+                       "); trials are appended to a log, so choose another file");
+    }
+  }
   const auto s = load_setup(f.world, true);
   sim::TrialTask task;
   task.start = resolve_point(*s, f.from, "--from");

@@ -184,6 +184,14 @@ TEST_CASE("aplnav teleop: bad scripts are errors with the line, and what was rec
   CHECK_THAT(headless.output, Contains("needs a display") && Contains("--script"));
   CHECK(aplnav::test::read_file(dir.file("trial.jsonl")) == before);
 
+  // a file that is not a trial log is not appended to
+  const auto other = dir.write("notes.txt", "my notes\n");
+  const auto n = run(aplnav_binary() + " teleop --world " + kTiny + " --from west --to east --participant p --script " +
+                     good + " --record " + other);
+  CHECK(n.exit_code == 2);
+  CHECK_THAT(n.output, Contains("is not a trial log"));
+  CHECK(aplnav::test::read_file(other) == "my notes\n");
+
   // bad flags and logs
   CHECK_THAT(run(aplnav_binary() + " teleop --world " + kTiny + " --from west --to east --participant p").output,
              Contains("exactly one of --keyboard and --script"));

@@ -115,7 +115,9 @@ bool TeleopWindow::update(const sim::TrialFrame& frame) {
   glfwPollEvents();
   if (glfwWindowShouldClose(w.window)) return false;
   const auto now = std::chrono::steady_clock::now();
-  if (frames_ > 0 && now - w.last_draw < std::chrono::milliseconds(33)) return true;
+  // at most 30 frames a second, and only once the simulation has caught up with the wall clock: a
+  // frame that takes longer than the frame period (software OpenGL) must not hold back the stepping
+  if (frames_ > 0 && (frame.behind_real_time || now - w.last_draw < std::chrono::milliseconds(33))) return true;
   w.last_draw = now;
 
   // the scene around the robot, with the goal as a ring and a disc

@@ -164,7 +164,11 @@ TrialResult run_trial(Simulation& sim, const models::DiffDriveRobot& robot, Comm
     if (hit) result.collision_time_s += dt;
 
     // the observer, the source, and the end conditions
-    TrialFrame frame{step, t, pose, to_goal, result.driven_m, result.collisions, limiter.current()};
+    TrialFrame frame{step, t, pose, to_goal, result.driven_m, result.collisions, limiter.current(), false};
+    if (source.real_time()) {
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+      frame.behind_real_time = wall - t > dt;
+    }
     const bool keep = !observer || observer(frame);
     const SourceCommand cmd = source.poll(t);
     std::string outcome;

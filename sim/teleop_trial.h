@@ -52,6 +52,9 @@ struct TrialFrame {
   double driven_m = 0;
   int collisions = 0;
   Twist twist;  // the twist currently applied
+  // real-time trials: the simulation trails the wall clock by more than a step (an observer that
+  // draws should wait until it has caught up, or drawing slower than the frame period stalls it)
+  bool behind_real_time = false;
 };
 
 // Appends JSON lines to a file and flushes them to the operating system on request, so that a killed

@@ -1,6 +1,6 @@
 // The interactive teleoperation window (app/teleop_window.cc) under a virtual X server, driven by keys
-// that xdotool sends: the trial it records shows the robot moving. Skips when xvfb-run or xdotool is
-// missing (Debian packages xvfb and xdotool).
+// that xdotool sends: the trial it records shows the robot moving. Skips when xvfb-run, xauth or
+// xdotool is missing (Debian packages xvfb, xauth, xdotool).
 #include <catch2/catch.hpp>
 #include <cstdlib>
 
@@ -16,8 +16,8 @@ bool have(const char* program) { return std::system((std::string("command -v ") 
 }  // namespace
 
 TEST_CASE("teleop window: arrow keys sent to the window drive the robot, and Esc ends the recorded trial") {
-  if (!have("xvfb-run") || !have("xdotool")) {
-    WARN("xvfb-run or xdotool not installed (Debian xvfb, xdotool): the window test is skipped");
+  if (!have("xvfb-run") || !have("xauth") || !have("xdotool")) {
+    WARN("xvfb-run, xauth or xdotool not installed (Debian xvfb, xauth, xdotool): the window test is skipped");
     return;
   }
   TempDir dir;

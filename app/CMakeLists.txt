@@ -24,8 +24,11 @@ add_executable(aplnav
   plan_commands.cc
   sim_commands.cc
   render_commands.cc
+  teleop_commands.cc
+  teleop_window.cc
   learn_commands.cc
   serve_commands.cc)
 target_link_libraries(aplnav PRIVATE aplnav_worlds aplnav_planner aplnav_sim aplnav_render aplnav_learning
-  aplnav_study aplnav_study_render aplnav_study_learning aplnav_study_server CLI11::CLI11 nlohmann_json::nlohmann_json)
+  aplnav_study aplnav_study_render aplnav_study_learning aplnav_study_server CLI11::CLI11 nlohmann_json::nlohmann_json
+  PkgConfig::GLFW)
 target_compile_options(aplnav PRIVATE -Wall -Wextra)

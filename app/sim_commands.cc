@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
+#include "render/planner_drawing.h"
 #include "learning/final_spec.h"
 #include "models/robot_model.h"
 #include "planner/constraints.h"
@@ -96,28 +97,6 @@ struct Setup {
     if (remove_scene) fs::remove_all(scene_dir, ec);
   }
 };
-
-// rule overlays in the colours of the study's interface: roads green, avoid red, speed limits yellow
-std::vector<sim::Overlay> rule_overlays(const RuleSet& rules) {
-  std::vector<sim::Overlay> out;
-  for (const Rule& r : rules.rules) {
-    sim::Overlay o;
-    o.name = r.id;
-    o.polygon = r.polygon;
-    switch (r.type) {
-      case RuleType::kOneWayRoad:
-      case RuleType::kTwoWayRoad:
-        o.rgba = {0.15, 0.75, 0.25, 0.45};
-        o.direction = r.direction;
-        o.two_way = r.type == RuleType::kTwoWayRoad;
-        break;
-      case RuleType::kAvoid: o.rgba = {0.90, 0.15, 0.15, 0.45}; break;
-      case RuleType::kSpeedLimit: o.rgba = {0.95, 0.85, 0.10, 0.45}; break;
-    }
-    out.push_back(std::move(o));
-  }
-  return out;
-}
 
 std::unique_ptr<Setup> load_setup(const SimFlags& f) {
   auto s = std::make_unique<Setup>();
@@ -207,7 +186,7 @@ std::unique_ptr<Setup> load_setup(const SimFlags& f) {
   so.obstacle_height_m = f.obstacle_height_m;
   so.wall_height_m = f.wall_height_m;
   if (!(f.obstacle_height_m > 0) || !(f.wall_height_m > 0)) throw InputError("--obstacle-height and --wall-height must be positive [m]");
-  so.overlays = rule_overlays(s->rules);
+  so.overlays = render::rule_floor_overlays(s->rules);
   s->scene = sim::write_scene(s->world, s->robot, so, s->scene_dir);
   return s;
 }

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
+#include "render/planner_drawing.h"
 #include "app/teleop_window.h"
 #include "learning/final_spec.h"
 #include "models/robot_model.h"
@@ -65,28 +66,6 @@ struct Setup {
 
 std::string absolute(const std::string& p) { return p.empty() ? p : fs::absolute(p).lexically_normal().string(); }
 
-// rule overlays drawn on the floor as `aplnav sim` draws them: roads green, avoid red, speed yellow
-std::vector<sim::Overlay> rule_overlays(const RuleSet& rules) {
-  std::vector<sim::Overlay> out;
-  for (const Rule& r : rules.rules) {
-    sim::Overlay o;
-    o.name = r.id;
-    o.polygon = r.polygon;
-    switch (r.type) {
-      case RuleType::kOneWayRoad:
-      case RuleType::kTwoWayRoad:
-        o.rgba = {0.15, 0.75, 0.25, 0.45};
-        o.direction = r.direction;
-        o.two_way = r.type == RuleType::kTwoWayRoad;
-        break;
-      case RuleType::kAvoid: o.rgba = {0.90, 0.15, 0.15, 0.45}; break;
-      case RuleType::kSpeedLimit: o.rgba = {0.95, 0.85, 0.10, 0.45}; break;
-    }
-    out.push_back(std::move(o));
-  }
-  return out;
-}
-
 std::unique_ptr<Setup> load_setup(const WorldFlags& f, bool with_scene) {
   auto s = std::make_unique<Setup>();
   s->world = load_world(f.world.empty() ? default_world_dir() : f.world);
@@ -132,7 +111,7 @@ std::unique_ptr<Setup> load_setup(const WorldFlags& f, bool with_scene) {
     so.timestep_s = f.timestep_s;
     so.obstacle_height_m = f.obstacle_height_m;
     so.wall_height_m = f.wall_height_m;
-    so.overlays = rule_overlays(s->rules);
+    so.overlays = render::rule_floor_overlays(s->rules);
     s->scene = sim::write_scene(s->world, s->robot, so, s->scene_dir);
   }
   return s;

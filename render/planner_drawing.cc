@@ -71,4 +71,25 @@ double map_crossing_time_s(const planner::LatticeGraph& graph) {
   return (graph.map_max() - graph.map_min()).norm() / graph.options().v_max_mps;
 }
 
+std::vector<sim::Overlay> rule_floor_overlays(const planner::RuleSet& rules) {
+  std::vector<sim::Overlay> out;
+  for (const planner::Rule& r : rules.rules) {
+    sim::Overlay o;
+    o.name = r.id;
+    o.polygon = r.polygon;
+    switch (r.type) {
+      case planner::RuleType::kOneWayRoad:
+      case planner::RuleType::kTwoWayRoad:
+        o.rgba = {0.15, 0.75, 0.25, 0.45};
+        o.direction = r.direction;
+        o.two_way = r.type == planner::RuleType::kTwoWayRoad;
+        break;
+      case planner::RuleType::kAvoid: o.rgba = {0.90, 0.15, 0.15, 0.45}; break;
+      case planner::RuleType::kSpeedLimit: o.rgba = {0.95, 0.85, 0.10, 0.45}; break;
+    }
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
 }  // namespace aplnav::render

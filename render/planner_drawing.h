@@ -10,6 +10,7 @@
 #include "planner/rules.h"
 #include "planner/search.h"
 #include "render/map_drawing.h"
+#include "sim/scene_builder.h"
 
 namespace aplnav::render {
 
@@ -30,6 +31,11 @@ PathDrawing path_drawing(const planner::LatticeGraph& graph, const planner::Cons
 std::vector<double> rule_strengths(const planner::ConstraintSet& constraints, int num_rules,
                                    std::span<const double> w_initial, std::span<const double> w_final,
                                    double reference_s);
+
+// The rules as visual-only floor patches of the MuJoCo scene (sim::SceneOptions::overlays), in the
+// colours of the study's interface: roads green with their direction, avoid zones red, speed limits
+// yellow. Used by `aplnav sim` and `aplnav teleop`.
+std::vector<sim::Overlay> rule_floor_overlays(const planner::RuleSet& rules);
 
 // The time to drive the map's diagonal at full speed [s]: the default reference of rule_strengths.
 double map_crossing_time_s(const planner::LatticeGraph& graph);

@@ -101,38 +101,8 @@ std::unique_ptr<Setup> load_setup(const PlannerFlags& f, bool need_weights) {
   return s;
 }
 
-// An endpoint given as an area id or as "x,y" [m].
 int resolve_vertex(const Setup& s, const std::string& spec, const char* flag) {
-  const auto comma = spec.find(',');
-  if (comma != std::string::npos) {
-    try {
-      std::size_t used = 0;
-      const double x = std::stod(spec.substr(0, comma), &used);
-      const double y = std::stod(spec.substr(comma + 1));
-      const Vec2 p(x, y);
-      const int v = s.graph.nearest_vertex(p);
-      if (v < 0 || (s.graph.position(v) - p).norm() > 2.0 * s.graph.options().spacing_m + 1e-9) {
-        throw InputError(std::string(flag) + " " + spec + ": the point lies farther than two lattice steps from every "
-                         "graph vertex (in an obstacle or outside the map)");
-      }
-      return v;
-    } catch (const std::invalid_argument&) {
-      throw InputError(std::string(flag) + " " + spec + ": expected an area id or a point x,y in metres");
-    }
-  }
-  const int a = s.graph.find_area(spec);
-  if (a < 0) {
-    std::string ids;
-    for (const auto& id : s.graph.area_ids()) ids += (ids.empty() ? "" : ", ") + id;
-    throw InputError(std::string(flag) + " " + spec + ": world '" + s.world.name + "' has no area '" + spec +
-                     "'; areas: " + ids + " (or give a point x,y)");
-  }
-  const int v = s.graph.area_vertex(a);
-  if (v < 0) {
-    throw InputError(std::string(flag) + " " + spec + ": the point of interest of area '" + spec +
-                     "' has no graph vertex within two lattice steps (impassable or blocked area)");
-  }
-  return v;
+  return resolve_endpoint(s.graph, spec, flag, s.world.name);
 }
 
 std::string rule_list(const ConstraintSet& c, const std::vector<int>& ks) {

@@ -191,33 +191,8 @@ std::unique_ptr<Setup> load_setup(const SimFlags& f) {
   return s;
 }
 
-// An endpoint given as an area id or as "x,y" [m].
 int resolve_vertex(const Setup& s, const std::string& spec, const char* flag) {
-  if (const auto comma = spec.find(','); comma != std::string::npos) {
-    try {
-      const Vec2 p(std::stod(spec.substr(0, comma)), std::stod(spec.substr(comma + 1)));
-      const int v = s.graph.nearest_vertex(p);
-      if (v < 0 || (s.graph.position(v) - p).norm() > 2.0 * s.graph.options().spacing_m + 1e-9) {
-        throw InputError(std::string(flag) + " " + spec + ": the point lies farther than two lattice steps from every "
-                         "graph vertex (in an obstacle or outside the map)");
-      }
-      return v;
-    } catch (const std::invalid_argument&) {
-      throw InputError(std::string(flag) + " " + spec + ": expected an area id or a point x,y in metres");
-    }
-  }
-  const int a = s.graph.find_area(spec);
-  if (a < 0) {
-    std::string ids;
-    for (const auto& id : s.graph.area_ids()) ids += (ids.empty() ? "" : ", ") + id;
-    throw InputError(std::string(flag) + " " + spec + ": world '" + s.world.name + "' has no area '" + spec +
-                     "'; areas: " + ids + " (or give a point x,y)");
-  }
-  const int v = s.graph.area_vertex(a);
-  if (v < 0) {
-    throw InputError(std::string(flag) + " " + spec + ": area '" + spec + "' has no graph vertex near its point of interest");
-  }
-  return v;
+  return resolve_endpoint(s.graph, spec, flag, s.world.name);
 }
 
 // The planner's optimal path as the controller's input.

@@ -367,4 +367,37 @@ LatticeGraph make_graph(std::vector<Vec2> positions, const std::vector<Edge>& ed
   return g;
 }
 
+int resolve_endpoint(const LatticeGraph& graph, const std::string& spec, const std::string& flag,
+                     const std::string& world_name) {
+  // a point x,y: the nearest vertex, if it is near
+  if (const auto comma = spec.find(','); comma != std::string::npos) {
+    Vec2 p;
+    try {
+      p = Vec2(std::stod(spec.substr(0, comma)), std::stod(spec.substr(comma + 1)));
+    } catch (const std::exception&) {
+      throw InputError(flag + " " + spec + ": expected an area id or a point x,y in metres");
+    }
+    const int v = graph.nearest_vertex(p);
+    if (v < 0 || (graph.position(v) - p).norm() > 2.0 * graph.options().spacing_m + 1e-9) {
+      throw InputError(flag + " " + spec + ": the point lies farther than two lattice steps from every "
+                       "graph vertex (in an obstacle or outside the map)");
+    }
+    return v;
+  }
+  // an area id: its snapped point of interest
+  const int a = graph.find_area(spec);
+  if (a < 0) {
+    std::string ids;
+    for (const auto& id : graph.area_ids()) ids += (ids.empty() ? "" : ", ") + id;
+    throw InputError(flag + " " + spec + ": world '" + world_name + "' has no area '" + spec + "'; areas: " + ids +
+                     " (or give a point x,y)");
+  }
+  const int v = graph.area_vertex(a);
+  if (v < 0) {
+    throw InputError(flag + " " + spec + ": the point of interest of area '" + spec +
+                     "' has no graph vertex within two lattice steps (impassable or blocked area)");
+  }
+  return v;
+}
+
 }  // namespace aplnav::planner

@@ -138,6 +138,13 @@ class LatticeGraph {
 //   two lattice steps from every kept vertex (the message names the area).
 LatticeGraph build_lattice_graph(const World& world, const LatticeOptions& options = {});
 
+// The vertex a command-line endpoint names: an area id (its snapped point of interest) or a point
+// "x,y" [m] (the nearest vertex). `flag` (e.g. "--from") and `world_name` are for the messages.
+// @throws InputError for an unknown area (listing the areas), an area without a vertex, a malformed
+//   point, or a point farther than two lattice steps from every vertex.
+int resolve_endpoint(const LatticeGraph& graph, const std::string& spec, const std::string& flag,
+                     const std::string& world_name);
+
 // Builds a graph from explicit vertices and edges, for tests and tools: `edges` lists full-speed and
 // half-speed edges in any order; they are paired into moves by (from, to) and must come in pairs
 // (one kFull and one kHalf per ordered vertex pair). No connectivity is enforced, no tasks or areas.

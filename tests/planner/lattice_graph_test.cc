@@ -213,3 +213,17 @@ TEST_CASE("make_graph: pairs full and half edges into moves and rejects unpaired
   edges.pop_back();
   REQUIRE_THROWS_AS(make_graph({{0, 0}, {1, 0}, {2, 0}}, edges), std::invalid_argument);
 }
+
+TEST_CASE("lattice graph: endpoints resolve from area ids and points, bad ones are clear errors") {
+  const World world = load_world(std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny");
+  const LatticeGraph g = build_lattice_graph(world);
+  const int west = g.find_area("west");
+  REQUIRE(west >= 0);
+  CHECK(resolve_endpoint(g, "west", "--from", world.name) == g.area_vertex(west));
+  const int v = resolve_endpoint(g, "1.2,4.0", "--from", world.name);
+  CHECK((g.position(v) - Vec2(1.2, 4.0)).norm() <= g.options().spacing_m);
+  CHECK_THROWS_WITH(resolve_endpoint(g, "nowhere", "--to", world.name),
+                    Contains("--to nowhere: world 'tiny' has no area 'nowhere'") && Contains("east"));
+  CHECK_THROWS_WITH(resolve_endpoint(g, "50,50", "--to", world.name), Contains("farther than two lattice steps"));
+  CHECK_THROWS_WITH(resolve_endpoint(g, "a,b", "--to", world.name), Contains("expected an area id or a point x,y"));
+}

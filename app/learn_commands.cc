@@ -236,13 +236,7 @@ int run_learn(const LearnFlags& f, const CLI::App& cmd) {
     const std::string world_path = fs::absolute(f.world.empty() ? default_world_dir() : f.world).lexically_normal().string();
     std::string rules_path = f.rules;
     if (rules_path.empty()) {
-      for (const char* candidate : {"rules.yaml", "rules/typical.yaml"}) {
-        const fs::path p = fs::path(load_world(world_path).dir) / candidate;
-        if (fs::exists(p)) {
-          rules_path = p.string();
-          break;
-        }
-      }
+      rules_path = planner::default_rules_file(load_world(world_path).dir);
       if (rules_path.empty()) throw InputError("aplnav learn: --rules FILE is required: the world has no rules.yaml");
     }
     planner::LatticeOptions lo;

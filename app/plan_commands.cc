@@ -72,13 +72,7 @@ std::unique_ptr<Setup> load_setup(const PlannerFlags& f, bool need_weights) {
   // the rules: explicit, or the world's default
   s->rules_path = f.rules;
   if (s->rules_path.empty()) {
-    for (const char* candidate : {"rules.yaml", "rules/typical.yaml"}) {
-      const fs::path p = fs::path(s->world.dir) / candidate;
-      if (fs::exists(p)) {
-        s->rules_path = p.string();
-        break;
-      }
-    }
+    s->rules_path = default_rules_file(s->world.dir);
   }
   if (!s->rules_path.empty()) {
     s->rules = load_rules(s->rules_path);

@@ -85,13 +85,7 @@ std::unique_ptr<Setup> load_setup(const PictureFlags& f) {
   // the rules: explicit, none, or the world's default
   s->rules_path = f.rules == "none" ? "" : f.rules;
   if (f.rules.empty()) {
-    for (const char* candidate : {"rules.yaml", "rules/typical.yaml"}) {
-      const fs::path p = fs::path(s->world.dir) / candidate;
-      if (fs::exists(p)) {
-        s->rules_path = p.string();
-        break;
-      }
-    }
+    s->rules_path = planner::default_rules_file(s->world.dir);
   }
   if (!s->rules_path.empty()) s->rules = planner::load_rules(s->rules_path);
   s->graph = planner::build_lattice_graph(s->world);

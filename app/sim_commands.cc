@@ -132,13 +132,7 @@ std::unique_ptr<Setup> load_setup(const SimFlags& f) {
   // the rules: explicit, or the world's default
   s->rules_path = f.rules;
   if (s->rules_path.empty()) {
-    for (const char* candidate : {"rules.yaml", "rules/typical.yaml"}) {
-      const fs::path p = fs::path(s->world.dir) / candidate;
-      if (fs::exists(p)) {
-        s->rules_path = p.string();
-        break;
-      }
-    }
+    s->rules_path = default_rules_file(s->world.dir);
   }
   if (f.rules.empty() && final_spec && !final_spec->rules_yaml().empty()) {
     s->rules_path = final_spec->log_path + " (rules of the session)";

@@ -81,13 +81,7 @@ std::unique_ptr<Setup> load_setup(const WorldFlags& f, bool with_scene) {
   // the rules: explicit, or the world's default
   s->rules_path = f.rules;
   if (s->rules_path.empty()) {
-    for (const char* candidate : {"rules.yaml", "rules/typical.yaml"}) {
-      const fs::path p = fs::path(s->world.dir) / candidate;
-      if (fs::exists(p)) {
-        s->rules_path = p.string();
-        break;
-      }
-    }
+    s->rules_path = default_rules_file(s->world.dir);
   }
   s->rules_path = absolute(s->rules_path);
   if (!s->rules_path.empty()) s->rules = load_rules(s->rules_path);

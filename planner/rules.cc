@@ -1,6 +1,8 @@
 // Reading and validating rules.yaml.
 #include "planner/rules.h"
 
+#include <filesystem>
+
 #include <array>
 #include <cmath>
 #include <set>
@@ -158,5 +160,13 @@ int RuleSet::find(const std::string& id) const {
 RuleSet load_rules(const std::string& path) { return parse_doc(load_yaml_file(path)); }
 
 RuleSet parse_rules(const std::string& text, const std::string& name) { return parse_doc(parse_yaml_text(text, name)); }
+
+std::string default_rules_file(const std::string& world_dir) {
+  for (const char* candidate : {"rules.yaml", "rules/typical.yaml"}) {
+    const std::filesystem::path p = std::filesystem::path(world_dir) / candidate;
+    if (std::filesystem::exists(p)) return p.string();
+  }
+  return "";
+}
 
 }  // namespace aplnav::planner

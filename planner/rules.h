@@ -56,6 +56,10 @@ RuleSet load_rules(const std::string& path);
 // @throws InputError as load_rules.
 RuleSet parse_rules(const std::string& text, const std::string& name);
 
+// The rules a world ships by default: <world_dir>/rules.yaml, else <world_dir>/rules/typical.yaml, or
+// "" when it has neither. The commands use it when no --rules is given.
+std::string default_rules_file(const std::string& world_dir);
+
 // An empty rule set (no rules: the base specification).
 inline RuleSet no_rules() { return RuleSet{}; }
 

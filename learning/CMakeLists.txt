@@ -20,4 +20,5 @@ aplnav_library(aplnav_learning
     study.cc
     session_context.cc
     learn.cc
+    diagnostics.cc
   DEPS aplnav_planner aplnav_worlds GLPK::GLPK Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers Threads::Threads)

@@ -30,6 +30,9 @@ struct SessionOptions {
   int sample = 5;       // |L'| of Algorithm 3; <= 0: all tasks
   std::uint64_t seed = 1;
   int jobs = 1;         // threads for Algorithm 3
+  // per-iteration diagnostics (learning/diagnostics.h) after each answer, with this many sample weights
+  // for the distinct paths left; 0: none (the session header records it only when on)
+  int diagnostics = 0;
 };
 
 // The user's answer: keep the current best path or take the alternative.

@@ -10,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "learning/diagnostics.h"
+#include "learning/random.h"
 #include "worlds/errors.h"
 
 namespace aplnav::learning {
@@ -184,6 +186,8 @@ json session_header(const Problem& problem, const SessionOptions& options, const
   if (options.task_choice && options.task_choice->name() != MaxTimeSaving::kName) {
     header["task_choice"] = options.task_choice->name();
   }
+  // per-iteration diagnostics, when on (logs without them do not mention them)
+  if (options.diagnostics > 0) header["diagnostics"] = {{"samples", options.diagnostics}};
   return header;
 }
 
@@ -211,6 +215,13 @@ SessionOptions options_from_header(const json& header) {
   if (header.contains("task_choice")) {
     if (!header["task_choice"].is_string()) throw InputError("session header: \"task_choice\" is not a string");
     o.task_choice = make_task_choice(header["task_choice"].get<std::string>());
+  }
+  if (header.contains("diagnostics")) {
+    const json& d = header["diagnostics"];
+    if (!d.is_object() || !d.contains("samples") || !d["samples"].is_number_integer() || d["samples"].get<int>() < 1) {
+      throw InputError("session header: \"diagnostics\" must be {\"samples\": N} with N >= 1");
+    }
+    o.diagnostics = d["samples"].get<int>();
   }
   return o;
 }
@@ -248,6 +259,25 @@ SessionReport run_session(const Problem& problem, const SessionOptions& options,
     ++next;
   };
 
+  // the per-iteration diagnostics, with the regret under the user's hidden weights when known
+  std::optional<DiagnosticsProbe> probe;
+  if (options.diagnostics > 0) {
+    DiagnosticsProbe::RegretFn regret;
+    if (const planner::Weights* w_star = user.hidden_weights(); w_star && w_star->size() == problem.dim()) {
+      auto optimal = std::make_shared<const std::vector<PathInfo>>(all_optimal_paths(problem, *w_star, options.jobs));
+      const planner::Weights w = *w_star;
+      regret = [optimal, w](const std::vector<PathInfo>& paths) { return mean_excess(paths, *optimal, w); };
+    }
+    probe.emplace(problem, regret, options.diagnostics, options.jobs);
+  }
+  auto diagnose = [&](const Query& q) {
+    const Diagnostics d = probe->measure(session, q.evaluated, derive_seed(options.seed, 0x5ead0000ULL + q.iteration));
+    json record = diagnostics_json(d);
+    record["type"] = "diagnostics";
+    return std::make_pair(d, record);
+  };
+  std::vector<Diagnostics> diagnostics;
+
   // the iterations
   std::vector<int> inconsistent_iterations;
   while (!session.done()) {
@@ -273,6 +303,12 @@ SessionReport run_session(const Problem& problem, const SessionOptions& options,
       const AnswerOutcome outcome = session.answer(choice);
       if (outcome.inconsistent) inconsistent_iterations.push_back(q->iteration);
       check(answer_record(problem, *q, choice, outcome), "answer");
+      if (probe) {
+        auto [d, record] = diagnose(*q);
+        diagnostics.push_back(d);
+        if (next < replay.size()) check(record, "diagnostics");
+        else if (log) log->write(record);
+      }
     } else {
       // ask
       if (run.on_query) run.on_query(*q);
@@ -280,11 +316,17 @@ SessionReport run_session(const Problem& problem, const SessionOptions& options,
       const AnswerOutcome outcome = session.answer(choice);
       if (outcome.inconsistent) inconsistent_iterations.push_back(q->iteration);
       if (log) log->write(answer_record(problem, *q, choice, outcome));
+      if (probe) {
+        auto [d, record] = diagnose(*q);
+        diagnostics.push_back(d);
+        if (log) log->write(record);
+      }
     }
   }
 
   // the final specification and its evaluation
   SessionReport report;
+  report.diagnostics = std::move(diagnostics);
   report.iterations = session.iteration();
   report.converged = session.converged();
   report.accepted = session.accepted();

@@ -32,6 +32,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "learning/diagnostics.h"
 #include "learning/problem.h"
 #include "learning/session.h"
 #include "learning/session_context.h"
@@ -103,6 +104,7 @@ struct SessionReport {
   double hidden_excess_final = 0.0;
   bool hidden_in_final_space = false;  // w* in F at the end
   nlohmann::json final_record;         // the final record as logged
+  std::vector<Diagnostics> diagnostics;  // after each answer, when SessionOptions::diagnostics is on
 };
 
 // Runs a session to its end (budget or convergence) with `user`, logging as described above.

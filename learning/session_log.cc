@@ -346,21 +346,37 @@ SessionReport run_session(const Problem& problem, const SessionOptions& options,
                        {"alpha_tasks", report.alpha_tasks},
                        {"tasks_asked", report.tasks_asked},
                        {"w_final", vector_json(report.w_final)}};
+  // the no-learning baseline: the final rule of the same session with zero answers
+  report.w_no_learning = Session(problem, options).final_weights();
+  final_record["w_no_learning"] = vector_json(report.w_no_learning);
+  const planner::Weights* w_star = user.hidden_weights();
+  const bool known = w_star && w_star->size() == problem.dim();
   if (run.metrics) {
     report.initial = problem.metrics(session.initial_weights());
+    report.no_learning = problem.metrics(report.w_no_learning);
     report.final_spec = problem.metrics(report.w_final);
-    final_record["metrics"] = {{"initial", metrics_json(report.initial)}, {"final", metrics_json(report.final_spec)}};
+    final_record["metrics"] = {{"initial", metrics_json(report.initial)},
+                               {"no_learning", metrics_json(report.no_learning)},
+                               {"final", metrics_json(report.final_spec)}};
+    if (known) {
+      report.has_w_star_metrics = true;
+      report.w_star = problem.metrics(*w_star);
+      final_record["metrics"]["w_star"] = metrics_json(report.w_star);
+    }
   }
-  if (const planner::Weights* w_star = user.hidden_weights(); w_star && w_star->size() == problem.dim()) {
+  if (known) {
     const std::vector<PathInfo> optimal = all_optimal_paths(problem, *w_star, options.jobs);
     const std::vector<PathInfo> final_paths = all_optimal_paths(problem, report.w_final, options.jobs);
+    const std::vector<PathInfo> none_paths = all_optimal_paths(problem, report.w_no_learning, options.jobs);
     std::vector<PathInfo> initial_paths;
     for (const TaskState& t : session.tasks()) initial_paths.push_back(t.shown.front());
     report.has_hidden = true;
     report.hidden_excess_initial = mean_excess(initial_paths, optimal, *w_star);
+    report.hidden_excess_no_learning = mean_excess(none_paths, optimal, *w_star);
     report.hidden_excess_final = mean_excess(final_paths, optimal, *w_star);
     report.hidden_in_final_space = session.space().contains(*w_star);
     final_record["hidden"] = {{"cost_excess_initial", report.hidden_excess_initial},
+                              {"cost_excess_no_learning", report.hidden_excess_no_learning},
                               {"cost_excess_final", report.hidden_excess_final},
                               {"w_star_in_final_space", report.hidden_in_final_space}};
   }

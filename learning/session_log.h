@@ -95,12 +95,19 @@ struct SessionReport {
   double alpha_tasks = 0.0;
   int tasks_asked = 0;
   planner::Weights w_final;
+  // the baselines: the final rule applied with zero answers (what the paper's rule gives on its own,
+  // without learning), and for simulated users with hidden weights the w*-optimal specification
+  planner::Weights w_no_learning;
   SpecMetrics initial;
+  SpecMetrics no_learning;
   SpecMetrics final_spec;
+  bool has_w_star_metrics = false;
+  SpecMetrics w_star;
   // against the hidden weights (simulated users only): mean over tasks of the relative excess hidden
   // cost C*(P) / C*(P*) - 1 of the initial and final specifications' paths over the w*-optimal P*
   bool has_hidden = false;
   double hidden_excess_initial = 0.0;
+  double hidden_excess_no_learning = 0.0;
   double hidden_excess_final = 0.0;
   bool hidden_in_final_space = false;  // w* in F at the end
   nlohmann::json final_record;         // the final record as logged

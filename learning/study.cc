@@ -9,6 +9,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -126,6 +127,14 @@ ParticipantRow run_participant(const StudyOptions& opt, const planner::Scenario&
   row.hidden_cost_excess_initial = r.hidden_excess_initial;
   row.hidden_cost_excess_final = r.hidden_excess_final;
   row.w_star_in_final_space = r.hidden_in_final_space;
+  row.time_ratio_task_no_learning = r.no_learning.time_ratio_task;
+  row.time_ratio_global_no_learning = r.no_learning.time_ratio_global;
+  row.entropy_ratio_no_learning = r.no_learning.entropy_ratio;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  row.time_ratio_task_w_star = r.has_w_star_metrics ? r.w_star.time_ratio_task : nan;
+  row.time_ratio_global_w_star = r.has_w_star_metrics ? r.w_star.time_ratio_global : nan;
+  row.entropy_ratio_w_star = r.has_w_star_metrics ? r.w_star.entropy_ratio : nan;
+  row.hidden_cost_excess_no_learning = r.has_hidden ? r.hidden_excess_no_learning : nan;
   return row;
 }
 
@@ -196,7 +205,9 @@ std::string participants_csv(const std::vector<ParticipantRow>& rows) {
       "participant,seed,n_rules,n_roads,n_one_way,n_two_way,n_avoid,n_speed,n_constraints,strictness,iterations,"
       "converged,accepted,alpha_all,alpha_tasks,tasks_asked,time_ratio_task_initial,time_ratio_task_final,"
       "time_ratio_global_initial,time_ratio_global_final,entropy_ratio_initial,entropy_ratio_final,"
-      "inconsistent_answers,hidden_cost_excess_initial,hidden_cost_excess_final,w_star_in_final_space\n";
+      "inconsistent_answers,hidden_cost_excess_initial,hidden_cost_excess_final,w_star_in_final_space,"
+      "time_ratio_task_no_learning,time_ratio_task_w_star,time_ratio_global_no_learning,time_ratio_global_w_star,"
+      "entropy_ratio_no_learning,entropy_ratio_w_star,hidden_cost_excess_no_learning\n";
   for (const ParticipantRow& r : rows) {
     s += std::to_string(r.participant) + "," + std::to_string(r.seed) + "," + std::to_string(r.n_rules) + "," +
          std::to_string(r.n_roads) + "," + std::to_string(r.n_one_way) + "," + std::to_string(r.n_two_way) + "," +
@@ -208,7 +219,10 @@ std::string participants_csv(const std::vector<ParticipantRow>& rows) {
          csv_num(r.time_ratio_global_final) + "," + csv_num(r.entropy_ratio_initial) + "," +
          csv_num(r.entropy_ratio_final) + "," + std::to_string(r.inconsistent_answers) + "," +
          csv_num(r.hidden_cost_excess_initial) + "," + csv_num(r.hidden_cost_excess_final) + "," +
-         (r.w_star_in_final_space ? "1" : "0") + "\n";
+         (r.w_star_in_final_space ? "1" : "0") + "," + csv_num(r.time_ratio_task_no_learning) + "," +
+         csv_num(r.time_ratio_task_w_star) + "," + csv_num(r.time_ratio_global_no_learning) + "," +
+         csv_num(r.time_ratio_global_w_star) + "," + csv_num(r.entropy_ratio_no_learning) + "," +
+         csv_num(r.entropy_ratio_w_star) + "," + csv_num(r.hidden_cost_excess_no_learning) + "\n";
   }
   return s;
 }

@@ -55,6 +55,12 @@ struct ParticipantRow {
   int inconsistent_answers = 0;
   double hidden_cost_excess_initial = 0.0, hidden_cost_excess_final = 0.0;
   bool w_star_in_final_space = false;
+  // the baselines: the final rule with zero answers (no learning), and the w*-optimal specification
+  // (NaN where unknown: real participants, no global ratio)
+  double time_ratio_task_no_learning = 0.0, time_ratio_task_w_star = 0.0;
+  double time_ratio_global_no_learning = 0.0, time_ratio_global_w_star = 0.0;
+  double entropy_ratio_no_learning = 0.0, entropy_ratio_w_star = 0.0;
+  double hidden_cost_excess_no_learning = 0.0;
 };
 
 struct StudyResult {

@@ -52,6 +52,9 @@ StudyResults study_results(StudyDb& db, const planner::Scenario& base, const Stu
     learning::PlannerProblem problem(*s->scenario, baseline, metrics);
     const learning::SpecMetrics initial = problem.metrics(s->session->initial_weights());
     const learning::SpecMetrics final_spec = problem.metrics(s->session->final_weights());
+    // the no-learning baseline: the final rule with zero answers
+    const learning::SpecMetrics no_learning =
+        problem.metrics(learning::Session(problem, s->session->options()).final_weights());
 
     learning::ParticipantRow row;
     row.participant = index;
@@ -85,6 +88,13 @@ StudyResults study_results(StudyDb& db, const planner::Scenario& base, const Stu
     row.hidden_cost_excess_initial = nan;  // real participants have no known hidden weights
     row.hidden_cost_excess_final = nan;
     row.w_star_in_final_space = false;
+    row.time_ratio_task_no_learning = no_learning.time_ratio_task;
+    row.time_ratio_global_no_learning = options.global_metrics ? no_learning.time_ratio_global : nan;
+    row.entropy_ratio_no_learning = no_learning.entropy_ratio;
+    row.time_ratio_task_w_star = nan;
+    row.time_ratio_global_w_star = nan;
+    row.entropy_ratio_w_star = nan;
+    row.hidden_cost_excess_no_learning = nan;
     out.rows.push_back(row);
   }
   learning::release_thread_lp_memory();

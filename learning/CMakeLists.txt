@@ -14,6 +14,7 @@ aplnav_library(aplnav_learning
     session.cc
     users.cc
     stats.cc
+    report.cc
     session_log.cc
     planner_problem.cc
     participants.cc

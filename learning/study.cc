@@ -20,6 +20,7 @@
 #include "learning/random.h"
 #include "learning/session_context.h"
 #include "learning/session_log.h"
+#include "learning/report.h"
 #include "learning/stats.h"
 #include "learning/users.h"
 #include "planner/constraints.h"
@@ -32,34 +33,6 @@
 namespace aplnav::learning {
 namespace fs = std::filesystem;
 namespace {
-
-std::string fmt(const char* format, double v) {
-  if (!std::isfinite(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, v);
-  return buf;
-}
-
-// A CSV number: empty when undefined (e.g. the global time ratio when it was not computed).
-std::string csv_num(double v) { return std::isfinite(v) ? fmt("%.6f", v) : std::string(); }
-
-std::string p_value(double p) {
-  if (!std::isfinite(p)) return "n/a";
-  if (p < 0.001) return "< 0.001";
-  return fmt("%.3f", p);
-}
-
-std::string pad(std::string s, std::size_t width) {
-  if (s.size() < width) s.append(width - s.size(), ' ');
-  return s;
-}
-
-void write_file(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw InputError("study: cannot write " + path.string());
-  out << text;
-  if (!out) throw InputError("study: writing " + path.string() + " failed");
-}
 
 std::string participant_name(int index) {
   char buf[16];
@@ -164,38 +137,6 @@ std::string metric_line(const std::string& name, const std::vector<double>& init
   line += pad("F=" + fmt("%.2f", f.f) + " p " + p_value(f.p), 19);
   line += "r=" + fmt("%.2f", c.r) + " p " + p_value(c.p) + "\n";
   return line;
-}
-
-std::string dat_rows(const std::vector<std::pair<double, double>>& pts) {
-  std::string s;
-  for (const auto& [x, y] : pts) s += fmt("%.6f", x) + " " + fmt("%.6f", y) + "\n";
-  return s;
-}
-
-// The outline of a violin at x = centre for values v (half width 0.35 at the densest point).
-std::string violin(const std::vector<double>& v, double centre) {
-  const auto k = kernel_density(v, 80);
-  if (k.empty()) return fmt("%.6f", centre - 0.3) + " " + fmt("%.6f", v.empty() ? 0.0 : v[0]) + "\n" +
-                        fmt("%.6f", centre + 0.3) + " " + fmt("%.6f", v.empty() ? 0.0 : v[0]) + "\n";
-  double peak = 0.0;
-  for (const auto& p : k) peak = std::max(peak, p.second);
-  std::vector<std::pair<double, double>> outline;
-  for (const auto& [y, d] : k) outline.emplace_back(centre + 0.35 * d / peak, y);
-  for (auto it = k.rbegin(); it != k.rend(); ++it) outline.emplace_back(centre - 0.35 * it->second / peak, it->first);
-  outline.push_back(outline.front());
-  return dat_rows(outline);
-}
-
-bool on_path(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  if (!path) return false;
-  std::stringstream dirs(path);
-  std::string dir;
-  while (std::getline(dirs, dir, ':')) {
-    std::error_code ec;
-    if (!dir.empty() && fs::exists(fs::path(dir) / program, ec)) return true;
-  }
-  return false;
 }
 
 }  // namespace
@@ -344,16 +285,7 @@ bool write_plots(const std::vector<ParticipantRow>& rows, const std::string& dir
              "     'fig8_ellipse_final.dat' with lines lc rgb '#1f77b4' notitle\n");
 
   // draw them, if gnuplot is there
-  if (!on_path("gnuplot")) {
-    note = "gnuplot is not installed (Debian package gnuplot-nox); the scripts are in " + dir;
-    return false;
-  }
-  const std::string cmd = "cd '" + d.string() + "' && gnuplot fig7.gp fig8.gp > gnuplot.log 2>&1";
-  if (std::system(cmd.c_str()) != 0) {
-    note = "gnuplot failed; see " + (d / "gnuplot.log").string();
-    return false;
-  }
-  return true;
+  return run_gnuplot(dir, {"fig7.gp", "fig8.gp"}, note);
 }
 
 StudyResult run_study(const StudyOptions& opt, const std::function<void(const std::string&)>& progress) {

@@ -22,4 +22,5 @@ aplnav_library(aplnav_learning
     session_context.cc
     learn.cc
     diagnostics.cc
+    compare.cc
   DEPS aplnav_planner aplnav_worlds GLPK::GLPK Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers Threads::Threads)

@@ -1,7 +1,10 @@
 // Writing results for people and plotting programs (see report.h).
 #include "learning/report.h"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -39,6 +42,18 @@ void write_file(const fs::path& path, const std::string& text) {
   if (!out) throw InputError("cannot write " + path.string() + " (does its folder exist and is it writable?)");
   out << text;
   if (!out) throw InputError("writing " + path.string() + " failed (disk full?)");
+}
+
+void write_file_atomic(const fs::path& path, const std::string& text) {
+  static std::atomic<unsigned long> counter{0};
+  const fs::path tmp = path.string() + ".tmp" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  write_file(tmp, text);
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw InputError("cannot write " + path.string() + ": " + ec.message());
+  }
 }
 
 std::string dat_rows(const std::vector<std::pair<double, double>>& pts) {

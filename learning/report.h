@@ -24,6 +24,11 @@ std::string pad(std::string s, std::size_t width);
 // @throws InputError naming the file if it cannot be written.
 void write_file(const std::filesystem::path& path, const std::string& text);
 
+// The same, through a temporary file renamed into place, so that readers (and other threads writing
+// the same content) never see a partial file.
+// @throws InputError naming the file if it cannot be written.
+void write_file_atomic(const std::filesystem::path& path, const std::string& text);
+
 // "x y" lines of points for gnuplot.
 std::string dat_rows(const std::vector<std::pair<double, double>>& pts);
 // The outline of a violin at x = centre for values v (half width 0.35 at the densest point), as

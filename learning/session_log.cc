@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "learning/diagnostics.h"
@@ -464,6 +465,77 @@ planner::ScenarioOptions session_scenario_options(const SessionLog& log) {
 }
 
 planner::Scenario session_scenario(const SessionLog& log) { return session_scenario(log, session_scenario_options(log)); }
+
+namespace {
+
+double number_or_nan(const json& j) { return j.is_number() ? j.get<double>() : std::numeric_limits<double>::quiet_NaN(); }
+
+SpecMetrics metrics_from_json(const json& j) {
+  SpecMetrics m;
+  m.time_ratio_task = number_or_nan(j.value("time_ratio_task", json()));
+  m.time_ratio_global = number_or_nan(j.value("time_ratio_global", json()));
+  m.entropy_ratio = number_or_nan(j.value("entropy_ratio", json()));
+  return m;
+}
+
+planner::Weights weights_from_json(const json& j) {
+  planner::Weights w(static_cast<Eigen::Index>(j.size()));
+  for (std::size_t k = 0; k < j.size(); ++k) w[static_cast<Eigen::Index>(k)] = j[k].get<double>();
+  return w;
+}
+
+}  // namespace
+
+SessionReport report_from_log(const SessionLog& log) {
+  const json* f = log.final_record();
+  if (!f) throw InputError("session log " + log.path + ": has no final record: the session did not finish");
+  SessionReport r;
+  try {
+    r.iterations = f->at("iterations").get<int>();
+    r.converged = f->at("converged").get<bool>();
+    r.accepted = f->at("accepted").get<int>();
+    r.inconsistent = f->at("inconsistent_answers").get<int>();
+    r.inconsistent_iterations = f->at("inconsistent_iterations").get<std::vector<int>>();
+    r.alpha_all = f->at("alpha_all").get<double>();
+    r.alpha_tasks = f->at("alpha_tasks").get<double>();
+    r.tasks_asked = f->at("tasks_asked").get<int>();
+    r.w_final = weights_from_json(f->at("w_final"));
+    if (f->contains("w_no_learning")) r.w_no_learning = weights_from_json(f->at("w_no_learning"));
+    if (f->contains("metrics")) {
+      const json& m = f->at("metrics");
+      r.initial = metrics_from_json(m.value("initial", json::object()));
+      r.no_learning = metrics_from_json(m.value("no_learning", json::object()));
+      r.final_spec = metrics_from_json(m.value("final", json::object()));
+      if (m.contains("w_star")) {
+        r.has_w_star_metrics = true;
+        r.w_star = metrics_from_json(m.at("w_star"));
+      }
+    }
+    if (f->contains("hidden")) {
+      const json& h = f->at("hidden");
+      r.has_hidden = true;
+      r.hidden_excess_initial = h.at("cost_excess_initial").get<double>();
+      r.hidden_excess_no_learning = number_or_nan(h.value("cost_excess_no_learning", json()));
+      r.hidden_excess_final = h.at("cost_excess_final").get<double>();
+      r.hidden_in_final_space = h.at("w_star_in_final_space").get<bool>();
+    }
+    for (const json& rec : log.records) {
+      if (rec.value("type", std::string()) != "diagnostics") continue;
+      Diagnostics d;
+      d.iteration = rec.at("iteration").get<int>();
+      d.regret = number_or_nan(rec.at("regret"));
+      d.time_ratio_task = rec.at("time_ratio_task").get<double>();
+      d.alpha_all = rec.at("alpha_all").get<double>();
+      d.width = rec.at("width").get<double>();
+      d.distinct_paths = rec.at("distinct_paths").get<double>();
+      r.diagnostics.push_back(d);
+    }
+  } catch (const json::exception& e) {
+    throw InputError("session log " + log.path + ": the final or a diagnostics record lacks a field (" + e.what() + ")");
+  }
+  r.final_record = *f;
+  return r;
+}
 
 planner::Weights final_weights(const SessionLog& log, const planner::Scenario& scenario) {
   // the last final record's w_final

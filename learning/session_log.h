@@ -167,6 +167,11 @@ planner::ScenarioOptions session_scenario_options(const SessionLog& log);
 planner::Scenario session_scenario(const SessionLog& log, const planner::ScenarioOptions& options);
 planner::Scenario session_scenario(const SessionLog& log);
 
+// What a finished session came to, read from its final record and its diagnostics records instead of
+// being recomputed (a comparison resumed after its sessions ended).
+// @throws InputError naming the log if it has no final record or the record lacks a field.
+SessionReport report_from_log(const SessionLog& log);
+
 // w_final = argmax 1.w over the final F (section 4.2.3) of a finished session, as weights of
 // `scenario`'s constraints: matched by constraint id, each within its bounds on that scenario's graph.
 // @throws InputError naming the log if the session has not finished (resume it first), if an id of

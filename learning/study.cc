@@ -34,47 +34,56 @@ namespace aplnav::learning {
 namespace fs = std::filesystem;
 namespace {
 
+
+}  // namespace
+
 std::string participant_name(int index) {
   char buf[16];
   std::snprintf(buf, sizeof buf, "p%02d", index + 1);
   return buf;
 }
 
-// One participant, start to end.
-ParticipantRow run_participant(const StudyOptions& opt, const planner::Scenario& base,
-                               const planner::MetricsBaseline& baseline, int index) {
-  const std::uint64_t seed = derive_seed(opt.session.seed, static_cast<std::uint64_t>(index));
-  const std::string name = participant_name(index);
+SimulatedSessionResult run_simulated_session(const planner::Scenario& base, const planner::MetricsBaseline& baseline,
+                                             const SimulatedSessionOptions& o) {
+  const std::uint64_t seed = derive_seed(o.study_seed, static_cast<std::uint64_t>(o.index));
 
   // the rule set and its constraints
-  const Participant part = generate_participant(base.world(), derive_seed(seed, 1), index);
-  const fs::path rules_path = fs::path(opt.out_dir) / "rules" / (name + ".yaml");
-  write_file(rules_path, part.rules_yaml);
-  const planner::Scenario scenario = base.with_rules(part.rules_yaml, rules_path.string());
+  const Participant part = generate_participant(base.world(), derive_seed(seed, 1), o.index);
+  write_file_atomic(o.rules_file, part.rules_yaml);
+  const planner::Scenario scenario = base.with_rules(part.rules_yaml, o.rules_file);
   planner::MetricsOptions mopt;
   mopt.threads = 1;
-  mopt.global = opt.global_metrics;
+  mopt.global = o.global_metrics;
   const PlannerProblem problem(scenario, baseline, mopt);
 
   // the simulated user with hidden weights
   const planner::Weights w_star = draw_hidden_weights(problem.constraints(), part.strictness, derive_seed(seed, 2));
-  const std::unique_ptr<User> user = make_simulated_user(opt.user, w_star, SimulatedUserParams{opt.beta}, derive_seed(seed, 4));
+  const std::unique_ptr<User> user = make_simulated_user(o.user, w_star, SimulatedUserParams{o.beta}, derive_seed(seed, 4));
 
-  // the session, logged
-  SessionOptions so = opt.session;
+  // the session, logged: anew, resumed, or read back when it has ended
+  SessionOptions so = o.session;
   so.seed = derive_seed(seed, 3);
   so.jobs = 1;
-  SessionContext context = SessionContext::of(scenario, opt.global_metrics);
-  context.rules = "rules/" + name + ".yaml";  // relative to the study folder, so logs do not depend on it
-  context.study_participant = index + 1;
-  context.study_seed = opt.session.seed;
+  SessionContext context = SessionContext::of(scenario, o.global_metrics);
+  context.rules = o.rules_label;
+  context.study_participant = o.index + 1;
+  context.study_seed = o.study_seed;
   RunOptions run;
-  run.log_path = (fs::path(opt.out_dir) / "logs" / (name + ".jsonl")).string();
-  fs::remove(run.log_path);
-  const SessionReport r = run_session(problem, so, *user, context.to_json(), run);
+  run.log_path = o.log_path;
+  SimulatedSessionResult out;
+  std::error_code ec;
+  const bool exists = fs::exists(run.log_path, ec) && fs::file_size(run.log_path, ec) > 0;
+  if (o.resume && exists && read_session_log(run.log_path).final_record()) {
+    out.report = report_from_log(read_session_log(run.log_path));
+  } else {
+    run.resume = o.resume && exists;
+    if (!run.resume) fs::remove(run.log_path, ec);
+    out.report = run_session(problem, so, *user, context.to_json(), run);
+  }
+  const SessionReport& r = out.report;
 
-  ParticipantRow row;
-  row.participant = index + 1;
+  ParticipantRow& row = out.row;
+  row.participant = o.index + 1;
   row.seed = seed;
   row.n_rules = part.rules();
   row.n_roads = part.roads();
@@ -108,7 +117,26 @@ ParticipantRow run_participant(const StudyOptions& opt, const planner::Scenario&
   row.time_ratio_global_w_star = r.has_w_star_metrics ? r.w_star.time_ratio_global : nan;
   row.entropy_ratio_w_star = r.has_w_star_metrics ? r.w_star.entropy_ratio : nan;
   row.hidden_cost_excess_no_learning = r.has_hidden ? r.hidden_excess_no_learning : nan;
-  return row;
+  return out;
+}
+
+namespace {
+
+// One participant of the study, start to end.
+ParticipantRow run_participant(const StudyOptions& opt, const planner::Scenario& base,
+                               const planner::MetricsBaseline& baseline, int index) {
+  const std::string name = participant_name(index);
+  SimulatedSessionOptions o;
+  o.study_seed = opt.session.seed;
+  o.index = index;
+  o.session = opt.session;
+  o.user = opt.user;
+  o.beta = opt.beta;
+  o.global_metrics = opt.global_metrics;
+  o.rules_file = (fs::path(opt.out_dir) / "rules" / (name + ".yaml")).string();
+  o.rules_label = "rules/" + name + ".yaml";  // relative to the study folder, so logs do not depend on it
+  o.log_path = (fs::path(opt.out_dir) / "logs" / (name + ".jsonl")).string();
+  return run_simulated_session(base, baseline, o).row;
 }
 
 // A column of the rows.

@@ -20,7 +20,10 @@
 #include <vector>
 
 #include "learning/session.h"
+#include "learning/session_log.h"
 #include "planner/lattice_graph.h"
+#include "planner/metrics.h"
+#include "planner/scenario.h"
 
 namespace aplnav::learning {
 
@@ -62,6 +65,34 @@ struct ParticipantRow {
   double entropy_ratio_no_learning = 0.0, entropy_ratio_w_star = 0.0;
   double hidden_cost_excess_no_learning = 0.0;
 };
+
+// One simulated participant's session, as the study runs it and as each arm of a comparison runs it:
+// the rules drawn for (study_seed, index), the hidden weights, the user model, the session logged.
+struct SimulatedSessionOptions {
+  std::uint64_t study_seed = 1;
+  int index = 0;                 // 0-based participant
+  SessionOptions session;        // policy, iterations, sample, k, i_max, diagnostics (seed and jobs set here)
+  std::string user = "sim";      // a registered simulated user model
+  double beta = 1.0;             // the noisy user's rationality [1/s]
+  bool global_metrics = true;
+  std::string rules_file;        // where the participant's rules.yaml is written
+  std::string rules_label;       // what the log calls it
+  std::string log_path;
+  bool resume = false;           // continue a log there; read an ended one instead of running it again
+};
+
+struct SimulatedSessionResult {
+  ParticipantRow row;
+  SessionReport report;  // with the per-iteration diagnostics when asked for
+};
+
+// Runs (or resumes, or reads back) one simulated participant's session.
+// @throws InputError for bad options, an unwritable file or a log that does not fit.
+SimulatedSessionResult run_simulated_session(const planner::Scenario& base, const planner::MetricsBaseline& baseline,
+                                             const SimulatedSessionOptions& options);
+
+// "p01", "p02", ... for participant index 0, 1, ...
+std::string participant_name(int index);
 
 struct StudyResult {
   std::vector<ParticipantRow> rows;

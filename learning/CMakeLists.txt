@@ -4,6 +4,7 @@ find_package(Threads REQUIRED)
 aplnav_library(aplnav_learning
   SOURCES
     feasible_space.cc
+    posterior.cc
     problem.cc
     policy.cc
     policy_registry.cc

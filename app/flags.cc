@@ -4,11 +4,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
 #include "learning/name_list.h"
 #include "learning/policy.h"
+#include "learning/session.h"
 #include "render/planner_drawing.h"
 #include "worlds/errors.h"
 
@@ -175,6 +177,31 @@ void add_session_flags(CLI::App* cmd, SessionFlags& f, const char* iterations_he
   cmd->add_option("--k", f.k, "Weights each policy call returns")->capture_default_str();
   cmd->add_option("--i-max", f.i_max, "vertexSearch's maximum iterations (0: unlimited); draws of the random policy")
       ->capture_default_str();
+  cmd->add_option("--candidates", f.candidates,
+                  "volume, infogain: posterior samples whose optimal paths are candidate alternatives per task")
+      ->capture_default_str();
+  cmd->add_option("--learner", f.learner,
+                  "Learner model: feasible (the paper's hard polytope F) or bayes (a posterior over the weights "
+                  "under a Boltzmann likelihood, kept alongside F; needed by volume and infogain)")
+      ->capture_default_str();
+  cmd->add_option("--learner-beta", f.learner_beta,
+                  "bayes: the likelihood's rationality beta [1/s] (default 1)");
+  cmd->add_option("--learner-final", f.learner_final,
+                  "bayes: the final specification: argmax (argmax 1.w over the answers the best-explaining "
+                  "sample agrees with, the paper's rule; default) or mean (the posterior mean)");
+  cmd->add_option("--learner-prior", f.learner_prior,
+                  "bayes: the prior: loguniform (penalties log-uniform in magnitude, rewards uniform; default) "
+                  "or uniform (uniform in the box)");
+  cmd->add_option("--learner-samples", f.learner_samples, "bayes: posterior samples M (default 200)");
+  cmd->add_option("--learner-moves", f.learner_moves,
+                  "bayes: hit-and-run steps per sample after each resampling (default 10)");
+}
+
+const std::vector<std::string>& session_flag_names() {
+  static const std::vector<std::string> names = {"--policy", "--iterations", "--sample", "--seed", "--k", "--i-max",
+                                                 "--candidates", "--learner", "--learner-beta", "--learner-final",
+                                                 "--learner-prior", "--learner-samples", "--learner-moves"};
+  return names;
 }
 
 learning::SessionOptions session_options(const SessionFlags& f) {
@@ -185,6 +212,34 @@ learning::SessionOptions session_options(const SessionFlags& f) {
   o.iterations = f.iterations;
   o.sample = parse_sample(f.sample);
   o.seed = f.seed;
+  if (f.candidates < 0) throw InputError("--candidates " + std::to_string(f.candidates) + ": give 0 or more samples");
+  o.policy.candidates = f.candidates;
+
+  // the learner; the bayes learner's settings only with it
+  o.learner.model = learning::parse_learner_model(f.learner, "--learner");
+  const bool bayes_flags = f.learner_beta || f.learner_final || f.learner_prior || f.learner_samples || f.learner_moves;
+  if (!o.learner.bayes() && bayes_flags) {
+    throw InputError("--learner-beta, --learner-final, --learner-prior, --learner-samples and --learner-moves set the "
+                     "bayes learner; add --learner bayes or drop them");
+  }
+  learning::PosteriorOptions& p = o.learner.posterior;
+  if (f.learner_beta) {
+    if (!(*f.learner_beta > 0.0) || !std::isfinite(*f.learner_beta)) {
+      throw InputError("--learner-beta " + std::to_string(*f.learner_beta) + ": give a positive rationality [1/s]");
+    }
+    p.beta = *f.learner_beta;
+  }
+  if (f.learner_final) o.learner.final_rule = learning::parse_final_rule(*f.learner_final, "--learner-final");
+  if (f.learner_prior) p.prior = learning::parse_prior(*f.learner_prior, "--learner-prior");
+  if (f.learner_samples) {
+    if (*f.learner_samples < 2) throw InputError("--learner-samples " + std::to_string(*f.learner_samples) + ": give at least 2");
+    p.samples = *f.learner_samples;
+  }
+  if (f.learner_moves) {
+    if (*f.learner_moves < 1) throw InputError("--learner-moves " + std::to_string(*f.learner_moves) + ": give at least 1");
+    p.moves = *f.learner_moves;
+  }
+  learning::check_session_options(o);
   return o;
 }
 

@@ -120,7 +120,9 @@ class SceneDir {
   bool remove_ = false;
 };
 
-// --policy, --iterations, --sample, --seed, --k, --i-max: how a learning session runs.
+// --policy, --iterations, --sample, --seed, --k, --i-max, --candidates: how a learning session runs; and
+// its learner model: --learner feasible|bayes with the bayes learner's --learner-beta, --learner-final,
+// --learner-prior, --learner-samples and --learner-moves (unset: learning::PosteriorOptions' defaults).
 struct SessionFlags {
   std::string policy = "minvertex";
   int iterations = 20;
@@ -128,13 +130,24 @@ struct SessionFlags {
   std::uint64_t seed = 1;
   int k = 1;
   int i_max = 50;
+  int candidates = 16;
+  std::string learner = "feasible";
+  std::optional<double> learner_beta;
+  std::optional<std::string> learner_final;
+  std::optional<std::string> learner_prior;
+  std::optional<int> learner_samples;
+  std::optional<int> learner_moves;
 };
 
 void add_session_flags(CLI::App* cmd, SessionFlags& flags, const char* iterations_help, const char* seed_help);
 
 // The session options the flags name (jobs left at its default).
-// @throws InputError for an unknown policy or a bad --sample.
+// @throws InputError for an unknown policy or learner, a bad --sample, a --learner-* flag without
+//   --learner bayes or with a bad value, or a policy that needs the bayes learner without it.
 learning::SessionOptions session_options(const SessionFlags& flags);
+
+// The names of the flags add_session_flags adds that a resumed session takes from its log.
+const std::vector<std::string>& session_flag_names();
 
 // Parses a positive count or "all" (0), for --sample.
 // @throws InputError naming the flag.

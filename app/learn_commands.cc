@@ -80,6 +80,13 @@ void print_report(const SessionReport& r, const std::string& log) {
   if (r.has_hidden)
     std::printf("hidden-cost excess   %6.1f%%  %6.1f%%   (w* %s the final feasible space)\n", 100 * r.hidden_excess_initial,
                 100 * r.hidden_excess_final, r.hidden_in_final_space ? "in" : "outside");
+  if (r.final_record.contains("posterior")) {
+    const nlohmann::json& p = r.final_record["posterior"];
+    std::printf("posterior: spread %.3f after %d answers; w_final by the %s rule", p.value("spread", 0.0),
+                p.value("answers", 0), p.value("final_rule", std::string()).c_str());
+    if (p.contains("answers_kept")) std::printf(" (over the %d answers the best-explaining sample agrees with)", p.value("answers_kept", 0));
+    std::printf("\n");
+  }
   std::printf("log: %s (w_final in its last record)\n", log.c_str());
 }
 
@@ -88,12 +95,11 @@ int run_learn(const LearnFlags& f, const CLI::App& cmd) {
   PreparedSession setup = [&] {
     if (resume) {
       // every setting comes from the log's header
-      for (const char* flag : {"--world", "--rules", "--user", "--policy", "--iterations", "--sample", "--seed", "--log",
-                               "--k", "--i-max", "--beta", "--hidden", "--lattice", "--radius", "--v-max",
-                               "--connectivity", "--eps", "--no-global"}) {
-        if (cmd.count(flag) > 0) {
-          throw InputError(std::string("--resume takes every setting from the log's header; drop ") + flag);
-        }
+      std::vector<std::string> fixed = {"--world", "--rules", "--user", "--log", "--beta", "--hidden", "--lattice",
+                                        "--radius", "--v-max", "--connectivity", "--eps", "--no-global"};
+      for (const std::string& flag : session_flag_names()) fixed.push_back(flag);
+      for (const std::string& flag : fixed) {
+        if (cmd.count(flag) > 0) throw InputError("--resume takes every setting from the log's header; drop " + flag);
       }
       return prepare_resumed_session(f.resume, f.jobs, std::cin, std::cout);
     }
@@ -117,10 +123,19 @@ int run_learn(const LearnFlags& f, const CLI::App& cmd) {
 
   // the session
   const PlannerProblem& problem = *setup.problem;
-  std::printf("%s session on %s: %d rules, %d constraints, %d tasks, policy %s, up to %d iterations, L' = %s%s\n",
+  // the bayes learner is named; the paper's is not, so the default headline stays as it was
+  std::string learner;
+  if (options.learner.bayes()) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, ", learner bayes (beta %g 1/s, %s prior, %d samples, final %s)",
+                  options.learner.posterior.beta, to_string(options.learner.posterior.prior),
+                  options.learner.posterior.samples, to_string(options.learner.final_rule));
+    learner = buf;
+  }
+  std::printf("%s session on %s: %d rules, %d constraints, %d tasks, policy %s%s, up to %d iterations, L' = %s%s\n",
               resume ? "resuming the" : "a new", setup.scenario.world().name.c_str(),
               static_cast<int>(setup.scenario.rules().rules.size()),
-              problem.dim(), problem.num_tasks(), options.policy.name.c_str(), options.iterations,
+              problem.dim(), problem.num_tasks(), options.policy.name.c_str(), learner.c_str(), options.iterations,
               options.sample > 0 ? std::to_string(options.sample).c_str() : "all tasks",
               setup.user->simulated() ? "" : "\n(type 1 to keep the current path, 2 for the alternative)");
   RunOptions run;

@@ -5,6 +5,7 @@ aplnav_library(aplnav_learning
   SOURCES
     feasible_space.cc
     posterior.cc
+    learner.cc
     problem.cc
     policy.cc
     policy_registry.cc

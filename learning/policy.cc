@@ -10,6 +10,10 @@ namespace aplnav::learning {
 
 std::vector<Candidate> Policy::propose(FeasibleSpace& space, LpCache& cache, const TaskView& task, const PathFn& path_of,
                                        std::uint64_t seed, PolicyStats* stats) const {
+  if (needs_posterior() && !task.posterior) {
+    throw InputError("policy " + name() + " needs the Bayesian learner's posterior over the weights; run it with "
+                     "--learner bayes (minvertex, vertexsearch and random work with either learner)");
+  }
   if (space.dim() == 0) return {};
   std::vector<Candidate> found = propose_in(space, cache, task, path_of, seed, stats);
   APLNAV_DEMAND_MSG(static_cast<int>(found.size()) <= std::max(k_, 0),

@@ -1,5 +1,7 @@
 // Policies that propose new weights for one task (paper section 3.4): vertexSearch (Algorithm 1),
-// minVertex (Algorithm 2), and a random vertex of F as a baseline. A proposed weight is new when the
+// minVertex (Algorithm 2), and a random vertex of F as a baseline. Policies may need the Bayesian
+// learner's posterior (TaskView::posterior, Policy::needs_posterior) and may score their candidates
+// (Candidate::score, Policy::scores). A proposed weight is new when the
 // task's optimal path for it differs from every path already shown for the task ("w not in W" of
 // Algorithms 1 and 2 read as in NOTES-paper.md: equivalence is decided on paths), and from the other
 // weights proposed in the same call.
@@ -22,6 +24,7 @@
 #include <Eigen/Core>
 
 #include "learning/feasible_space.h"
+#include "learning/posterior.h"
 #include "learning/problem.h"
 #include "planner/weights.h"
 
@@ -32,12 +35,20 @@ struct PolicyOptions {
   int k = 1;                       // weights to return (Algorithm 3 asks for 1)
   int i_max = 50;  // vertexSearch: vertices popped from the open list (<= 0: until it is empty);
                    // random: vertices drawn (<= 0: 50)
+  int candidates = 16;  // posterior policies: posterior samples whose optimal paths are tried per task;
+                        // session logs record it when it is not 16
 };
 
-// A proposed weight with the task's optimal path for it.
+// A proposed weight with the task's optimal path for it. The weight is a vertex of F with its basis for
+// the vertex policies, a posterior sample (no basis) for the posterior policies' samples.
 struct Candidate {
+  Candidate() = default;
+  Candidate(Vertex v, PathInfo p, std::optional<double> s = std::nullopt)
+      : vertex(std::move(v)), path(std::move(p)), score(s) {}
+
   Vertex vertex;
   PathInfo path;
+  std::optional<double> score;  // the policy's objective for asking it (scoring policies only)
 };
 
 // Counters of the work a policy did for its tasks. They do not depend on how tasks are spread over
@@ -46,6 +57,10 @@ struct PolicyStats {
   int lp_queries = 0;  // LP optima asked for
   int path_searches = 0;
   int vertices_expanded = 0;
+  // scoring policies only (session logs record these when scored or exact_ties is non-zero)
+  int scored = 0;      // candidate pairs scored
+  int near_ties = 0;   // of those, near-ties (QueryPrediction::near_tie)
+  int exact_ties = 0;  // new paths dropped for having the best path's features and time
 };
 
 // Memo of LP optima over one unchanged F, shared by the tasks of one query selection: minVertex asks
@@ -65,10 +80,17 @@ class LpCache {
 // The optimal path of the task at hand for a weight.
 using PathFn = std::function<PathInfo(const planner::Weights& w)>;
 
-// What a policy knows of one task.
+// What a policy knows of one task (and, through `posterior`, of the user's weights).
 struct TaskView {
+  TaskView() = default;
+  TaskView(std::vector<const PathInfo*> shown_paths, const Vertex* best_weight, const PathInfo* current_best = nullptr,
+           const Posterior* belief = nullptr)
+      : shown(std::move(shown_paths)), best(best_weight), best_path(current_best), posterior(belief) {}
+
   std::vector<const PathInfo*> shown;  // W_i as paths: every path shown for the task, the best included
   const Vertex* best = nullptr;        // w_best, the weight of the current best path (may have left F)
+  const PathInfo* best_path = nullptr;  // P_best, the current best path (needed by the posterior policies)
+  const Posterior* posterior = nullptr;  // the bayes learner's posterior over w; nullptr with `feasible`
 };
 
 // A query policy: proposes up to k new weights for one task. A policy is a description (its name and
@@ -83,13 +105,20 @@ class Policy {
 
   // The name it is registered under, as session logs record it.
   virtual std::string name() const = 0;
+  // True if it proposes from the posterior (TaskView::posterior) and cannot run without one.
+  virtual bool needs_posterior() const { return false; }
+  // True if its candidates carry a score (Candidate::score), by which Algorithm 3 then chooses between
+  // tasks unless told otherwise (MaxScore, learning/query_selection.h).
+  virtual bool scores() const { return false; }
   int k() const { return k_; }
   int i_max() const { return i_max_; }
 
-  // At most k candidates for the task, each a vertex of `space` whose optimal path (`path_of`) is new:
-  // none of task.shown and none of the other candidates. Empty when the space has no dimension or the
-  // policy finds nothing new. `cache` memoises LP optima over the unchanged `space`; `seed` feeds
-  // policies that draw; `stats`, if given, counts the work.
+  // At most k candidates for the task, each a weight (a vertex of `space`, or a posterior sample inside
+  // the bounds) whose optimal path (`path_of`) is new: none of task.shown and none of the other
+  // candidates. Empty when the space has no dimension or the policy finds nothing new. `cache` memoises
+  // LP optima over the unchanged `space`; `seed` feeds policies that draw; `stats`, if given, counts the
+  // work.
+  // @throws InputError if the policy needs a posterior and task.posterior is nullptr.
   std::vector<Candidate> propose(FeasibleSpace& space, LpCache& cache, const TaskView& task, const PathFn& path_of,
                                  std::uint64_t seed, PolicyStats* stats = nullptr) const;
 
@@ -107,6 +136,10 @@ class Policy {
 std::unique_ptr<Policy> make_policy(const PolicyOptions& options);
 // The registered policy names, in the registry's order ("minvertex", "vertexsearch", "random").
 std::vector<std::string> policy_names();
+// Policy::needs_posterior() and Policy::scores() of the policy registered as `name`.
+// @throws InputError listing the registered names if there is none.
+bool policy_needs_posterior(const std::string& name);
+bool policy_scores(const std::string& name);
 // `name` itself, if a policy is registered under it: for checking a flag or a log's header early.
 // @throws InputError listing the registered names otherwise.
 std::string checked_policy_name(const std::string& name);
@@ -136,5 +169,6 @@ std::vector<Candidate> min_vertex(FeasibleSpace& space, LpCache& cache, int k, i
 std::vector<Candidate> random_vertices(FeasibleSpace& space, int k, int i_max, std::uint64_t seed,
                                        const std::vector<const PathInfo*>& shown, const PathFn& path_of,
                                        PolicyStats* stats = nullptr);
+
 
 }  // namespace aplnav::learning

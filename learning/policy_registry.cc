@@ -48,6 +48,18 @@ std::string checked_policy_name(const std::string& name) {
   return name;
 }
 
+bool policy_needs_posterior(const std::string& name) {
+  PolicyOptions o;
+  o.name = name;
+  return make_policy(o)->needs_posterior();
+}
+
+bool policy_scores(const std::string& name) {
+  PolicyOptions o;
+  o.name = name;
+  return make_policy(o)->scores();
+}
+
 std::unique_ptr<Policy> make_policy(const PolicyOptions& options) {
   const PolicyEntry* e = find_policy(checked_policy_name(options.name));
   std::unique_ptr<Policy> policy = e->make(options);

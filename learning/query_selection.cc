@@ -19,11 +19,13 @@ struct TaskResult {
 };
 
 TaskResult evaluate_task(const Problem& problem, FeasibleSpace& space, LpCache& cache, const TaskState& state,
-                         int task, const Policy& policy, std::uint64_t iteration_seed) {
+                         int task, const Policy& policy, const Posterior* posterior, std::uint64_t iteration_seed) {
   TaskResult r;
   TaskView view;
   for (const PathInfo& p : state.shown) view.shown.push_back(&p);
   view.best = &state.best_weight;
+  view.best_path = &state.best;
+  view.posterior = posterior;
   const PathFn path_of = [&problem, task](const Eigen::VectorXd& w) { return problem.optimal_path(task, w); };
   r.candidates = policy.propose(space, cache, view, path_of, derive_seed(iteration_seed, static_cast<std::uint64_t>(task)),
                                 &r.stats);
@@ -47,7 +49,8 @@ std::vector<TaskResult> evaluate_tasks(const Problem& problem, FeasibleSpace& sp
     const std::size_t end = list.size() * static_cast<std::size_t>(worker + 1) / static_cast<std::size_t>(jobs);
     for (std::size_t j = begin; j < end; ++j) {
       const int task = list[j];
-      results[j] = evaluate_task(problem, f, cache, tasks[static_cast<std::size_t>(task)], task, policy, iteration_seed);
+      results[j] = evaluate_task(problem, f, cache, tasks[static_cast<std::size_t>(task)], task, policy,
+                                 options.posterior, iteration_seed);
     }
   };
   std::vector<std::thread> threads;
@@ -87,6 +90,9 @@ std::optional<QueryChoice> chosen_of(const TaskChoice& choice, const std::vector
     total.lp_queries += results[j].stats.lp_queries;
     total.path_searches += results[j].stats.path_searches;
     total.vertices_expanded += results[j].stats.vertices_expanded;
+    total.scored += results[j].stats.scored;
+    total.near_ties += results[j].stats.near_ties;
+    total.exact_ties += results[j].stats.exact_ties;
     const TaskState& state = tasks[static_cast<std::size_t>(list[j])];
     for (std::size_t i = 0; i < results[j].candidates.size(); ++i) {
       const Candidate& c = results[j].candidates[i];
@@ -116,6 +122,7 @@ struct TaskChoiceEntry {
 };
 constexpr TaskChoiceEntry kTaskChoices[] = {
     {MaxTimeSaving::kName, []() -> std::shared_ptr<const TaskChoice> { return std::make_shared<MaxTimeSaving>(); }},
+    {MaxScore::kName, []() -> std::shared_ptr<const TaskChoice> { return std::make_shared<MaxScore>(); }},
 };
 
 }  // namespace
@@ -124,6 +131,17 @@ std::optional<std::size_t> MaxTimeSaving::choose(const std::vector<TaskAlternati
   std::optional<std::size_t> best;
   for (std::size_t i = 0; i < alternatives.size(); ++i) {
     if (!best || alternatives[i].time_saving_s > alternatives[*best].time_saving_s) best = i;
+  }
+  return best;
+}
+
+std::optional<std::size_t> MaxScore::choose(const std::vector<TaskAlternative>& alternatives) const {
+  std::optional<std::size_t> best;
+  for (std::size_t i = 0; i < alternatives.size(); ++i) {
+    const std::optional<double>& score = alternatives[i].candidate->score;
+    APLNAV_DEMAND_MSG(score.has_value(), "task choice maxscore met an alternative without a score (task " +
+                                             std::to_string(alternatives[i].task) + "); its policy does not score");
+    if (!best || *score > *alternatives[*best].candidate->score) best = i;
   }
   return best;
 }
@@ -149,8 +167,14 @@ std::optional<QueryChoice> select_query(const Problem& problem, FeasibleSpace& s
 
   // the policy, one for every worker, and the choice between tasks
   const std::unique_ptr<Policy> policy = make_policy(options.policy);
+  if (policy->needs_posterior() && !options.posterior) {
+    throw InputError("policy " + policy->name() + " needs the Bayesian learner's posterior over the weights; run it "
+                     "with --learner bayes");
+  }
   const MaxTimeSaving paper_rule;
-  const TaskChoice& choice_rule = options.task_choice ? *options.task_choice : paper_rule;
+  const MaxScore score_rule;
+  const TaskChoice& choice_rule =
+      options.task_choice ? *options.task_choice : (policy->scores() ? static_cast<const TaskChoice&>(score_rule) : paper_rule);
 
   // L: a random subset of the tasks, or all of them
   std::vector<int> list;

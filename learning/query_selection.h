@@ -4,8 +4,9 @@
 // they are evaluated in parallel; the result does not depend on the number of threads.
 //
 // The last step, the choice between the evaluated tasks, is a replaceable TaskChoice; the paper's rule
-// (MaxTimeSaving) is the default. Others are registered by name in the table of query_selection.cc
-// (make_task_choice) so that a session log that names one can be read back.
+// (MaxTimeSaving) is the default, and MaxScore (the policy's own score) the default of the policies that
+// score their candidates (volume, infogain). Others are registered by name in the table of
+// query_selection.cc (make_task_choice) so that a session log that names one can be read back.
 #pragma once
 
 #include <cstddef>
@@ -62,17 +63,30 @@ class MaxTimeSaving : public TaskChoice {
   std::optional<std::size_t> choose(const std::vector<TaskAlternative>& alternatives) const override;
 };
 
+// The choice of the scoring policies (Policy::scores(): volume, infogain), their default: the
+// alternative of the highest Candidate::score (volume removed, information gained); ties go to the one
+// listed first. The policy's score replaces the time saved as Algorithm 3's criterion.
+class MaxScore : public TaskChoice {
+ public:
+  static constexpr const char* kName = "maxscore";
+  std::string name() const override { return kName; }
+  // @throws InternalError if an alternative has no score (a policy that does not score).
+  std::optional<std::size_t> choose(const std::vector<TaskAlternative>& alternatives) const override;
+};
+
 // The task choice registered as `name`.
 // @throws InputError listing the registered names if `name` is none of them.
 std::shared_ptr<const TaskChoice> make_task_choice(const std::string& name);
-// The registered task choices, in the registry's order ("maxtimesaving").
+// The registered task choices, in the registry's order ("maxtimesaving", "maxscore").
 std::vector<std::string> task_choice_names();
 
 struct SelectionOptions {
   PolicyOptions policy;
-  std::shared_ptr<const TaskChoice> task_choice;  // nullptr: MaxTimeSaving, the paper's rule
+  std::shared_ptr<const TaskChoice> task_choice;  // nullptr: MaxTimeSaving, the paper's rule (MaxScore for
+                                                  // policies that score)
   int sample = 5;  // |L'|; <= 0 or >= the number of tasks: all tasks (exact Algorithm 3)
   int jobs = 1;    // threads
+  const Posterior* posterior = nullptr;  // the bayes learner's, for the policies (TaskView::posterior)
 };
 
 struct QueryChoice {
@@ -87,11 +101,12 @@ struct QueryChoice {
 // Runs Algorithm 3 with the policy named by options.policy. L' is drawn from `rng` (one draw per call
 // when sampling); the policy's seed for task i (the random policy draws from it) is
 // derive_seed(iteration_seed, i). options.task_choice picks among the alternatives (by default the most
-// time saved; ties go to the task first in L (ascending index), and within a task (k > 1) to the
-// candidate proposed first). If it picks none of L' (by default: L' has no alternative), the remaining
-// tasks are searched before the session is called converged. Returns nullopt if the choice picks no
-// alternative the policy can find.
-// @throws InputError if options.policy names no registered policy.
+// time saved, or the highest score for a scoring policy; ties go to the task first in L (ascending
+// index), and within a task (k > 1) to the candidate proposed first). If it picks none of L' (by
+// default: L' has no alternative), the remaining tasks are searched before the session is called
+// converged. Returns nullopt if the choice picks no alternative the policy can find.
+// @throws InputError if options.policy names no registered policy, or one that needs a posterior while
+//   options.posterior is nullptr.
 std::optional<QueryChoice> select_query(const Problem& problem, FeasibleSpace& space,
                                         const std::vector<TaskState>& tasks, const SelectionOptions& options,
                                         std::mt19937_64& rng, std::uint64_t iteration_seed);

@@ -37,6 +37,24 @@ std::vector<PathInfo> all_optimal_paths(const Problem& problem, const planner::W
   return out;
 }
 
+void check_session_options(const SessionOptions& o) {
+  const std::string& policy = checked_policy_name(o.policy.name);
+  if (policy_needs_posterior(policy) && !o.learner.bayes()) {
+    throw InputError("policy " + policy + " needs a posterior over the weights: use --learner bayes with it, or a "
+                     "policy that works on the feasible space (minvertex, vertexsearch, random)");
+  }
+  if (o.task_choice && o.task_choice->name() == MaxScore::kName && !policy_scores(policy)) {
+    throw InputError("task choice " + std::string(MaxScore::kName) + " chooses by the policy's score, and policy " +
+                     policy + " gives none; use volume or infogain with it, or the paper's " + MaxTimeSaving::kName);
+  }
+}
+
+std::shared_ptr<const TaskChoice> effective_task_choice(const SessionOptions& o) {
+  if (o.task_choice) return o.task_choice;
+  if (policy_scores(o.policy.name)) return make_task_choice(MaxScore::kName);
+  return nullptr;
+}
+
 Session::Session(const Problem& problem, SessionOptions options)
     : problem_(problem),
       options_(options),
@@ -45,7 +63,14 @@ Session::Session(const Problem& problem, SessionOptions options)
       rng_(options.seed) {
   if (options_.iterations < 0) throw InputError("session: --iterations must be >= 0, not " + std::to_string(options_.iterations));
   if (options_.policy.k < 1) throw InputError("session: k must be >= 1, not " + std::to_string(options_.policy.k));
-  checked_policy_name(options_.policy.name);
+  check_session_options(options_);
+  options_.task_choice = effective_task_choice(options_);
+
+  // the bayes learner's prior samples, from the session's seed only
+  if (options_.learner.bayes()) {
+    posterior_.emplace(problem_.lower(), problem_.upper(), options_.learner.posterior,
+                       derive_seed(options_.seed, kPosteriorStream));
+  }
 
   // P^0 of every task: optimal for w^0, which is a corner of the box
   const std::vector<PathInfo> initial = all_optimal_paths(problem_, w0_, options_.jobs);
@@ -66,6 +91,7 @@ std::optional<Query> Session::next_query() {
   sel.task_choice = options_.task_choice;
   sel.sample = options_.sample;
   sel.jobs = options_.jobs;
+  sel.posterior = posterior();
   const std::uint64_t iteration_seed = derive_seed(options_.seed, 1000003ull + static_cast<std::uint64_t>(answered_));
   std::optional<QueryChoice> choice = select_query(problem_, space_, tasks_, sel, rng_, iteration_seed);
   if (!choice) {
@@ -82,6 +108,7 @@ std::optional<Query> Session::next_query() {
   q.evaluated = std::move(choice->evaluated);
   q.widened = choice->widened;
   q.stats = choice->stats;
+  if (posterior_) q.prediction = posterior_->predict(q.best, q.alternative);
   pending_ = q;
   return q;
 }
@@ -106,6 +133,8 @@ AnswerOutcome Session::answer(Choice choice) {
     out.inconsistent = true;
     set_aside_.push_back(out.halfspace);
   }
+  // the posterior takes every answer as one more factor
+  if (posterior_) out.posterior = posterior_->add(out.halfspace, options_.jobs);
 
   // the task's record: asked, shown, and the best path it has now
   ++task.times_asked;
@@ -122,10 +151,66 @@ AnswerOutcome Session::answer(Choice choice) {
 
 planner::Weights Session::final_weights() {
   if (problem_.dim() == 0) return planner::Weights();
+  if (posterior_) return bayes_final().w;
   const std::optional<Vertex> v = space_.maximize(Eigen::VectorXd::Ones(problem_.dim()));
   if (!v) APLNAV_FAIL("session: the LP for w_final = argmax 1.w failed");
   return v->w;
 }
+
+BayesFinal Session::bayes_final() {
+  APLNAV_DEMAND(posterior_.has_value());
+  BayesFinal out;
+  if (problem_.dim() == 0) return out;
+  if (options_.learner.final_rule == FinalRule::kMean) {
+    out.w = posterior_->mean();
+    return out;
+  }
+
+  // R: the box and the answers the best-explaining sample agrees with
+  out.best_sample = posterior_->best_sample();
+  const planner::Weights w_hat = posterior_->sample(out.best_sample);
+  std::vector<HalfSpace> rows;
+  for (const HalfSpace& h : posterior_->answers()) {
+    if (h.a.dot(w_hat) <= h.b) rows.push_back(h);
+  }
+  out.answers_kept = static_cast<int>(rows.size());
+
+  // argmax 1.w over R; should the LP fail on numerics, R built row by row (each row kept only if R stays
+  // non-empty) instead
+  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(problem_.dim());
+  FeasibleSpace region(problem_.lower(), problem_.upper(), rows);
+  std::optional<Vertex> v = region.maximize(ones);
+  if (!v) {
+    FeasibleSpace careful(problem_.lower(), problem_.upper());
+    out.answers_kept = 0;
+    for (const HalfSpace& h : rows) out.answers_kept += careful.add(h);
+    v = careful.maximize(ones);
+  }
+  if (!v) APLNAV_FAIL("session: the LP for argmax 1.w over the posterior's region failed");
+  out.w = v->w;
+  return out;
+}
+
+double Session::feasible_width() {
+  // c_k = 1 / (u_k - l_k) over the free weights
+  const planner::Weights lo = problem_.lower(), hi = problem_.upper();
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(problem_.dim());
+  int free = 0;
+  for (int k = 0; k < problem_.dim(); ++k) {
+    if (hi[k] > lo[k]) {
+      c[k] = 1.0 / (hi[k] - lo[k]);
+      ++free;
+    }
+  }
+  if (free == 0) return 0.0;
+
+  // the two extremes of c.w over F
+  const std::optional<Vertex> top = space_.maximize(c), bottom = space_.minimize(c);
+  if (!top || !bottom) APLNAV_FAIL("session: an LP for the width of F failed");
+  return std::max(0.0, c.dot(top->w) - c.dot(bottom->w)) / free;
+}
+
+double Session::remaining_size() { return posterior_ ? posterior_->spread() : feasible_width(); }
 
 double Session::alpha_all() const { return answered_ == 0 ? 0.0 : static_cast<double>(accepted_) / answered_; }
 

@@ -46,10 +46,26 @@ json path_json(const Problem& problem, const PathInfo& p) {
           {"hash", hex(p.hash)}};
 }
 
+json prediction_json(const QueryPrediction& p) {
+  return {{"p_alternative", p.p_alternative},
+          {"volume", p.volume},
+          {"info_gain_bits", p.info_gain_bits},
+          {"near_tie", p.near_tie},
+          {"exact_tie", p.exact_tie}};
+}
+
 json query_record(const Problem& problem, const Query& q) {
   json alt = path_json(problem, q.alternative);
   alt["weight"] = vector_json(q.alternative_weight.w);
-  return {{"type", "query"},
+  json stats = {{"lp_queries", q.stats.lp_queries}, {"path_searches", q.stats.path_searches},
+                {"vertices_expanded", q.stats.vertices_expanded}};
+  // the scoring policies' counters (logs of the other policies do not mention them)
+  if (q.stats.scored > 0 || q.stats.exact_ties > 0) {
+    stats["scored"] = q.stats.scored;
+    stats["near_ties"] = q.stats.near_ties;
+    stats["exact_ties"] = q.stats.exact_ties;
+  }
+  json record = {{"type", "query"},
           {"iteration", q.iteration},
           {"task", problem.task_name(q.task)},
           {"task_index", q.task},
@@ -58,18 +74,32 @@ json query_record(const Problem& problem, const Query& q) {
           {"time_saving_s", q.time_saving_s},
           {"best", path_json(problem, q.best)},
           {"alternative", alt},
-          {"stats", {{"lp_queries", q.stats.lp_queries}, {"path_searches", q.stats.path_searches},
-                     {"vertices_expanded", q.stats.vertices_expanded}}}};
+          {"stats", stats}};
+  if (q.prediction) record["prediction"] = prediction_json(*q.prediction);
+  return record;
 }
 
-json answer_record(const Problem& problem, const Query& q, Choice c, const AnswerOutcome& o) {
-  return {{"type", "answer"},
-          {"iteration", q.iteration},
-          {"task", problem.task_name(q.task)},
-          {"choice", to_string(c)},
-          {"accepted", o.accepted},
-          {"inconsistent", o.inconsistent},
-          {"halfspace", {{"a", vector_json(o.halfspace.a)}, {"b", o.halfspace.b}}}};
+json update_json(const PosteriorUpdate& u, const Posterior& posterior) {
+  return {{"ess", u.ess},
+          {"ess_min", u.ess_min},
+          {"stages", u.stages},
+          {"unique", u.unique},
+          {"steps", u.sampler.steps},
+          {"evaluations", u.sampler.evaluations},
+          {"stuck", u.sampler.stuck},
+          {"spread", posterior.spread()}};
+}
+
+json answer_record(const Problem& problem, const Query& q, Choice c, const AnswerOutcome& o, const Session& session) {
+  json record = {{"type", "answer"},
+                 {"iteration", q.iteration},
+                 {"task", problem.task_name(q.task)},
+                 {"choice", to_string(c)},
+                 {"accepted", o.accepted},
+                 {"inconsistent", o.inconsistent},
+                 {"halfspace", {{"a", vector_json(o.halfspace.a)}, {"b", o.halfspace.b}}}};
+  if (o.posterior && session.posterior()) record["posterior"] = update_json(*o.posterior, *session.posterior());
+  return record;
 }
 
 // The first top-level key in which two records differ, for messages.
@@ -180,10 +210,14 @@ json session_header(const Problem& problem, const SessionOptions& options, const
                  {"tasks", tasks},
                  {"user", user.describe()},
                  {"context", context}};
-  // a choice between tasks other than the paper's rule, by name (logs of the default do not mention it)
-  if (options.task_choice && options.task_choice->name() != MaxTimeSaving::kName) {
-    header["task_choice"] = options.task_choice->name();
-  }
+  // a choice between tasks other than the paper's rule, by name (logs of the default do not mention it;
+  // a scoring policy's own maxscore is named too)
+  const std::shared_ptr<const TaskChoice> choice = effective_task_choice(options);
+  if (choice && choice->name() != MaxTimeSaving::kName) header["task_choice"] = choice->name();
+  // the learner, unless it is the paper's feasible space, and the posterior policies' candidate count
+  // when not the default
+  if (options.learner.model != LearnerOptions().model) header["learner"] = learner_json(options.learner);
+  if (options.policy.candidates != PolicyOptions().candidates) header["candidates"] = options.policy.candidates;
   return header;
 }
 
@@ -212,6 +246,8 @@ SessionOptions options_from_header(const json& header) {
     if (!header["task_choice"].is_string()) throw InputError("session header: \"task_choice\" is not a string");
     o.task_choice = make_task_choice(header["task_choice"].get<std::string>());
   }
+  if (header.contains("learner")) o.learner = learner_from_json(header["learner"], "session header");
+  if (header.contains("candidates")) o.policy.candidates = integer("candidates");
   return o;
 }
 
@@ -272,14 +308,14 @@ SessionReport run_session(const Problem& problem, const SessionOptions& options,
                          to_string(choice) + "' where the log says '" + to_string(was) + "'");
       const AnswerOutcome outcome = session.answer(choice);
       if (outcome.inconsistent) inconsistent_iterations.push_back(q->iteration);
-      check(answer_record(problem, *q, choice, outcome), "answer");
+      check(answer_record(problem, *q, choice, outcome, session), "answer");
     } else {
       // ask
       if (run.on_query) run.on_query(*q);
       choice = user.choose(*q, problem);
       const AnswerOutcome outcome = session.answer(choice);
       if (outcome.inconsistent) inconsistent_iterations.push_back(q->iteration);
-      if (log) log->write(answer_record(problem, *q, choice, outcome));
+      if (log) log->write(answer_record(problem, *q, choice, outcome, session));
     }
   }
 
@@ -304,6 +340,20 @@ SessionReport run_session(const Problem& problem, const SessionOptions& options,
                        {"alpha_tasks", report.alpha_tasks},
                        {"tasks_asked", report.tasks_asked},
                        {"w_final", vector_json(report.w_final)}};
+  // the bayes learner's posterior as it ended
+  if (const Posterior* post = session.posterior()) {
+    const BayesFinal fin = session.bayes_final();
+    json p = {{"final_rule", to_string(options.learner.final_rule)},
+              {"mean", vector_json(post->mean())},
+              {"sd", vector_json(post->sd())},
+              {"spread", post->spread()},
+              {"answers", static_cast<int>(post->answers().size())}};
+    if (fin.best_sample >= 0) {
+      p["best_sample"] = vector_json(post->sample(fin.best_sample));
+      p["answers_kept"] = fin.answers_kept;
+    }
+    final_record["posterior"] = p;
+  }
   if (run.metrics) {
     report.initial = problem.metrics(session.initial_weights());
     report.final_spec = problem.metrics(report.w_final);

@@ -5,14 +5,21 @@
 //   session  the header: format, policy, k, i_max, iterations, sample, seed, constraints (id, rule,
 //            kind, lower, upper), tasks, user (kind, hidden weights, beta, seed) and the caller's
 //            context (world, rules file and text, lattice options); task_choice only when Algorithm 3
-//            chooses between tasks by another rule than the paper's (MaxTimeSaving)
+//            chooses between tasks by another rule than the paper's (MaxTimeSaving; a scoring policy's
+//            own maxscore is named); learner only for the bayes learner (learning/learner.h:
+//            learner_json); candidates only when not the default
 //   query    iteration, task, L' evaluated, time saving, and both paths (time_s, cost under w^0,
 //            phi per constraint, violated rules and constraints, edges, vertices, hash), the
-//            alternative's weight
-//   answer   iteration, task, choice (best | alternative), accepted, inconsistent, the half-space
+//            alternative's weight, the policy's stats (the scoring policies' scored, near_ties and
+//            exact_ties too); with the bayes learner the prediction (p_alternative, volume,
+//            info_gain_bits, near_tie, exact_tie)
+//   answer   iteration, task, choice (best | alternative), accepted, inconsistent, the half-space; with
+//            the bayes learner the posterior update (ess, ess_min, stages, unique, steps, evaluations,
+//            stuck, spread)
 //   final    iterations, converged, accepted, inconsistent answers (and their iterations), alpha_all,
 //            alpha_tasks, w_final, metrics of the initial and final specifications, and for simulated
-//            users an evaluation against the hidden weights
+//            users an evaluation against the hidden weights; with the bayes learner the posterior
+//            (final_rule, mean, sd, spread, answers, and for argmax best_sample and answers_kept)
 // Keys are sorted and numbers printed to round-trip, so the same session gives the same bytes. Nothing
 // time-of-day or machine dependent is logged.
 //
@@ -126,7 +133,7 @@ SessionOptions options_from_header(const nlohmann::json& header);
 struct SessionLog {
   std::string path;
   std::vector<nlohmann::json> records;  // complete records, the header first
-  SessionOptions options;               // policy, k, i_max, iterations, sample, seed, task choice
+  SessionOptions options;               // policy, k, i_max, iterations, sample, seed, task choice, learner
   nlohmann::json user;                  // the user's describe() record: kind, hidden weights, beta, seed
   std::vector<std::string> constraint_ids;
   std::vector<std::string> tasks;

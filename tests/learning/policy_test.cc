@@ -1,9 +1,13 @@
 // Tests of the policies (learning/policy.h): one battery run over every registered policy (OMPL's
-// StateSpaceTest), then the properties of each algorithm.
+// StateSpaceTest), then the properties of each algorithm. The battery gives every policy the posterior
+// of a bayes learner that saw the same answers (learning/posterior.h); the policies that need it
+// (volume, infogain) propose posterior samples as well as vertices of F, so for them "a vertex of F"
+// reads "a weight inside the bounds", and they are checked without a posterior too (an input error).
 #include "learning/policy.h"
 
 #include <catch2/catch.hpp>
 
+#include "learning/name_list.h"
 #include "learning/session.h"
 #include "learning/users.h"
 #include "tests/learning/enumerated_problem.h"
@@ -16,12 +20,14 @@ using aplnav::learning::testing::hidden_weight;
 
 namespace {
 
-// Options under which a policy searches F completely (vertexsearch: no pop limit; random: many draws).
+// Options under which a policy searches F completely (vertexsearch: no pop limit; random: many draws;
+// volume, infogain: minVertex without a pop limit and every posterior sample).
 PolicyOptions complete(const std::string& name, int k = 1) {
   PolicyOptions o;
   o.name = name;
   o.k = k;
   o.i_max = name == "random" ? 400 : 0;
+  o.candidates = 1000;
   return o;
 }
 
@@ -34,12 +40,28 @@ bool has_new_vertex_path(const EnumeratedProblem& p, int task, const FeasibleSpa
   return false;
 }
 
+// The bayes learner with a small sample set, for the battery.
+LearnerOptions small_bayes() {
+  LearnerOptions l;
+  l.model = LearnerModel::kBayes;
+  l.posterior.samples = 40;
+  return l;
+}
+
+// True if a vertex of F is what the policy must return (every policy but the posterior ones).
+bool proposes_vertices(const std::string& name) { return !policy_needs_posterior(name); }
+
+// True if w lies in the bounds of F (within its tolerance).
+bool in_box(const FeasibleSpace& f, const Eigen::VectorXd& w) { return FeasibleSpace(f.lower(), f.upper()).contains(w); }
+
 // A learner's state part way through a session: F with the rows of `answers` answers of a linear user,
-// and the tasks as the session has them.
+// the tasks as the session has them, and the posterior of a bayes learner with those answers (minvertex
+// asks the same queries with either learner).
 struct Midway {
   EnumeratedProblem problem;
   FeasibleSpace space;
   std::vector<TaskState> tasks;
+  Posterior posterior;
 };
 
 Midway midway(std::uint64_t seed, int answers) {
@@ -48,6 +70,7 @@ Midway midway(std::uint64_t seed, int answers) {
   o.iterations = answers;
   o.sample = 0;
   o.seed = seed;
+  o.learner = small_bayes();
   Session session(problem, o);
   LinearUser user(hidden_weight(problem, seed + 50));
   while (!session.done()) {
@@ -55,13 +78,15 @@ Midway midway(std::uint64_t seed, int answers) {
     if (!q) break;
     session.answer(user.choose(*q, problem));
   }
-  return Midway{problem, session.space(), session.tasks()};
+  return Midway{problem, session.space(), session.tasks(), *session.posterior()};
 }
 
-TaskView view_of(const TaskState& t) {
+TaskView view_of(const TaskState& t, const Posterior* posterior) {
   TaskView view;
   for (const PathInfo& s : t.shown) view.shown.push_back(&s);
   view.best = &t.best_weight;
+  view.best_path = &t.best;
+  view.posterior = posterior;
   return view;
 }
 
@@ -88,8 +113,30 @@ TEST_CASE("policy battery: every registered name makes its policy, and a wrong n
   PolicyOptions wrong;
   wrong.name = "greedy";
   CHECK_THROWS_AS(make_policy(wrong), aplnav::InputError);
-  CHECK_THROWS_WITH(make_policy(wrong), Catch::Contains("'greedy'") && Catch::Contains("minvertex, vertexsearch or random"));
-  CHECK_THROWS_WITH(checked_policy_name("MinVertex"), Catch::Contains("minvertex, vertexsearch or random"));
+  CHECK_THROWS_WITH(make_policy(wrong), Catch::Contains("'greedy'") && Catch::Contains(name_list(names)));
+  CHECK_THROWS_WITH(checked_policy_name("MinVertex"), Catch::Contains(name_list(names)));
+}
+
+TEST_CASE("policy battery: a policy that needs a posterior says so without one, the others run with or without") {
+  Midway m = midway(2, 1);
+  for (const std::string& name : policy_names()) {
+    INFO("policy " << name);
+    const auto policy = make_policy(complete(name));
+    CHECK(policy->needs_posterior() == policy_needs_posterior(name));
+    CHECK(policy->scores() == policy_scores(name));
+    const TaskState& task = m.tasks[0];
+    const PathFn path_of = [&](const Eigen::VectorXd& w) { return m.problem.optimal_path(0, w); };
+    LpCache cache;
+    if (policy->needs_posterior()) {
+      CHECK_THROWS_WITH(policy->propose(m.space, cache, view_of(task, nullptr), path_of, 1),
+                        Catch::Contains(name) && Catch::Contains("--learner bayes"));
+    } else {
+      const auto a = policy->propose(m.space, cache, view_of(task, nullptr), path_of, 1);
+      const auto b = policy->propose(m.space, cache, view_of(task, &m.posterior), path_of, 1);
+      REQUIRE(a.size() == b.size());
+      for (std::size_t i = 0; i < a.size(); ++i) CHECK(a[i].vertex.w == b[i].vertex.w);
+    }
+  }
 }
 
 TEST_CASE("policy battery: proposals are at most k vertices of F with new, distinct, optimal paths; searches are counted") {
@@ -110,24 +157,36 @@ TEST_CASE("policy battery: proposals are at most k vertices of F with new, disti
             };
             LpCache cache;
             PolicyStats stats;
-            const auto found = policy->propose(m.space, cache, view_of(task), path_of, seed, &stats);
+            const auto found = policy->propose(m.space, cache, view_of(task, &m.posterior), path_of, seed, &stats);
             CHECK(static_cast<int>(found.size()) <= k);
             for (std::size_t i = 0; i < found.size(); ++i) {
               const Candidate& c = found[i];
-              // a vertex of F
-              CHECK(m.space.contains(c.vertex.w));
-              CHECK(std::any_of(vertices.begin(), vertices.end(),
-                                [&](const Eigen::VectorXd& v) { return m.space.same_point(v, c.vertex.w); }));
+              if (proposes_vertices(name)) {
+                // a vertex of F
+                CHECK(m.space.contains(c.vertex.w));
+                CHECK(std::any_of(vertices.begin(), vertices.end(),
+                                  [&](const Eigen::VectorXd& v) { return m.space.same_point(v, c.vertex.w); }));
+              } else {
+                // a weight inside the bounds, scored, the best score first; never the best path's twin
+                CHECK(in_box(m.space, c.vertex.w));
+                REQUIRE(c.score);
+                if (i > 0) CHECK(*c.score <= *found[i - 1].score);
+                CHECK_FALSE(same_features(c.path, task.best));
+              }
+              CHECK(c.score.has_value() == policy->scores());
               // its optimal path, new for the task and for the call
               CHECK(same_path(c.path, m.problem.optimal_path(t, c.vertex.w)));
               for (const PathInfo& s : task.shown) CHECK_FALSE(same_path(s, c.path));
               for (std::size_t j = 0; j < i; ++j) CHECK_FALSE(same_path(found[j].path, c.path));
             }
-            // the stats count every path search, at least one per proposal
+            // the stats count every path search, at least one per proposal, and every scored pair
             CHECK(stats.path_searches == calls);
             CHECK(stats.path_searches >= static_cast<int>(found.size()));
-            // a complete search stops short of k only when no vertex has another new path
-            if (found.size() < static_cast<std::size_t>(k)) {
+            if (policy->scores()) CHECK(stats.scored >= static_cast<int>(found.size()));
+            if (!policy->scores()) CHECK(stats.scored == 0);
+            // a complete search stops short of k only when no vertex has another new path (the vertex
+            // policies; the posterior ones try minVertex's first proposal and a fixed number of samples)
+            if (proposes_vertices(name) && found.size() < static_cast<std::size_t>(k)) {
               std::vector<PathInfo> known = task.shown;
               for (const Candidate& c : found) known.push_back(c.path);
               CHECK_FALSE(has_new_vertex_path(m.problem, t, m.space, known));
@@ -146,7 +205,7 @@ TEST_CASE("policy battery: the same seed gives the same proposals, with or witho
     for (int t = 0; t < m.problem.num_tasks(); ++t) {
       INFO("policy " << name << ", task " << t);
       const PathFn path_of = [&](const Eigen::VectorXd& w) { return m.problem.optimal_path(t, w); };
-      const TaskView view = view_of(m.tasks[static_cast<std::size_t>(t)]);
+      const TaskView view = view_of(m.tasks[static_cast<std::size_t>(t)], &m.posterior);
       LpCache cache;
       PolicyStats first_stats, second_stats;
       const auto first = policy->propose(m.space, cache, view, path_of, 99, &first_stats);
@@ -174,12 +233,15 @@ TEST_CASE("policy battery: nothing is proposed when every vertex's path has been
       Midway m = midway(seed, 1);
       for (int t = 0; t < m.problem.num_tasks(); ++t) {
         INFO("policy " << name << ", seed " << seed << ", task " << t);
-        // the shown paths: the task's own and every vertex's optimal path
+        // the shown paths: the task's own, every vertex's optimal path and every posterior sample's
         std::vector<PathInfo> every = m.tasks[static_cast<std::size_t>(t)].shown;
         for (const Eigen::VectorXd& v : brute_force_vertices(m.space)) every.push_back(m.problem.optimal_path(t, v));
+        for (int i = 0; i < m.posterior.size(); ++i) every.push_back(m.problem.optimal_path(t, m.posterior.sample(i)));
         TaskView view;
         for (const PathInfo& p : every) view.shown.push_back(&p);
         view.best = &m.tasks[static_cast<std::size_t>(t)].best_weight;
+        view.best_path = &m.tasks[static_cast<std::size_t>(t)].best;
+        view.posterior = &m.posterior;
         const PathFn path_of = [&](const Eigen::VectorXd& w) { return m.problem.optimal_path(t, w); };
         LpCache cache;
         CHECK(make_policy(complete(name, 2))->propose(m.space, cache, view, path_of, seed).empty());
@@ -197,6 +259,7 @@ TEST_CASE("policy battery: every policy returns a weight with a new path while t
       opt.iterations = 40;
       opt.sample = 0;
       opt.seed = seed;
+      opt.learner = small_bayes();
       Session session(problem, opt);
       LinearUser user(hidden_weight(problem, seed + 100));
       const auto policy = make_policy(opt.policy);
@@ -209,10 +272,12 @@ TEST_CASE("policy battery: every policy returns a weight with a new path while t
         // the policy's proposal: non-empty exactly when a new path exists, and valid
         LpCache cache;
         const PathFn path_of = [&](const Eigen::VectorXd& w) { return problem.optimal_path(0, w); };
-        const auto found = policy->propose(f, cache, view_of(task), path_of, seed);
-        CHECK(found.empty() == !exists);
+        const auto found = policy->propose(f, cache, view_of(task, session.posterior()), path_of, seed);
+        // a posterior sample's path may be new when no vertex's is
+        if (proposes_vertices(name)) CHECK(found.empty() == !exists);
+        else if (exists) CHECK_FALSE(found.empty());
         for (const Candidate& c : found) {
-          CHECK(f.contains(c.vertex.w));
+          CHECK((proposes_vertices(name) ? f.contains(c.vertex.w) : in_box(f, c.vertex.w)));
           CHECK(same_path(c.path, problem.optimal_path(0, c.vertex.w)));
           for (const PathInfo& s : task.shown) CHECK_FALSE(same_path(s, c.path));
         }
@@ -229,14 +294,29 @@ TEST_CASE("policy battery: k weights come with k different paths") {
   EnumeratedProblem problem(4, 3, 5, 3, {{0, 11}});
   const PathInfo initial = problem.optimal_path(0, problem.initial_weights());
   const PathFn path_of = [&](const Eigen::VectorXd& w) { return problem.optimal_path(0, w); };
+  const Posterior prior(problem.lower(), problem.upper(), small_bayes().posterior, 5);
   for (const std::string& name : policy_names()) {
     INFO("policy " << name);
     FeasibleSpace f(problem.lower(), problem.upper());
     LpCache cache;
     const Vertex start = f.box_corner(problem.initial_weights());
-    TaskView view{{&initial}, &start};
+    TaskView view{{&initial}, &start, &initial, &prior};
     const auto found = make_policy(complete(name, 3))->propose(f, cache, view, path_of, 9);
-    REQUIRE(found.size() == 3);
+    if (proposes_vertices(name)) {
+      REQUIRE(found.size() == 3);
+    } else {
+      // as many as there are new paths among minVertex's first and the samples' (all tried here), up to k
+      std::vector<PathInfo> pool;
+      LpCache fresh;
+      for (const Candidate& c : min_vertex(f, fresh, 1, 0, {&initial}, path_of)) pool.push_back(c.path);
+      for (int i = 0; i < prior.size(); ++i) {
+        const PathInfo p = path_of(prior.sample(i));
+        if (!same_path(p, initial) && std::none_of(pool.begin(), pool.end(), [&](const PathInfo& q) { return same_path(p, q); }))
+          pool.push_back(p);
+      }
+      REQUIRE(pool.size() >= 2);
+      REQUIRE(found.size() == std::min<std::size_t>(3, pool.size()));
+    }
     for (std::size_t i = 0; i < found.size(); ++i) {
       CHECK_FALSE(same_path(found[i].path, initial));
       for (std::size_t j = 0; j < i; ++j) CHECK_FALSE(same_path(found[i].path, found[j].path));

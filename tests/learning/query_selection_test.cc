@@ -6,6 +6,7 @@
 #include "learning/random.h"
 #include "learning/session.h"
 #include "tests/learning/enumerated_problem.h"
+#include "worlds/errors.h"
 
 using namespace aplnav::learning;
 using aplnav::learning::testing::EnumeratedProblem;
@@ -31,6 +32,8 @@ const std::vector<std::pair<int, int>> kTasks{{0, 11}, {11, 0}, {3, 8}, {8, 3}, 
 
 TEST_CASE("query selection: exact Algorithm 3 asks the task whose alternative saves the most time") {
   for (const std::string& name : policy_names()) {
+    // the scoring policies choose by their score, tested below
+    if (policy_scores(name)) continue;
     EnumeratedProblem problem(4, 3, 6, 3, kTasks);
     FeasibleSpace f(problem.lower(), problem.upper());
     const auto states = initial_states(problem, f);
@@ -166,6 +169,14 @@ TaskAlternative alternative(int task, double saving) {
   return a;
 }
 
+// An alternative whose candidate carries `score`.
+TaskAlternative scored(int task, const Candidate& c) {
+  TaskAlternative a;
+  a.task = task;
+  a.candidate = &c;
+  return a;
+}
+
 }  // namespace
 
 TEST_CASE("task choice: the paper's rule takes the most time saved, ties to the first listed") {
@@ -181,9 +192,10 @@ TEST_CASE("task choice: the paper's rule takes the most time saved, ties to the 
 }
 
 TEST_CASE("task choice: registered by name; the default is the paper's rule") {
-  CHECK(task_choice_names() == std::vector<std::string>{"maxtimesaving"});
+  CHECK(task_choice_names() == std::vector<std::string>{"maxtimesaving", "maxscore"});
   CHECK(make_task_choice("maxtimesaving")->name() == "maxtimesaving");
-  CHECK_THROWS_WITH(make_task_choice("greedy"), Catch::Contains("'greedy'") && Catch::Contains("maxtimesaving"));
+  CHECK(make_task_choice("maxscore")->name() == "maxscore");
+  CHECK_THROWS_WITH(make_task_choice("greedy"), Catch::Contains("'greedy'") && Catch::Contains("maxtimesaving or maxscore"));
   // no choice given and the paper's rule given explicitly choose alike
   EnumeratedProblem problem(4, 3, 6, 3, kTasks);
   for (const int sample : {0, 3}) {
@@ -253,5 +265,60 @@ TEST_CASE("task choice: a choice that asks nothing widens L' and then finds noth
     CHECK_FALSE(select_query(problem, f, states, opt, rng, 42));
     // exact: asked once over all tasks; sampled: over L', then over the other tasks
     CHECK(nothing->calls == (sample == 0 ? 1 : 2));
+  }
+}
+
+TEST_CASE("task choice: maxscore takes the highest score, ties to the first listed, and needs scores") {
+  const MaxScore rule;
+  const Candidate low({}, {}, 0.1), high({}, {}, 0.7), same({}, {}, 0.7), none({}, {});
+  CHECK(rule.choose({scored(0, low)}) == std::optional<std::size_t>(0));
+  CHECK(rule.choose({scored(0, low), scored(2, high), scored(3, same)}) == std::optional<std::size_t>(1));
+  CHECK_THROWS_AS(rule.choose({scored(0, low), scored(1, none)}), aplnav::InternalError);
+}
+
+TEST_CASE("query selection: a scoring policy's query is the highest-scoring alternative of L', whatever the threads") {
+  EnumeratedProblem problem(4, 3, 6, 3, kTasks);
+  PosteriorOptions po;
+  po.samples = 60;
+  const Posterior posterior(problem.lower(), problem.upper(), po, 3);
+  for (const std::string& name : policy_names()) {
+    if (!policy_scores(name)) continue;
+    INFO("policy " << name);
+    std::vector<int> tasks;
+    for (const int jobs : {1, 3}) {
+      FeasibleSpace f(problem.lower(), problem.upper());
+      const auto states = initial_states(problem, f);
+      SelectionOptions opt;
+      opt.policy.name = name;
+      opt.sample = 0;
+      opt.jobs = jobs;
+      opt.posterior = &posterior;
+      std::mt19937_64 rng(1);
+      const auto choice = select_query(problem, f, states, opt, rng, 42);
+      REQUIRE(choice);
+      REQUIRE(choice->alternative.score);
+      tasks.push_back(choice->task);
+
+      // every task's own proposal, by hand: none scores higher, and the first of equals is asked
+      const auto policy = make_policy(opt.policy);
+      for (int t = 0; t < problem.num_tasks(); ++t) {
+        const TaskState& s = states[static_cast<std::size_t>(t)];
+        LpCache cache;
+        const TaskView view({&s.shown[0]}, &s.best_weight, &s.best, &posterior);
+        const PathFn path_of = [&](const Eigen::VectorXd& w) { return problem.optimal_path(t, w); };
+        const auto c = policy->propose(f, cache, view, path_of, derive_seed(42, static_cast<std::uint64_t>(t)));
+        if (c.empty()) continue;
+        CHECK(*c[0].score <= *choice->alternative.score);
+        if (t < choice->task) CHECK(*c[0].score < *choice->alternative.score);
+        if (t == choice->task) CHECK(same_path(c[0].path, choice->alternative.path));
+      }
+    }
+    CHECK(tasks[0] == tasks[1]);
+    // without a posterior the policy cannot run
+    FeasibleSpace f(problem.lower(), problem.upper());
+    SelectionOptions opt;
+    opt.policy.name = name;
+    std::mt19937_64 rng(1);
+    CHECK_THROWS_WITH(select_query(problem, f, initial_states(problem, f), opt, rng, 1), Catch::Contains("--learner bayes"));
   }
 }

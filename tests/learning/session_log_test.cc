@@ -10,6 +10,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "learning/name_list.h"
 #include "tests/learning/enumerated_problem.h"
 #include "planner/scenario.h"
 #include "worlds/errors.h"
@@ -133,6 +134,79 @@ TEST_CASE("session log: resuming a log cut after any record reproduces the sessi
   }
 }
 
+TEST_CASE("session log: a bayes session's log, cut after any record and resumed, is reproduced byte for byte") {
+  TempDir dir;
+  for (const std::string& policy : {std::string("vertexsearch"), std::string("minvertex")}) {
+    EnumeratedProblem problem(4, 3, 4, 3, {{0, 11}, {11, 0}, {3, 8}, {8, 3}, {1, 10}});
+    SessionOptions o = options(9);
+    o.policy.name = policy;
+    o.learner.model = LearnerModel::kBayes;
+    o.learner.posterior.samples = 50;
+    o.learner.posterior.beta = 0.8;
+    o.learner.final_rule = policy == "minvertex" ? FinalRule::kMean : FinalRule::kArgmax;
+    const fs::path full = dir.path / ("bayes_" + policy + ".jsonl");
+    {
+      auto user = make_user("noisy", problem, 8);
+      RunOptions run;
+      run.log_path = full.string();
+      run_session(problem, o, *user, kContext, run);
+    }
+    const std::string expected = read_all(full);
+    const auto ends = record_ends(expected);
+    REQUIRE(ends.size() >= 4);
+    // the header names the learner, the records carry the posterior
+    const auto records = read_log(full.string(), false);
+    CHECK(records.front()["learner"] == learner_json(o.learner));
+    CHECK(records[1].contains("prediction"));
+    CHECK(records[2]["posterior"].contains("ess"));
+    CHECK(records.back()["posterior"]["final_rule"] == to_string(o.learner.final_rule));
+    CHECK(records.back()["posterior"]["mean"].size() == static_cast<std::size_t>(problem.dim()));
+    for (std::size_t cut = 0; cut < ends.size(); ++cut) {
+      const fs::path part = dir.path / "part.jsonl";
+      write_all(part, expected.substr(0, ends[cut]));
+      auto user = make_user("noisy", problem, 8);
+      RunOptions run;
+      run.log_path = part.string();
+      run.resume = true;
+      INFO(policy << ", cut after record " << cut + 1);
+      // the options as the log's header gives them back
+      run_session(problem, options_from_header(read_log_header(part.string())), *user, kContext, run);
+      CHECK(read_all(part) == expected);
+    }
+  }
+}
+
+TEST_CASE("session log: the default learner's header has no learner and the same bytes as before it existed") {
+  EnumeratedProblem problem(4, 3, 2, 2, {{0, 11}});
+  LinearUser user(hidden_weight(problem, 1));
+  const auto header = session_header(problem, options(3), user, kContext);
+  CHECK_FALSE(header.contains("learner"));
+  CHECK_FALSE(header.contains("candidates"));
+  CHECK_FALSE(header.contains("task_choice"));
+  // the bayes learner and its settings read back; so does a candidate count that is not the default
+  SessionOptions o = options(3);
+  o.learner.model = LearnerModel::kBayes;
+  o.learner.posterior.prior = Prior::kUniform;
+  o.learner.posterior.samples = 77;
+  o.learner.posterior.moves = 4;
+  o.learner.final_rule = FinalRule::kMean;
+  o.policy.candidates = 5;
+  const auto bayes = session_header(problem, o, user, kContext);
+  CHECK(bayes["candidates"] == 5);
+  const SessionOptions back = options_from_header(bayes);
+  CHECK(back.learner.bayes());
+  CHECK(back.learner.posterior == o.learner.posterior);
+  CHECK(back.learner.final_rule == FinalRule::kMean);
+  CHECK(back.policy.candidates == 5);
+  CHECK(session_header(problem, back, user, kContext) == bayes);
+  auto broken = bayes;
+  broken["learner"].erase("samples");
+  CHECK_THROWS_WITH(options_from_header(broken), Catch::Contains("learner.samples"));
+  broken = bayes;
+  broken["learner"]["prior"] = "flat";
+  CHECK_THROWS_WITH(options_from_header(broken), Catch::Contains("learner.prior") && Catch::Contains("uniform"));
+}
+
 TEST_CASE("session log: a log of another session is refused with the line and the difference") {
   TempDir dir;
   EnumeratedProblem problem(4, 3, 2, 2, {{0, 11}, {11, 0}});
@@ -199,7 +273,7 @@ TEST_CASE("session log: the header gives back the session options") {
   CHECK(back.task_choice == nullptr);
   auto unknown = header;
   unknown["policy"] = "greedy";
-  CHECK_THROWS_WITH(options_from_header(unknown), Catch::Contains("'greedy'") && Catch::Contains("minvertex, vertexsearch or random"));
+  CHECK_THROWS_WITH(options_from_header(unknown), Catch::Contains("'greedy'") && Catch::Contains(name_list(policy_names())));
 }
 
 // ---- reading a session back: SessionLog, its scenario and its final weights, on the tiny world

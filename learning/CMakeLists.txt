@@ -12,6 +12,9 @@ aplnav_library(aplnav_learning
     policy_minvertex.cc
     policy_vertexsearch.cc
     policy_random.cc
+    policy_scored.cc
+    policy_volume.cc
+    policy_infogain.cc
     query_selection.cc
     session.cc
     users.cc

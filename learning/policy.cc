@@ -1,5 +1,6 @@
 // What every policy shares (see policy.h): the interface's checks, the LP memo and the "new path" test.
-// The policies themselves are in policy_minvertex.cc, policy_vertexsearch.cc and policy_random.cc.
+// The policies themselves are in policy_minvertex.cc, policy_vertexsearch.cc, policy_random.cc,
+// policy_volume.cc and policy_infogain.cc (with policy_scored.cc, what the last two share).
 #include "learning/policy.h"
 
 #include <algorithm>

@@ -1,13 +1,14 @@
 // Policies that propose new weights for one task (paper section 3.4): vertexSearch (Algorithm 1),
-// minVertex (Algorithm 2), and a random vertex of F as a baseline. Policies may need the Bayesian
-// learner's posterior (TaskView::posterior, Policy::needs_posterior) and may score their candidates
-// (Candidate::score, Policy::scores). A proposed weight is new when the
+// minVertex (Algorithm 2), a random vertex of F as a baseline, and two policies that need the Bayesian
+// learner's posterior (issue 12): volume removal (Sadigh et al. 2017) and information gain (Biyik et al.
+// 2019), which score their candidates (see scored_candidates below). A proposed weight is new when the
 // task's optimal path for it differs from every path already shown for the task ("w not in W" of
 // Algorithms 1 and 2 read as in NOTES-paper.md: equivalence is decided on paths), and from the other
 // weights proposed in the same call.
 //
 // A policy is a small interface registered by name (STYLE.md, extension points): each one lives in
-// its own file (learning/policy_minvertex.cc, policy_vertexsearch.cc, policy_random.cc) and is listed
+// its own file (learning/policy_minvertex.cc, policy_vertexsearch.cc, policy_random.cc, policy_volume.cc,
+// policy_infogain.cc) and is listed
 // in the table of learning/policy_registry.cc, which make_policy() reads. Adding a policy: one file
 // that implements Policy and defines its factory, one line in that table, one line in
 // learning/CMakeLists.txt; the battery of tests/learning/policy_test.cc then runs over it.
@@ -34,8 +35,8 @@ struct PolicyOptions {
   std::string name = "minvertex";  // a registered policy (policy_names()); session logs record it
   int k = 1;                       // weights to return (Algorithm 3 asks for 1)
   int i_max = 50;  // vertexSearch: vertices popped from the open list (<= 0: until it is empty);
-                   // random: vertices drawn (<= 0: 50)
-  int candidates = 16;  // posterior policies: posterior samples whose optimal paths are tried per task;
+                   // random: vertices drawn (<= 0: 50); volume, infogain: minVertex's (scored_candidates)
+  int candidates = 16;  // volume, infogain: posterior samples whose optimal paths are tried per task;
                         // session logs record it when it is not 16
 };
 
@@ -134,7 +135,8 @@ class Policy {
 // The policy registered as options.name, with options.k and options.i_max.
 // @throws InputError listing the registered names if options.name is none of them.
 std::unique_ptr<Policy> make_policy(const PolicyOptions& options);
-// The registered policy names, in the registry's order ("minvertex", "vertexsearch", "random").
+// The registered policy names, in the registry's order ("minvertex", "vertexsearch", "random", "volume",
+// "infogain").
 std::vector<std::string> policy_names();
 // Policy::needs_posterior() and Policy::scores() of the policy registered as `name`.
 // @throws InputError listing the registered names if there is none.
@@ -170,5 +172,17 @@ std::vector<Candidate> random_vertices(FeasibleSpace& space, int k, int i_max, s
                                        const std::vector<const PathInfo*>& shown, const PathFn& path_of,
                                        PolicyStats* stats = nullptr);
 
+// The candidates of the posterior policies (volume, infogain), in this order: minVertex's proposal from
+// F (min_vertex with k = 1 and i_max, so that a new vertex path is found whenever minvertex finds one),
+// then the task's optimal paths for `samples` of the posterior's samples, evenly spaced (samples i * M / n,
+// i = 0..n-1; n = min(samples, M)). Each new path is paired with the current best path and scored by
+// `score` of what the posterior predicts of that query (Posterior::predict); a path with the best path's
+// features and time (an exact tie, which no answer can tell apart) is dropped and counted. Returns the
+// k highest scores, the earlier candidate first among equals. (learning/policy_scored.cc)
+// @pre task.posterior and task.best_path are set.
+std::vector<Candidate> scored_candidates(FeasibleSpace& space, LpCache& cache, const TaskView& task,
+                                         const PathFn& path_of, int k, int i_max, int samples,
+                                         const std::function<double(const QueryPrediction&)>& score,
+                                         PolicyStats* stats = nullptr);
 
 }  // namespace aplnav::learning

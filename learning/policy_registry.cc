@@ -13,6 +13,8 @@ namespace aplnav::learning {
 std::unique_ptr<Policy> make_minvertex_policy(const PolicyOptions& options);     // policy_minvertex.cc
 std::unique_ptr<Policy> make_vertexsearch_policy(const PolicyOptions& options);  // policy_vertexsearch.cc
 std::unique_ptr<Policy> make_random_policy(const PolicyOptions& options);        // policy_random.cc
+std::unique_ptr<Policy> make_volume_policy(const PolicyOptions& options);        // policy_volume.cc
+std::unique_ptr<Policy> make_infogain_policy(const PolicyOptions& options);      // policy_infogain.cc
 
 namespace {
 
@@ -26,6 +28,8 @@ constexpr PolicyEntry kPolicies[] = {
     {"minvertex", &make_minvertex_policy},
     {"vertexsearch", &make_vertexsearch_policy},
     {"random", &make_random_policy},
+    {"volume", &make_volume_policy},
+    {"infogain", &make_infogain_policy},
 };
 
 const PolicyEntry* find_policy(const std::string& name) {

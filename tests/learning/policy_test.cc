@@ -115,6 +115,8 @@ TEST_CASE("policy battery: every registered name makes its policy, and a wrong n
   CHECK_THROWS_AS(make_policy(wrong), aplnav::InputError);
   CHECK_THROWS_WITH(make_policy(wrong), Catch::Contains("'greedy'") && Catch::Contains(name_list(names)));
   CHECK_THROWS_WITH(checked_policy_name("MinVertex"), Catch::Contains(name_list(names)));
+  CHECK(std::find(names.begin(), names.end(), "volume") != names.end());
+  CHECK(std::find(names.begin(), names.end(), "infogain") != names.end());
 }
 
 TEST_CASE("policy battery: a policy that needs a posterior says so without one, the others run with or without") {

@@ -136,7 +136,7 @@ TEST_CASE("session log: resuming a log cut after any record reproduces the sessi
 
 TEST_CASE("session log: a bayes session's log, cut after any record and resumed, is reproduced byte for byte") {
   TempDir dir;
-  for (const std::string& policy : {std::string("vertexsearch"), std::string("minvertex")}) {
+  for (const std::string& policy : {std::string("infogain"), std::string("minvertex")}) {
     EnumeratedProblem problem(4, 3, 4, 3, {{0, 11}, {11, 0}, {3, 8}, {8, 3}, {1, 10}});
     SessionOptions o = options(9);
     o.policy.name = policy;
@@ -190,14 +190,18 @@ TEST_CASE("session log: the default learner's header has no learner and the same
   o.learner.posterior.samples = 77;
   o.learner.posterior.moves = 4;
   o.learner.final_rule = FinalRule::kMean;
+  o.policy.name = "volume";
   o.policy.candidates = 5;
   const auto bayes = session_header(problem, o, user, kContext);
+  CHECK(bayes["task_choice"] == "maxscore");
   CHECK(bayes["candidates"] == 5);
   const SessionOptions back = options_from_header(bayes);
   CHECK(back.learner.bayes());
   CHECK(back.learner.posterior == o.learner.posterior);
   CHECK(back.learner.final_rule == FinalRule::kMean);
   CHECK(back.policy.candidates == 5);
+  REQUIRE(back.task_choice);
+  CHECK(back.task_choice->name() == "maxscore");
   CHECK(session_header(problem, back, user, kContext) == bayes);
   auto broken = bayes;
   broken["learner"].erase("samples");

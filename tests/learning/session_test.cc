@@ -219,6 +219,8 @@ TEST_CASE("session: options that do not fit together are input errors that say w
   CHECK_THROWS_WITH(Session(problem, o), Catch::Contains("beta"));
   // the scoring policies choose between tasks by their score unless told otherwise
   CHECK(effective_task_choice(options_for("minvertex", 1, 5, 0)) == nullptr);
+  REQUIRE(effective_task_choice(options_for("volume", 1, 5, 0)));
+  CHECK(effective_task_choice(options_for("volume", 1, 5, 0))->name() == "maxscore");
 }
 
 TEST_CASE("session: with bayes the vertex policies ask the same queries and keep the same F as with feasible") {
@@ -263,7 +265,7 @@ TEST_CASE("session: with bayes a noisy answer never empties anything, and both f
       EnumeratedProblem problem(4, 3, seed, 3, {{0, 11}, {11, 0}, {3, 8}, {8, 3}, {1, 10}, {10, 1}});
       // a very noisy user contradicts itself
       BoltzmannUser user(hidden_weight(problem, seed), 0.01, seed);
-      SessionOptions o = options_for("minvertex", seed, 20, 2);
+      SessionOptions o = options_for(seed % 2 ? "infogain" : "minvertex", seed, 20, 2);
       o.learner = bayes(1.0, 80);
       o.learner.final_rule = rule;
       Session session(problem, o);
@@ -330,7 +332,7 @@ TEST_CASE("session: the bayes posterior concentrates on weights equivalent to w*
     }
     return static_cast<double>(same) / post.size();
   };
-  for (const std::string& policy : std::vector<std::string>{"minvertex"}) {
+  for (const std::string& policy : std::vector<std::string>{"minvertex", "infogain", "volume"}) {
     double before = 0.0, after = 0.0;
     for (std::uint64_t seed = 1; seed <= 4; ++seed) {
       EnumeratedProblem problem(4, 3, seed, 3, {{0, 11}, {11, 0}, {3, 8}, {8, 3}, {1, 10}, {10, 1}});
@@ -347,7 +349,7 @@ TEST_CASE("session: the bayes posterior concentrates on weights equivalent to w*
       CHECK(session.remaining_size() < spread0);
     }
     INFO("policy " << policy << ": share of samples equivalent to w*, before " << before << ", after " << after);
-    // measured: from 0.11 to 0.56 (minvertex)
+    // measured: from 0.11 to 0.56 (minvertex), 0.60 (infogain), 0.58 (volume)
     CHECK(after > 0.4);
     CHECK(after > 3.0 * before);
   }

@@ -2,6 +2,8 @@
 // facility with its large rule set, exact over all 72 tasks (target: median <= 100 ms) and over L' = 5
 // (<= 25 ms), after 0 and after 10 answers of a simulated user; and the default synthetic study
 // (31 participants x 20 iterations, all metrics, --jobs 2: <= 120 s and 1 GB).
+// Issue 12, item 9: the posterior policies' query selection over L' = 5 (volume, infogain; <= 100 ms)
+// and one Bayesian update after an answer (<= 50 ms), with the bayes learner's default settings.
 #include <sys/resource.h>
 
 #include <filesystem>
@@ -88,6 +90,110 @@ BENCHMARK(BM_SelectQuery)
     ->Args({0, 10})
     ->Args({5, 0})
     ->Args({5, 10})
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(7)
+    ->ReportAggregatesOnly(true)
+    ->UseRealTime();
+
+// A bayes session with `policy` after `answers` answers of a linear user with drawn hidden weights.
+std::unique_ptr<Session> bayes_session(const PlannerProblem& problem, const std::string& policy, int answers, int jobs) {
+  SessionOptions o;
+  o.policy.name = policy;
+  o.learner.model = LearnerModel::kBayes;
+  o.sample = 5;
+  o.seed = 7;
+  o.jobs = jobs;
+  o.iterations = 1000;
+  auto session = std::make_unique<Session>(problem, o);
+  LinearUser user(draw_hidden_weights(problem.constraints(), 1.0, 99));
+  for (int i = 0; i < answers && !session->done(); ++i) {
+    const auto q = session->next_query();
+    if (!q) break;
+    session->answer(user.choose(*q, problem));
+  }
+  return session;
+}
+
+// One query selection over L' = 5 by a posterior policy; range(0): answers given before, range(1): the
+// posterior samples tried per task (PolicyOptions::candidates, default 16).
+void BM_SelectQueryPosterior(benchmark::State& state, const std::string& policy) {
+  const Facility& f = facility();
+  const PlannerProblem problem(f.scenario, f.baseline);
+  const auto session = bayes_session(problem, policy, static_cast<int>(state.range(0)), 2);
+  FeasibleSpace space = session->space();
+  SelectionOptions sel;
+  sel.policy.name = policy;
+  sel.policy.candidates = static_cast<int>(state.range(1));
+  sel.sample = 5;
+  sel.jobs = 2;
+  sel.posterior = session->posterior();
+  std::mt19937_64 rng(1);
+  std::uint64_t round = 0;
+  PolicyStats stats;
+  for (auto _ : state) {
+    // no path of an earlier round may help this one
+    PlannerProblem::forget_thread_cache();
+    const auto c = select_query(problem, space, session->tasks(), sel, rng, ++round);
+    benchmark::DoNotOptimize(c);
+    if (c) stats = c->stats;
+  }
+  state.counters["constraints"] = problem.dim();
+  state.counters["samples"] = session->posterior()->size();
+  state.counters["path_searches"] = stats.path_searches;
+  state.counters["scored"] = stats.scored;
+  state.counters["near_ties"] = stats.near_ties;
+}
+BENCHMARK_CAPTURE(BM_SelectQueryPosterior, volume, std::string("volume"))
+    ->ArgNames({"answers", "candidates"})
+    ->Args({0, 16})
+    ->Args({10, 16})
+    ->Args({10, 8})
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(7)
+    ->ReportAggregatesOnly(true)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_SelectQueryPosterior, infogain, std::string("infogain"))
+    ->ArgNames({"answers", "candidates"})
+    ->Args({0, 16})
+    ->Args({10, 16})
+    ->Args({10, 8})
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(7)
+    ->ReportAggregatesOnly(true)
+    ->UseRealTime();
+
+// One Bayesian update: the posterior after range(0) answers takes in the next answer's half-space, on
+// range(1) threads.
+void BM_PosteriorUpdate(benchmark::State& state) {
+  const Facility& f = facility();
+  const PlannerProblem problem(f.scenario, f.baseline);
+  const int jobs = static_cast<int>(state.range(1));
+  const auto session = bayes_session(problem, "infogain", static_cast<int>(state.range(0)), jobs);
+  // the next answer, as the linear user gives it
+  const auto q = session->next_query();
+  LinearUser user(draw_hidden_weights(problem.constraints(), 1.0, 99));
+  const bool take = user.choose(*q, problem) == Choice::kAlternative;
+  HalfSpace h;
+  h.a = phi_vector(take ? q->alternative : q->best) - phi_vector(take ? q->best : q->alternative);
+  h.b = (take ? q->best : q->alternative).time_s - (take ? q->alternative : q->best).time_s;
+  PosteriorUpdate u;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Posterior post = *session->posterior();
+    state.ResumeTiming();
+    u = post.add(h, jobs);
+    benchmark::DoNotOptimize(u);
+  }
+  state.counters["samples"] = session->posterior()->size();
+  state.counters["ess"] = u.ess;
+  state.counters["stages"] = u.stages;
+  state.counters["evaluations"] = static_cast<double>(u.sampler.evaluations);
+}
+BENCHMARK(BM_PosteriorUpdate)
+    ->ArgNames({"answers", "jobs"})
+    ->Args({0, 1})
+    ->Args({10, 1})
+    ->Args({10, 2})
     ->Unit(benchmark::kMillisecond)
     ->Repetitions(7)
     ->ReportAggregatesOnly(true)

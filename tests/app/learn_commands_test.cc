@@ -191,7 +191,7 @@ TEST_CASE("learn command: bad flags are errors that say what would be right") {
   CHECK_THAT(r.out, Catch::Contains("sim, noisy or terminal"));
   r = aplnav("learn " + kTiny + " --user sim --policy greedy " + log);
   CHECK(r.code == 2);
-  CHECK_THAT(r.out, Catch::Contains("minvertex, vertexsearch or random"));
+  CHECK_THAT(r.out, Catch::Contains("'greedy'") && Catch::Contains("minvertex, vertexsearch, random"));
   r = aplnav("learn " + kTiny + " --user sim --jobs 0 " + log);
   CHECK(r.code == 2);
   CHECK_THAT(r.out, Catch::Contains("at least 1 thread"));
@@ -207,6 +207,54 @@ TEST_CASE("learn command: bad flags are errors that say what would be right") {
   r = aplnav("learn --resume '" + (dir.path / "none.jsonl").string() + "'");
   CHECK(r.code == 2);
   CHECK_THAT(r.out, Catch::Contains("cannot be read"));
+}
+
+TEST_CASE("learn command: the bayes learner with a posterior policy runs, names itself and resumes from its log") {
+  TempDir dir;
+  const fs::path log = dir.path / "b.jsonl";
+  const Run full = aplnav("learn " + kTiny + " --user noisy --beta 0.5 --iterations 4 --sample 2 --seed 3 --no-global "
+                          "--policy infogain --learner bayes --learner-beta 0.5 --learner-samples 40 --learner-final mean "
+                          "--log '" + log.string() + "'");
+  INFO(full.out);
+  REQUIRE(full.code == 0);
+  CHECK_THAT(full.out, Catch::Contains("learner bayes (beta 0.5") && Catch::Contains("posterior: spread"));
+  const std::string expected = read_all(log);
+  CHECK_THAT(expected, Catch::Contains("\"learner\":{") && Catch::Contains("\"final\":\"mean\""));
+  // cut after the header and the first query and answer, resumed with every setting from the log
+  std::size_t third = 0;
+  for (int i = 0; i < 3; ++i) third = expected.find('\n', third) + 1;
+  std::ofstream(log, std::ios::trunc | std::ios::binary) << expected.substr(0, third);
+  const Run resumed = aplnav("learn --resume '" + log.string() + "'");
+  INFO(resumed.out);
+  CHECK(resumed.code == 0);
+  CHECK(read_all(log) == expected);
+  // the learner is the log's
+  const Run again = aplnav("learn --resume '" + log.string() + "' --learner feasible");
+  CHECK(again.code == 2);
+  CHECK_THAT(again.out, Catch::Contains("drop --learner"));
+}
+
+TEST_CASE("learn command: learner flags that do not fit are errors that say what to change") {
+  TempDir dir;
+  const std::string log = "--log '" + (dir.path / "x.jsonl").string() + "'";
+  Run r = aplnav("learn " + kTiny + " --user sim --policy volume " + log);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Catch::Contains("policy volume needs a posterior") && Catch::Contains("--learner bayes"));
+  r = aplnav("learn " + kTiny + " --user sim --learner-beta 2 " + log);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Catch::Contains("add --learner bayes"));
+  r = aplnav("learn " + kTiny + " --user sim --learner tabular " + log);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Catch::Contains("--learner tabular") && Catch::Contains("feasible") && Catch::Contains("bayes"));
+  r = aplnav("learn " + kTiny + " --user sim --learner bayes --learner-final median " + log);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Catch::Contains("--learner-final median") && Catch::Contains("argmax"));
+  r = aplnav("learn " + kTiny + " --user sim --learner bayes --learner-beta -1 " + log);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Catch::Contains("--learner-beta"));
+  r = aplnav("study " + kTiny + " --participants 1 --policy infogain --out '" + (dir.path / "s").string() + "'");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Catch::Contains("--learner bayes"));
 }
 
 TEST_CASE("study command: prints the results table and writes the CSV") {

@@ -204,8 +204,11 @@ PosteriorUpdate Posterior::add(const HalfSpace& h, int jobs) {
   PosteriorUpdate out;
   out.ess = out.ess_min = m;
   out.unique = m;
-  // a factor that no sampled weight changes tells nothing
-  if (term.dims.empty()) return out;
+  // a factor that no sampled weight changes tells nothing (it only shifts every log-likelihood alike)
+  if (term.dims.empty()) {
+    loglik_.array() += log_sigmoid(options_.beta * term.b);
+    return out;
+  }
 
   // the weights the answers couple (positions in z), and each term over them
   std::vector<int> coupled;

@@ -317,6 +317,18 @@ TEST_CASE("posterior: predictions are the samples' mean answer probability, volu
   CHECK(clear.volume < 1e-12);
 }
 
+TEST_CASE("posterior: an answer on fixed weights only moves no sample and shifts every log-likelihood alike") {
+  PosteriorOptions o;
+  o.samples = 30;
+  Posterior post(vec({0.0, 2.0}), vec({10.0, 2.0}), o, 3);
+  post.add(HalfSpace{vec({1.0, 0.0}), 4.0});
+  const Eigen::MatrixXd before = post.samples();
+  const PosteriorUpdate u = post.add(HalfSpace{vec({0.0, 1.0}), 1.0});  // 2 <= 1 on the fixed weight: always "wrong"
+  CHECK(u.stages == 0);
+  CHECK(post.samples() == before);
+  for (int i = 0; i < post.size(); ++i) CHECK(post.log_likelihoods()[i] == Approx(post.log_likelihood(post.sample(i))));
+}
+
 TEST_CASE("posterior: huge cost gaps keep the log-likelihood finite") {
   CHECK(log_sigmoid(800.0) == 0.0);
   CHECK(log_sigmoid(-800.0) == -800.0);

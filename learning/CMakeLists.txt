@@ -4,12 +4,17 @@ find_package(Threads REQUIRED)
 aplnav_library(aplnav_learning
   SOURCES
     feasible_space.cc
+    posterior.cc
+    learner.cc
     problem.cc
     policy.cc
     policy_registry.cc
     policy_minvertex.cc
     policy_vertexsearch.cc
     policy_random.cc
+    policy_scored.cc
+    policy_volume.cc
+    policy_infogain.cc
     query_selection.cc
     session.cc
     users.cc

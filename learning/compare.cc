@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "learning/feasible_space.h"
+#include "learning/learner.h"
 #include "learning/name_list.h"
 #include "learning/policy.h"
 #include "learning/random.h"
@@ -27,12 +28,6 @@ namespace aplnav::learning {
 namespace fs = std::filesystem;
 
 namespace {
-
-// The learner models a comparison accepts (the session's learner option).
-const std::vector<std::string>& learner_names() {
-  static const std::vector<std::string> names = {"feasible"};
-  return names;
-}
 
 // File-name form of an arm: "minvertex-feasible-sim".
 std::string arm_file(const Arm& a) { return a.policy + "-" + a.learner + "-" + a.user; }
@@ -168,21 +163,23 @@ std::vector<Arm> compare_arms(const CompareOptions& o) {
     throw InputError("compare: give at least one policy, one learner and one user (--policies, --learners, --users)");
   }
   for (const std::string& p : o.policies) checked_policy_name(p);
-  for (const std::string& l : o.learners) {
-    if (std::find(learner_names().begin(), learner_names().end(), l) == learner_names().end()) {
-      throw InputError("compare: unknown learner '" + l + "'; use " + name_list(learner_names()));
-    }
-  }
+  for (const std::string& l : o.learners) parse_learner_model(l, "--learners");
   for (const std::string& u : o.users) {
     if (!is_simulated_user(u)) {
       throw InputError("compare: unknown user '" + u + "'; use " + name_list(simulated_user_names()));
     }
   }
+  // a policy that needs a posterior only with a learner that keeps one
   std::vector<Arm> arms;
   for (const std::string& p : o.policies) {
     for (const std::string& l : o.learners) {
+      if (policy_needs_posterior(p) && parse_learner_model(l, "--learners") != LearnerModel::kBayes) continue;
       for (const std::string& u : o.users) arms.push_back({p, l, u});
     }
+  }
+  if (arms.empty()) {
+    throw InputError("compare: no arm of the grid can run: the policies given need a posterior, which only "
+                     "--learners bayes keeps");
   }
   return arms;
 }
@@ -245,6 +242,7 @@ CompareResult run_compare(const CompareOptions& opt, const std::function<void(co
         s.index = participant;
         s.session = opt.session;
         s.session.policy.name = a.policy;
+        s.session.learner.model = parse_learner_model(a.learner, "--learners");
         if (s.session.diagnostics < 1) s.session.diagnostics = 8;
         s.user = a.user;
         s.beta = opt.beta;

@@ -2,9 +2,11 @@
 #include "learning/diagnostics.h"
 
 #include <cmath>
+#include <algorithm>
 #include <random>
 #include <set>
 
+#include "learning/posterior.h"
 #include "worlds/errors.h"
 
 namespace aplnav::learning {
@@ -48,6 +50,18 @@ double normalised_width(const FeasibleSpace& space) {
   return (c.dot(hi->w) - c.dot(lo->w)) / static_cast<double>(f.dim());
 }
 
+double distinct_optimal_paths(const std::vector<planner::Weights>& weights, const Problem& problem,
+                              const std::vector<int>& tasks) {
+  if (tasks.empty() || weights.empty()) return 0.0;
+  double sum = 0.0;
+  for (const int t : tasks) {
+    std::set<std::vector<int>> paths;
+    for (const planner::Weights& w : weights) paths.insert(problem.optimal_path(t, w).edges);
+    sum += static_cast<double>(paths.size());
+  }
+  return sum / static_cast<double>(tasks.size());
+}
+
 double distinct_optimal_paths(const FeasibleSpace& space, const Problem& problem, const std::vector<int>& tasks,
                               int samples, std::uint64_t seed) {
   if (tasks.empty() || samples < 1) return 0.0;
@@ -63,14 +77,7 @@ double distinct_optimal_paths(const FeasibleSpace& space, const Problem& problem
     if (const auto v = f.minimize(normalised(f, z))) weights.push_back(v->w);
   }
   APLNAV_DEMAND_MSG(!weights.empty(), "the feasible space of a session is never empty");
-  // distinct optimal paths per task, averaged
-  double sum = 0.0;
-  for (const int t : tasks) {
-    std::set<std::vector<int>> paths;
-    for (const planner::Weights& w : weights) paths.insert(problem.optimal_path(t, w).edges);
-    sum += static_cast<double>(paths.size());
-  }
-  return sum / static_cast<double>(tasks.size());
+  return distinct_optimal_paths(weights, problem, tasks);
 }
 
 DiagnosticsProbe::DiagnosticsProbe(const Problem& problem, RegretFn regret, int samples, int jobs)
@@ -84,14 +91,22 @@ Diagnostics DiagnosticsProbe::measure(Session& session, const std::vector<int>& 
   d.alpha_all = session.alpha_all();
 
   // the specification if the session stopped now, and its paths
-  const planner::Weights w_t = session.final_weights();
+  const planner::Weights w_t = session.current_weights();
   const std::vector<PathInfo> paths = all_optimal_paths(problem_, w_t, jobs_);
   d.time_ratio_task = base_mean_time_s_ > 0 ? mean_time(paths) / base_mean_time_s_ : 0.0;
   if (regret_) d.regret = regret_(paths);
 
-  // what is still open
-  d.width = normalised_width(session.space());
-  d.distinct_paths = distinct_optimal_paths(session.space(), problem_, evaluated, samples_, seed);
+  // what is still open: F's width, or the posterior's spread; the distinct paths of a sample of F's
+  // vertices, or of evenly spaced posterior samples
+  d.width = session.remaining_size();
+  if (const Posterior* post = session.posterior()) {
+    std::vector<planner::Weights> weights;
+    const int n = std::min(samples_, post->size());
+    for (int i = 0; i < n; ++i) weights.push_back(post->samples().row(i * post->size() / n).transpose());
+    d.distinct_paths = distinct_optimal_paths(weights, problem_, evaluated);
+  } else {
+    d.distinct_paths = distinct_optimal_paths(session.space(), problem_, evaluated, samples_, seed);
+  }
   return d;
 }
 

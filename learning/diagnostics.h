@@ -8,11 +8,14 @@
 //  - time_ratio_task: the mean duration of the optimal paths for w_t over the tasks, divided by the same
 //    for w = 0: the task time ratio itself (section 3.6), which is cheap with cached start trees;
 //  - alpha_all: the share of the answers so far that chose the alternative;
-//  - width: how much of the box is still possible: the width of F along the normalised sum direction,
-//    (max - min of sum_k (w_k - l_k) / (u_k - l_k)) / d over F, two LPs (1 for the box, 0 for a point);
-//  - distinct_paths: over a sample of weights in F (vertices minimising seeded random objectives in
-//    normalised coordinates), the number of distinct optimal paths of the tasks just evaluated, averaged
-//    over those tasks (1: the sample agrees on every task; more: the answers still leave paths open).
+//  - width: how much of the box is still possible (Session::remaining_size): for the feasible learner
+//    the width of F along the normalised sum direction, (max - min of sum_k (w_k - l_k) / (u_k - l_k)) / d
+//    over F, two LPs (1 for the box, 0 for a point); for the bayes learner the posterior samples' spread
+//    relative to the prior's (1 before any answer); the two are not on one scale;
+//  - distinct_paths: over a sample of weights (feasible: vertices of F minimising seeded random
+//    objectives in normalised coordinates; bayes: evenly spaced posterior samples), the number of
+//    distinct optimal paths of the tasks just evaluated, averaged over those tasks (1: the sample agrees
+//    on every task; more: the answers still leave paths open).
 #pragma once
 
 #include <cstdint>
@@ -44,7 +47,10 @@ nlohmann::json diagnostics_json(const Diagnostics& d);
 // The normalised width of F along the sum direction (see above).
 double normalised_width(const FeasibleSpace& space);
 
-// The mean number of distinct optimal paths of `tasks` over `samples` weights of F drawn from `seed`.
+// The mean number of distinct optimal paths of `tasks` over the given weights.
+double distinct_optimal_paths(const std::vector<planner::Weights>& weights, const Problem& problem,
+                              const std::vector<int>& tasks);
+// The same over `samples` vertices of F minimising random objectives drawn from `seed`.
 double distinct_optimal_paths(const FeasibleSpace& space, const Problem& problem, const std::vector<int>& tasks,
                               int samples, std::uint64_t seed);
 

@@ -12,6 +12,7 @@ aplnav_library(aplnav_app
     teleop_window.cc
     learn_commands.cc
     serve_commands.cc
+    compare_commands.cc
   DEPS aplnav_worlds aplnav_planner aplnav_sim aplnav_render aplnav_learning aplnav_study CLI11::CLI11
        nlohmann_json::nlohmann_json PkgConfig::GLFW)
 

@@ -166,10 +166,13 @@ SceneDir::~SceneDir() {
   if (remove_) fs::remove_all(path_, ec);
 }
 
-void add_session_flags(CLI::App* cmd, SessionFlags& f, const char* iterations_help, const char* seed_help) {
-  cmd->add_option("--policy", f.policy, "Query policy: " + learning::name_list(learning::policy_names()) +
-                                            " (minvertex: Algorithm 2, vertexsearch: Algorithm 1)")
-      ->capture_default_str();
+void add_session_flags(CLI::App* cmd, SessionFlags& f, const char* iterations_help, const char* seed_help,
+                       bool one_method) {
+  if (one_method) {
+    cmd->add_option("--policy", f.policy, "Query policy: " + learning::name_list(learning::policy_names()) +
+                                              " (minvertex: Algorithm 2, vertexsearch: Algorithm 1)")
+        ->capture_default_str();
+  }
   cmd->add_option("--iterations", f.iterations, iterations_help)->capture_default_str();
   cmd->add_option("--sample", f.sample, "Tasks in L' of Algorithm 3, or 'all' for the exact selection")
       ->capture_default_str();
@@ -180,10 +183,12 @@ void add_session_flags(CLI::App* cmd, SessionFlags& f, const char* iterations_he
   cmd->add_option("--candidates", f.candidates,
                   "volume, infogain: posterior samples whose optimal paths are candidate alternatives per task")
       ->capture_default_str();
-  cmd->add_option("--learner", f.learner,
-                  "Learner model: feasible (the paper's hard polytope F) or bayes (a posterior over the weights "
-                  "under a Boltzmann likelihood, kept alongside F; needed by volume and infogain)")
-      ->capture_default_str();
+  if (one_method) {
+    cmd->add_option("--learner", f.learner,
+                    "Learner model: feasible (the paper's hard polytope F) or bayes (a posterior over the weights "
+                    "under a Boltzmann likelihood, kept alongside F; needed by volume and infogain)")
+        ->capture_default_str();
+  }
   cmd->add_option("--learner-beta", f.learner_beta,
                   "bayes: the likelihood's rationality beta [1/s] (default 1)");
   cmd->add_option("--learner-final", f.learner_final,

@@ -139,7 +139,9 @@ struct SessionFlags {
   std::optional<int> learner_moves;
 };
 
-void add_session_flags(CLI::App* cmd, SessionFlags& flags, const char* iterations_help, const char* seed_help);
+// `one_method` false: without --policy and --learner (aplnav compare takes lists of them).
+void add_session_flags(CLI::App* cmd, SessionFlags& flags, const char* iterations_help, const char* seed_help,
+                       bool one_method = true);
 
 // The session options the flags name (jobs left at its default).
 // @throws InputError for an unknown policy or learner, a bad --sample, a --learner-* flag without

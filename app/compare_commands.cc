@@ -1,0 +1,128 @@
+// `aplnav compare`: query policies x learner models x simulated user models x seeds in one command
+// (learning/compare.h), with the tables and plots that compare them.
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "app/commands.h"
+#include "app/flags.h"
+#include "learning/compare.h"
+#include "learning/name_list.h"
+#include "learning/policy.h"
+#include "learning/users.h"
+#include "worlds/errors.h"
+
+namespace aplnav::app {
+namespace {
+
+// "a,b,c" as a list; empty parts refused.
+std::vector<std::string> split_list(const std::string& text, const char* flag) {
+  std::vector<std::string> out;
+  std::stringstream s(text);
+  std::string part;
+  while (std::getline(s, part, ',')) {
+    if (part.empty()) throw InputError(std::string(flag) + " " + text + ": an empty name in the list");
+    out.push_back(part);
+  }
+  if (out.empty()) throw InputError(std::string(flag) + ": give at least one name");
+  return out;
+}
+
+struct CompareFlags {
+  ScenarioFlags scenario;
+  SessionFlags session;
+  std::string policies = "minvertex,random";
+  std::string learners = "feasible";
+  std::string users = "sim";
+  int participants = 31;
+  int seeds = 1;
+  double beta = 1.0;
+  int diagnostics = 8;
+  std::string reference;
+  int jobs = 2;
+  std::string out;
+  bool global = false;
+  bool no_plots = false;
+  bool resume = false;
+};
+
+int run_compare_command(const CompareFlags& f) {
+  if (f.out.empty()) throw InputError("aplnav compare: --out DIR is required (the folder for the comparison's files)");
+  learning::CompareOptions o;
+  o.policies = split_list(f.policies, "--policies");
+  o.learners = split_list(f.learners, "--learners");
+  o.users = split_list(f.users, "--users");
+  // the session flags checked as for one session (the arms' policies and learners are checked by
+  // compare_arms); the bayes learner's settings only when a bayes arm is asked for
+  SessionFlags sf = f.session;
+  sf.policy = "minvertex";
+  sf.learner = "feasible";
+  for (const std::string& l : o.learners) {
+    if (l == "bayes") sf.learner = "bayes";
+  }
+  o.session = session_options(sf);
+  if (f.diagnostics < 1) throw InputError("--diagnostics " + std::to_string(f.diagnostics) + ": give at least 1 sample");
+  o.session.diagnostics = f.diagnostics;
+  o.world_path = f.scenario.world;
+  o.lattice = scenario_options(f.scenario).lattice;
+  o.eps = f.scenario.eps;
+  o.participants = f.participants;
+  o.seeds = f.seeds;
+  o.seed = f.session.seed;
+  o.beta = f.beta;
+  o.reference = f.reference;
+  o.jobs = f.jobs;
+  o.out_dir = f.out;
+  o.global_metrics = f.global;
+  o.plots = !f.no_plots;
+  o.resume = f.resume;
+  const learning::CompareResult r = learning::run_compare(o, [](const std::string& line) {
+    std::printf("%s\n", line.c_str());
+    std::fflush(stdout);
+  });
+  std::printf("\n%s\n", r.table.c_str());
+  std::printf("wrote %s/long.csv, %s/arms.csv, %s/table.txt, %s/logs/, %s/rules/\n", f.out.c_str(), f.out.c_str(),
+              f.out.c_str(), f.out.c_str(), f.out.c_str());
+  if (o.plots) {
+    if (r.plotted) std::printf("plots: %s/plots/*.png\n", f.out.c_str());
+    else std::printf("plots: not drawn: %s\n", r.plot_note.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_compare_commands(CLI::App& app, Action& action) {
+  auto cf = std::make_shared<CompareFlags>();
+  CLI::App* c = app.add_subcommand("compare", "Compare query policies, learner models and simulated users on the same "
+                                              "simulated participants: long CSV, table with paired tests, plots");
+  ScenarioFlagSet set;
+  set.rules = false;    // every participant draws their own
+  set.session = false;
+  add_scenario_flags(c, cf->scenario, set);
+  add_session_flags(c, cf->session, "Query budget per session", "Seed of the first study (seeds S, S+1, ...)",
+                    /*one_method=*/false);
+  c->add_option("--policies", cf->policies,
+                "Query policies, comma-separated (" + learning::name_list(learning::policy_names()) + ")")
+      ->capture_default_str();
+  c->add_option("--learners", cf->learners, "Learner models, comma-separated (feasible, bayes)")->capture_default_str();
+  c->add_option("--users", cf->users,
+                "Simulated participants, comma-separated (" + learning::name_list(learning::simulated_user_names()) + ")")
+      ->capture_default_str();
+  c->add_option("--participants", cf->participants, "Participants per seed")->capture_default_str();
+  c->add_option("--seeds", cf->seeds, "Studies (seeds) per arm")->capture_default_str();
+  c->add_option("--beta", cf->beta, "Rationality of noisy users [1/s]")->capture_default_str();
+  c->add_option("--diagnostics", cf->diagnostics, "Sample weights for the distinct paths left, per iteration")
+      ->capture_default_str();
+  c->add_option("--reference", cf->reference, "The arm the others are tested against, policy/learner/user "
+                                              "(default: the first)");
+  c->add_option("--jobs", cf->jobs, "Sessions run in parallel")->capture_default_str();
+  c->add_option("--out", cf->out, "Folder for long.csv, arms.csv, table.txt, plots/, logs/ and rules/ (required)");
+  c->add_flag("--global", cf->global, "Also compute the global time ratio (one search per vertex, slow)");
+  c->add_flag("--no-plots", cf->no_plots, "Do not write or draw the plots");
+  c->add_flag("--resume", cf->resume, "Continue the sessions in --out: ended ones are read, cut ones resumed");
+  c->callback([cf, &action] { action = [cf] { return run_compare_command(*cf); }; });
+}
+
+}  // namespace aplnav::app

@@ -10,6 +10,7 @@ aplnav_library(aplnav_learning
     policy_minvertex.cc
     policy_vertexsearch.cc
     policy_random.cc
+    policy_maxregret.cc
     query_selection.cc
     session.cc
     users.cc

@@ -1,11 +1,13 @@
 // Policies that propose new weights for one task (paper section 3.4): vertexSearch (Algorithm 1),
-// minVertex (Algorithm 2), and a random vertex of F as a baseline. A proposed weight is new when the
+// minVertex (Algorithm 2), a random vertex of F as a baseline, and maximum regret (Wilde, Smith and
+// Kulić 2020, carried over to this testbed's queries). A proposed weight is new when the
 // task's optimal path for it differs from every path already shown for the task ("w not in W" of
 // Algorithms 1 and 2 read as in NOTES-paper.md: equivalence is decided on paths), and from the other
 // weights proposed in the same call.
 //
 // A policy is a small interface registered by name (STYLE.md, extension points): each one lives in
-// its own file (learning/policy_minvertex.cc, policy_vertexsearch.cc, policy_random.cc) and is listed
+// its own file (learning/policy_minvertex.cc, policy_vertexsearch.cc, policy_random.cc,
+// policy_maxregret.cc) and is listed
 // in the table of learning/policy_registry.cc, which make_policy() reads. Adding a policy: one file
 // that implements Policy and defines its factory, one line in that table, one line in
 // learning/CMakeLists.txt; the battery of tests/learning/policy_test.cc then runs over it.
@@ -38,6 +40,7 @@ struct PolicyOptions {
 struct Candidate {
   Vertex vertex;
   PathInfo path;
+  double score = 0.0;
 };
 
 // Counters of the work a policy did for its tasks. They do not depend on how tasks are spread over
@@ -105,7 +108,7 @@ class Policy {
 // The policy registered as options.name, with options.k and options.i_max.
 // @throws InputError listing the registered names if options.name is none of them.
 std::unique_ptr<Policy> make_policy(const PolicyOptions& options);
-// The registered policy names, in the registry's order ("minvertex", "vertexsearch", "random").
+// The registered policy names, in the registry's order ("minvertex", "vertexsearch", "random", "maxregret").
 std::vector<std::string> policy_names();
 // `name` itself, if a policy is registered under it: for checking a flag or a log's header early.
 // @throws InputError listing the registered names otherwise.
@@ -136,5 +139,25 @@ std::vector<Candidate> min_vertex(FeasibleSpace& space, LpCache& cache, int k, i
 std::vector<Candidate> random_vertices(FeasibleSpace& space, int k, int i_max, std::uint64_t seed,
                                        const std::vector<const PathInfo*>& shown, const PathFn& path_of,
                                        PolicyStats* stats = nullptr);
+
+// The regret of keeping path `kept` for a user whose weights are w, as a ratio (Wilde et al. 2020's
+// error ratio, less one): C_w(kept) / C_w(optimal) - 1, where `optimal` is the task's optimal path for
+// w, so the result is >= 0 (0: keeping `kept` costs that user nothing; 0.25: a quarter more than the
+// best). Rounding below 0 reads 0; if C_w(optimal) <= 0 (only with negative edge costs), +infinity when
+// `kept` costs more, else 0.
+double regret_ratio(const PathInfo& kept, const PathInfo& optimal, const planner::Weights& w);
+
+// Maximum regret for one task (Wilde, Smith and Kulić 2020, carried over; learning/policy_maxregret.cc
+// and README "Policies" give every choice): the alternatives P_w whose weight w in F makes keeping the
+// task's current best path P_best most regrettable, regret_ratio(P_best, P_w, w) largest, each with that
+// regret as Candidate::score. P_best is the task's optimal path for task.best (the first shown path
+// without one). Candidate weights are vertices of F: the vertex most adverse to P_best, argmin and
+// argmax of 1.w, `draws` random objectives in normalised coordinates from `seed`, then refinement
+// rounds that move to the weight where the most regretful path found beats P_best by the largest ratio
+// (Dinkelbach's method, LPs only). New paths only ("w not in W"), the most regretful first, at most k;
+// if fewer than k are new, vertexSearch from the vertex nearest task.best (at most `pops` pops, <= 0:
+// until the open list is empty) adds the rest in its order, scored alike. Deterministic for a seed.
+std::vector<Candidate> max_regret(FeasibleSpace& space, LpCache& cache, int k, int draws, int pops, std::uint64_t seed,
+                                  const TaskView& task, const PathFn& path_of, PolicyStats* stats = nullptr);
 
 }  // namespace aplnav::learning

@@ -13,6 +13,7 @@ namespace aplnav::learning {
 std::unique_ptr<Policy> make_minvertex_policy(const PolicyOptions& options);     // policy_minvertex.cc
 std::unique_ptr<Policy> make_vertexsearch_policy(const PolicyOptions& options);  // policy_vertexsearch.cc
 std::unique_ptr<Policy> make_random_policy(const PolicyOptions& options);        // policy_random.cc
+std::unique_ptr<Policy> make_maxregret_policy(const PolicyOptions& options);     // policy_maxregret.cc
 
 namespace {
 
@@ -26,6 +27,7 @@ constexpr PolicyEntry kPolicies[] = {
     {"minvertex", &make_minvertex_policy},
     {"vertexsearch", &make_vertexsearch_policy},
     {"random", &make_random_policy},
+    {"maxregret", &make_maxregret_policy},
 };
 
 const PolicyEntry* find_policy(const std::string& name) {

@@ -191,7 +191,7 @@ TEST_CASE("learn command: bad flags are errors that say what would be right") {
   CHECK_THAT(r.out, Catch::Contains("sim, noisy or terminal"));
   r = aplnav("learn " + kTiny + " --user sim --policy greedy " + log);
   CHECK(r.code == 2);
-  CHECK_THAT(r.out, Catch::Contains("minvertex, vertexsearch or random"));
+  CHECK_THAT(r.out, Catch::Contains("minvertex, vertexsearch") && Catch::Contains("maxregret"));
   r = aplnav("learn " + kTiny + " --user sim --jobs 0 " + log);
   CHECK(r.code == 2);
   CHECK_THAT(r.out, Catch::Contains("at least 1 thread"));

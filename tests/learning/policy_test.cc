@@ -88,8 +88,8 @@ TEST_CASE("policy battery: every registered name makes its policy, and a wrong n
   PolicyOptions wrong;
   wrong.name = "greedy";
   CHECK_THROWS_AS(make_policy(wrong), aplnav::InputError);
-  CHECK_THROWS_WITH(make_policy(wrong), Catch::Contains("'greedy'") && Catch::Contains("minvertex, vertexsearch or random"));
-  CHECK_THROWS_WITH(checked_policy_name("MinVertex"), Catch::Contains("minvertex, vertexsearch or random"));
+  CHECK_THROWS_WITH(make_policy(wrong), Catch::Contains("'greedy'") && Catch::Contains("minvertex, vertexsearch, random or maxregret"));
+  CHECK_THROWS_WITH(checked_policy_name("MinVertex"), Catch::Contains("minvertex, vertexsearch, random or maxregret"));
 }
 
 TEST_CASE("policy battery: proposals are at most k vertices of F with new, distinct, optimal paths; searches are counted") {
@@ -290,4 +290,103 @@ TEST_CASE("policy: the random policy is reproducible from its seed") {
   const auto b = random_vertices(f, 2, 50, 77, {&initial}, path_of);
   REQUIRE(a.size() == b.size());
   for (std::size_t i = 0; i < a.size(); ++i) CHECK(a[i].vertex.w == b[i].vertex.w);
+}
+
+// ---- maxregret ------------------------------------------------------------------------------------
+
+namespace {
+
+PathInfo hand_path(double time_s, std::vector<int> phi, std::vector<int> edges) {
+  PathInfo p;
+  p.time_s = time_s;
+  p.phi = std::move(phi);
+  p.edges = std::move(edges);
+  p.hash = hash_edges(p.edges);
+  return p;
+}
+
+// The largest regret of keeping `best` over the vertices of F whose optimal path is new for the task
+// (brute force), or -1 if no vertex has a new path.
+double brute_force_max_regret(const EnumeratedProblem& p, int task, const FeasibleSpace& f, const PathInfo& best,
+                              const std::vector<PathInfo>& shown) {
+  double top = -1.0;
+  for (const Eigen::VectorXd& w : brute_force_vertices(f)) {
+    const PathInfo path = p.optimal_path(task, w);
+    if (std::any_of(shown.begin(), shown.end(), [&](const PathInfo& s) { return same_path(s, path); })) continue;
+    top = std::max(top, regret_ratio(best, path, w));
+  }
+  return top;
+}
+
+}  // namespace
+
+TEST_CASE("policy: regret_ratio is the relative excess cost of the kept path for a user's weights") {
+  // C_w = t + phi . w with w = (2, -0.5): kept 10 + 3 * 2 + 4 * -0.5 = 14, optimal 8 + 0 + 2 * -0.5 = 7
+  const PathInfo kept = hand_path(10.0, {3, 4}, {1, 2, 3});
+  const PathInfo optimal = hand_path(8.0, {0, 2}, {4, 5});
+  const Eigen::Vector2d w(2.0, -0.5);
+  CHECK(regret_ratio(kept, optimal, w) == Approx(1.0));
+  // a path against itself, or a better kept path (rounding of a tie), has no regret
+  CHECK(regret_ratio(optimal, optimal, w) == 0.0);
+  CHECK(regret_ratio(optimal, kept, w) == 0.0);
+  // a non-positive optimal cost (negative edges) under a dearer kept path: infinite regret
+  const PathInfo free_ride = hand_path(1.0, {0, 4}, {6});
+  CHECK(std::isinf(regret_ratio(kept, free_ride, w)));
+}
+
+TEST_CASE("policy: maxregret scores each alternative with the regret of keeping the best path, most regretful first") {
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    for (const int answers : {0, 2}) {
+      Midway m = midway(seed, answers);
+      const auto policy = make_policy(complete("maxregret", 3));
+      for (int t = 0; t < m.problem.num_tasks(); ++t) {
+        INFO("seed " << seed << ", answers " << answers << ", task " << t);
+        const TaskState& task = m.tasks[static_cast<std::size_t>(t)];
+        const PathFn path_of = [&](const Eigen::VectorXd& w) { return m.problem.optimal_path(t, w); };
+        LpCache cache;
+        const auto found = policy->propose(m.space, cache, view_of(task), path_of, seed);
+        for (std::size_t i = 0; i < found.size(); ++i) {
+          CHECK(found[i].score == Approx(regret_ratio(task.best, found[i].path, found[i].vertex.w)));
+          CHECK(found[i].score >= 0.0);
+          if (i > 0) CHECK(found[i].score <= found[i - 1].score);
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("policy: maxregret nearly always finds the largest regret over the vertices of F on the enumerated problems") {
+  // The maximum of the regret over F lies at a vertex; finding it is a search over the vertices (the
+  // regret is not concave), which the policy's LPs and refinement approximate. On these small problems
+  // (4-5 weights, up to a few dozen vertices) they reach it in 302 of 306 cases (measured when written;
+  // the 4 misses find 14-95% of it, mean share 0.995), which the bounds below keep from getting worse unnoticed.
+  int compared = 0, exact = 0;
+  double share = 0.0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    for (const int answers : {0, 1, 3, 5}) {
+      Midway m = midway(seed, answers);
+      const auto policy = make_policy(complete("maxregret", 1));
+      for (int t = 0; t < m.problem.num_tasks(); ++t) {
+        INFO("seed " << seed << ", answers " << answers << ", task " << t);
+        const TaskState& task = m.tasks[static_cast<std::size_t>(t)];
+        const PathFn path_of = [&](const Eigen::VectorXd& w) { return m.problem.optimal_path(t, w); };
+        LpCache cache;
+        const auto found = policy->propose(m.space, cache, view_of(task), path_of, seed);
+        const double top = brute_force_max_regret(m.problem, t, m.space, task.best, task.shown);
+        if (top < 0.0) {
+          CHECK(found.empty());
+          continue;
+        }
+        REQUIRE(found.size() == 1);
+        CHECK(found[0].score <= top * (1.0 + 1e-9) + 1e-12);
+        ++compared;
+        exact += found[0].score >= top * (1.0 - 1e-9) - 1e-12;
+        share += top > 0.0 ? found[0].score / top : 1.0;
+      }
+    }
+  }
+  INFO(exact << " of " << compared << " exact, mean share " << share / compared);
+  CHECK(compared >= 300);
+  CHECK(exact >= compared - 6);
+  CHECK(share / compared >= 0.99);
 }

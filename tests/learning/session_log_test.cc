@@ -10,6 +10,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "learning/name_list.h"
 #include "tests/learning/enumerated_problem.h"
 #include "planner/scenario.h"
 #include "worlds/errors.h"
@@ -199,7 +200,7 @@ TEST_CASE("session log: the header gives back the session options") {
   CHECK(back.task_choice == nullptr);
   auto unknown = header;
   unknown["policy"] = "greedy";
-  CHECK_THROWS_WITH(options_from_header(unknown), Catch::Contains("'greedy'") && Catch::Contains("minvertex, vertexsearch or random"));
+  CHECK_THROWS_WITH(options_from_header(unknown), Catch::Contains("'greedy'") && Catch::Contains(name_list(policy_names())));
 }
 
 // ---- reading a session back: SessionLog, its scenario and its final weights, on the tiny world

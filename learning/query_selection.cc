@@ -116,6 +116,7 @@ struct TaskChoiceEntry {
 };
 constexpr TaskChoiceEntry kTaskChoices[] = {
     {MaxTimeSaving::kName, []() -> std::shared_ptr<const TaskChoice> { return std::make_shared<MaxTimeSaving>(); }},
+    {MaxScore::kName, []() -> std::shared_ptr<const TaskChoice> { return std::make_shared<MaxScore>(); }},
 };
 
 }  // namespace
@@ -124,6 +125,14 @@ std::optional<std::size_t> MaxTimeSaving::choose(const std::vector<TaskAlternati
   std::optional<std::size_t> best;
   for (std::size_t i = 0; i < alternatives.size(); ++i) {
     if (!best || alternatives[i].time_saving_s > alternatives[*best].time_saving_s) best = i;
+  }
+  return best;
+}
+
+std::optional<std::size_t> MaxScore::choose(const std::vector<TaskAlternative>& alternatives) const {
+  std::optional<std::size_t> best;
+  for (std::size_t i = 0; i < alternatives.size(); ++i) {
+    if (!best || alternatives[i].candidate->score > alternatives[*best].candidate->score) best = i;
   }
   return best;
 }

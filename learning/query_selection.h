@@ -4,8 +4,9 @@
 // they are evaluated in parallel; the result does not depend on the number of threads.
 //
 // The last step, the choice between the evaluated tasks, is a replaceable TaskChoice; the paper's rule
-// (MaxTimeSaving) is the default. Others are registered by name in the table of query_selection.cc
-// (make_task_choice) so that a session log that names one can be read back.
+// (MaxTimeSaving) is the default. Others (MaxScore: the largest score a policy gave its candidate, e.g.
+// maxregret's regret) are registered by name in the table of query_selection.cc (make_task_choice) so
+// that a session log that names one can be read back.
 #pragma once
 
 #include <cstddef>
@@ -62,10 +63,20 @@ class MaxTimeSaving : public TaskChoice {
   std::optional<std::size_t> choose(const std::vector<TaskAlternative>& alternatives) const override;
 };
 
+// The alternative whose candidate has the largest Candidate::score, the policy's own measure of how much
+// asking it is worth (maxregret: the regret ratio of keeping the task's best path); ties go to the one
+// listed first. With a policy that leaves every score at 0 it asks the first task listed.
+class MaxScore : public TaskChoice {
+ public:
+  static constexpr const char* kName = "maxscore";
+  std::string name() const override { return kName; }
+  std::optional<std::size_t> choose(const std::vector<TaskAlternative>& alternatives) const override;
+};
+
 // The task choice registered as `name`.
 // @throws InputError listing the registered names if `name` is none of them.
 std::shared_ptr<const TaskChoice> make_task_choice(const std::string& name);
-// The registered task choices, in the registry's order ("maxtimesaving").
+// The registered task choices, in the registry's order ("maxtimesaving", "maxscore").
 std::vector<std::string> task_choice_names();
 
 struct SelectionOptions {

@@ -181,9 +181,10 @@ TEST_CASE("task choice: the paper's rule takes the most time saved, ties to the 
 }
 
 TEST_CASE("task choice: registered by name; the default is the paper's rule") {
-  CHECK(task_choice_names() == std::vector<std::string>{"maxtimesaving"});
+  CHECK(task_choice_names() == std::vector<std::string>{"maxtimesaving", "maxscore"});
   CHECK(make_task_choice("maxtimesaving")->name() == "maxtimesaving");
-  CHECK_THROWS_WITH(make_task_choice("greedy"), Catch::Contains("'greedy'") && Catch::Contains("maxtimesaving"));
+  CHECK(make_task_choice("maxscore")->name() == "maxscore");
+  CHECK_THROWS_WITH(make_task_choice("greedy"), Catch::Contains("'greedy'") && Catch::Contains("maxtimesaving or maxscore"));
   // no choice given and the paper's rule given explicitly choose alike
   EnumeratedProblem problem(4, 3, 6, 3, kTasks);
   for (const int sample : {0, 3}) {
@@ -253,5 +254,57 @@ TEST_CASE("task choice: a choice that asks nothing widens L' and then finds noth
     CHECK_FALSE(select_query(problem, f, states, opt, rng, 42));
     // exact: asked once over all tasks; sampled: over L', then over the other tasks
     CHECK(nothing->calls == (sample == 0 ? 1 : 2));
+  }
+}
+
+TEST_CASE("task choice: maxscore takes the largest candidate score, ties to the first listed") {
+  const MaxScore rule;
+  CHECK(rule.name() == "maxscore");
+  std::vector<Candidate> candidates(5);
+  const std::vector<double> scores{0.5, 2.0, 0.1, 2.0, 1.0};
+  std::vector<TaskAlternative> alternatives;
+  for (std::size_t i = 0; i < scores.size(); ++i) {
+    candidates[i].score = scores[i];
+    TaskAlternative a = alternative(static_cast<int>(i), 10.0 - static_cast<double>(i));
+    a.candidate = &candidates[i];
+    alternatives.push_back(a);
+  }
+  CHECK(rule.choose(alternatives) == std::optional<std::size_t>(1));
+  // every score 0 (a policy that sets none): the first listed
+  for (Candidate& c : candidates) c.score = 0.0;
+  CHECK(rule.choose(alternatives) == std::optional<std::size_t>(0));
+}
+
+TEST_CASE("query selection: maxregret with maxscore asks the task of largest regret, whatever the thread count") {
+  EnumeratedProblem problem(4, 3, 6, 3, kTasks);
+  FeasibleSpace f(problem.lower(), problem.upper());
+  const auto states = initial_states(problem, f);
+  SelectionOptions opt;
+  opt.policy.name = "maxregret";
+  opt.task_choice = make_task_choice("maxscore");
+  opt.sample = 0;
+  // every task's own proposal, by hand
+  const auto policy = make_policy(opt.policy);
+  double top = -1.0;
+  int top_task = -1;
+  for (int t = 0; t < problem.num_tasks(); ++t) {
+    LpCache cache;
+    TaskView view{{&states[static_cast<std::size_t>(t)].shown[0]}, &states[static_cast<std::size_t>(t)].best_weight};
+    const PathFn path_of = [&](const Eigen::VectorXd& w) { return problem.optimal_path(t, w); };
+    const auto c = policy->propose(f, cache, view, path_of, derive_seed(42, static_cast<std::uint64_t>(t)));
+    if (!c.empty() && c[0].score > top) {
+      top = c[0].score;
+      top_task = t;
+    }
+  }
+  REQUIRE(top > 0.0);
+  for (const int jobs : {1, 2, 3}) {
+    INFO("jobs " << jobs);
+    opt.jobs = jobs;
+    std::mt19937_64 rng(1);
+    const auto choice = select_query(problem, f, states, opt, rng, 42);
+    REQUIRE(choice);
+    CHECK(choice->task == top_task);
+    CHECK(choice->alternative.score == top);
   }
 }

@@ -1,6 +1,7 @@
 // Speed of the learner (issue 4, item 9): one query selection (Algorithm 3 with minVertex) on the
 // facility with its large rule set, exact over all 72 tasks (target: median <= 100 ms) and over L' = 5
-// (<= 25 ms), after 0 and after 10 answers of a simulated user; and the default synthetic study
+// (<= 25 ms), after 0 and after 10 answers of a simulated user; the same for maxregret over L' = 5
+// (issue 12: <= 100 ms); and the default synthetic study
 // (31 participants x 20 iterations, all metrics, --jobs 2: <= 120 s and 1 GB).
 #include <sys/resource.h>
 
@@ -88,6 +89,65 @@ BENCHMARK(BM_SelectQuery)
     ->Args({0, 10})
     ->Args({5, 0})
     ->Args({5, 10})
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(7)
+    ->ReportAggregatesOnly(true)
+    ->UseRealTime();
+
+// The maxregret policy's query selection (issue 12, item 9: L' = 5, median <= 100 ms), Algorithm 3
+// choosing between tasks by regret (TaskChoice maxscore). range(0): |L'| (0: all tasks); range(1):
+// answers of a simulated user to maxregret's own queries before the measured selection; range(2): i_max
+// (pops of the vertexSearch that completes the policy, as for minVertex).
+void BM_SelectQueryMaxRegret(benchmark::State& state) {
+  const Facility& f = facility();
+  const PlannerProblem problem(f.scenario, f.baseline);
+  SessionOptions o;
+  o.policy.name = "maxregret";
+  o.policy.i_max = static_cast<int>(state.range(2));
+  o.task_choice = make_task_choice(MaxScore::kName);
+  o.sample = static_cast<int>(state.range(0));
+  o.seed = 7;
+  o.jobs = 2;
+  o.iterations = 1000;
+  Session session(problem, o);
+  LinearUser user(draw_hidden_weights(problem.constraints(), 1.0, 99));
+  for (int i = 0; i < state.range(1) && !session.done(); ++i) {
+    const auto q = session.next_query();
+    if (!q) break;
+    session.answer(user.choose(*q, problem));
+  }
+  FeasibleSpace space = session.space();
+  SelectionOptions sel;
+  sel.policy = o.policy;
+  sel.task_choice = o.task_choice;
+  sel.sample = o.sample;
+  sel.jobs = 2;
+  std::mt19937_64 rng(1);
+  PolicyStats stats;
+  double regret = 0.0;
+  std::uint64_t round = 0;
+  for (auto _ : state) {
+    // no path of an earlier round may help this one
+    PlannerProblem::forget_thread_cache();
+    const auto c = select_query(problem, space, session.tasks(), sel, rng, ++round);
+    benchmark::DoNotOptimize(c);
+    if (c) {
+      stats = c->stats;
+      regret = c->alternative.score;
+    }
+  }
+  state.counters["constraints"] = problem.dim();
+  state.counters["rows_of_F"] = space.num_rows();
+  state.counters["lp_queries"] = stats.lp_queries;
+  state.counters["path_searches"] = stats.path_searches;
+  state.counters["regret"] = regret;
+}
+BENCHMARK(BM_SelectQueryMaxRegret)
+    ->ArgNames({"sample", "answers", "i_max"})
+    ->Args({5, 0, 50})
+    ->Args({5, 10, 50})
+    ->Args({0, 0, 50})
+    ->Args({0, 10, 50})
     ->Unit(benchmark::kMillisecond)
     ->Repetitions(7)
     ->ReportAggregatesOnly(true)

@@ -126,6 +126,14 @@ void BM_SelectQueryMaxRegret(benchmark::State& state) {
   PolicyStats stats;
   double regret = 0.0;
   std::uint64_t round = 0;
+  // CPU of the whole process (both threads) over the measured selections
+  auto process_cpu_s = [] {
+    struct rusage usage {};
+    getrusage(RUSAGE_SELF, &usage);
+    return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+           1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  };
+  const double cpu_before = process_cpu_s();
   for (auto _ : state) {
     // no path of an earlier round may help this one
     PlannerProblem::forget_thread_cache();
@@ -136,6 +144,7 @@ void BM_SelectQueryMaxRegret(benchmark::State& state) {
       regret = c->alternative.score;
     }
   }
+  state.counters["process_cpu_ms"] = 1e3 * (process_cpu_s() - cpu_before) / static_cast<double>(state.iterations());
   state.counters["constraints"] = problem.dim();
   state.counters["rows_of_F"] = space.num_rows();
   state.counters["lp_queries"] = stats.lp_queries;

@@ -7,10 +7,10 @@
 //
 // A policy is a small interface registered by name (STYLE.md, extension points): each one lives in
 // its own file (learning/policy_minvertex.cc, policy_vertexsearch.cc, policy_random.cc,
-// policy_maxregret.cc) and is listed
-// in the table of learning/policy_registry.cc, which make_policy() reads. Adding a policy: one file
-// that implements Policy and defines its factory, one line in that table, one line in
-// learning/CMakeLists.txt; the battery of tests/learning/policy_test.cc then runs over it.
+// policy_maxregret.cc) and is listed in the table of learning/policy_registry.cc, which make_policy()
+// reads. Adding a policy: one file that implements Policy and defines its factory, one line in that
+// table, one line in learning/CMakeLists.txt; the battery of tests/learning/policy_test.cc then runs
+// over it.
 #pragma once
 
 #include <cstdint>
@@ -154,9 +154,10 @@ double regret_ratio(const PathInfo& kept, const PathInfo& optimal, const planner
 // without one). Candidate weights are vertices of F: the vertex most adverse to P_best, argmin and
 // argmax of 1.w, `draws` random objectives in normalised coordinates from `seed`, then refinement
 // rounds that move to the weight where the most regretful path found beats P_best by the largest ratio
-// (Dinkelbach's method, LPs only). New paths only ("w not in W"), the most regretful first, at most k;
-// if fewer than k are new, vertexSearch from the vertex nearest task.best (at most `pops` pops, <= 0:
-// until the open list is empty) adds the rest in its order, scored alike. Deterministic for a seed.
+// (Dinkelbach's method, LPs only). New paths only ("w not in W"), the most regretful first, at most k.
+// If fewer than k are new, vertexSearch from the vertex nearest task.best (at most `pops` pops, <= 0:
+// until the open list is empty) looks for more, which are refined like the rest. Deterministic for a
+// seed.
 std::vector<Candidate> max_regret(FeasibleSpace& space, LpCache& cache, int k, int draws, int pops, std::uint64_t seed,
                                   const TaskView& task, const PathFn& path_of, PolicyStats* stats = nullptr);
 

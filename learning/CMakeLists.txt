@@ -12,6 +12,7 @@ aplnav_library(aplnav_learning
     policy_minvertex.cc
     policy_vertexsearch.cc
     policy_random.cc
+    policy_maxregret.cc
     policy_scored.cc
     policy_volume.cc
     policy_infogain.cc

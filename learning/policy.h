@@ -1,17 +1,18 @@
 // Policies that propose new weights for one task (paper section 3.4): vertexSearch (Algorithm 1),
-// minVertex (Algorithm 2), a random vertex of F as a baseline, and two policies that need the Bayesian
-// learner's posterior (issue 12): volume removal (Sadigh et al. 2017) and information gain (Biyik et al.
-// 2019), which score their candidates (see scored_candidates below). A proposed weight is new when the
+// minVertex (Algorithm 2), a random vertex of F as a baseline, maximum regret (Wilde, Smith and Kulić
+// 2020, carried over to this testbed's queries), and two policies that need the Bayesian learner's
+// posterior (issue 12): volume removal (Sadigh et al. 2017) and information gain (Biyik et al. 2019),
+// which score their candidates (see scored_candidates below). A proposed weight is new when the
 // task's optimal path for it differs from every path already shown for the task ("w not in W" of
 // Algorithms 1 and 2 read as in NOTES-paper.md: equivalence is decided on paths), and from the other
 // weights proposed in the same call.
 //
 // A policy is a small interface registered by name (STYLE.md, extension points): each one lives in
-// its own file (learning/policy_minvertex.cc, policy_vertexsearch.cc, policy_random.cc, policy_volume.cc,
-// policy_infogain.cc) and is listed
-// in the table of learning/policy_registry.cc, which make_policy() reads. Adding a policy: one file
-// that implements Policy and defines its factory, one line in that table, one line in
-// learning/CMakeLists.txt; the battery of tests/learning/policy_test.cc then runs over it.
+// its own file (learning/policy_minvertex.cc, policy_vertexsearch.cc, policy_random.cc,
+// policy_maxregret.cc, policy_volume.cc, policy_infogain.cc) and is listed in the table of
+// learning/policy_registry.cc, which make_policy() reads. Adding a policy: one file that implements
+// Policy and defines its factory, one line in that table, one line in learning/CMakeLists.txt; the
+// battery of tests/learning/policy_test.cc then runs over it.
 #pragma once
 
 #include <cstdint>
@@ -135,8 +136,8 @@ class Policy {
 // The policy registered as options.name, with options.k and options.i_max.
 // @throws InputError listing the registered names if options.name is none of them.
 std::unique_ptr<Policy> make_policy(const PolicyOptions& options);
-// The registered policy names, in the registry's order ("minvertex", "vertexsearch", "random", "volume",
-// "infogain").
+// The registered policy names, in the registry's order ("minvertex", "vertexsearch", "random", "maxregret",
+// "volume", "infogain").
 std::vector<std::string> policy_names();
 // Policy::needs_posterior() and Policy::scores() of the policy registered as `name`.
 // @throws InputError listing the registered names if there is none.
@@ -184,5 +185,25 @@ std::vector<Candidate> scored_candidates(FeasibleSpace& space, LpCache& cache, c
                                          const PathFn& path_of, int k, int i_max, int samples,
                                          const std::function<double(const QueryPrediction&)>& score,
                                          PolicyStats* stats = nullptr);
+// The regret of keeping path `kept` for a user whose weights are w, as a ratio (Wilde et al. 2020's
+// error ratio, less one): C_w(kept) / C_w(optimal) - 1, where `optimal` is the task's optimal path for
+// w, so the result is >= 0 (0: keeping `kept` costs that user nothing; 0.25: a quarter more than the
+// best). Rounding below 0 reads 0; if C_w(optimal) <= 0 (only with negative edge costs), +infinity when
+// `kept` costs more, else 0.
+double regret_ratio(const PathInfo& kept, const PathInfo& optimal, const planner::Weights& w);
+
+// Maximum regret for one task (Wilde, Smith and Kulić 2020, carried over; learning/policy_maxregret.cc
+// and README "Policies" give every choice): the alternatives P_w whose weight w in F makes keeping the
+// task's current best path P_best most regrettable, regret_ratio(P_best, P_w, w) largest, each with that
+// regret as Candidate::score. P_best is the task's optimal path for task.best (the first shown path
+// without one). Candidate weights are vertices of F: the vertex most adverse to P_best, argmin and
+// argmax of 1.w, `draws` random objectives in normalised coordinates from `seed`, then refinement
+// rounds that move to the weight where the most regretful path found beats P_best by the largest ratio
+// (Dinkelbach's method, LPs only). New paths only ("w not in W"), the most regretful first, at most k.
+// If fewer than k are new, vertexSearch from the vertex nearest task.best (at most `pops` pops, <= 0:
+// until the open list is empty) looks for more, which are refined like the rest. Deterministic for a
+// seed.
+std::vector<Candidate> max_regret(FeasibleSpace& space, LpCache& cache, int k, int draws, int pops, std::uint64_t seed,
+                                  const TaskView& task, const PathFn& path_of, PolicyStats* stats = nullptr);
 
 }  // namespace aplnav::learning

@@ -5,8 +5,9 @@
 //
 // The last step, the choice between the evaluated tasks, is a replaceable TaskChoice; the paper's rule
 // (MaxTimeSaving) is the default, and MaxScore (the policy's own score) the default of the policies that
-// score their candidates (volume, infogain). Others are registered by name in the table of
-// query_selection.cc (make_task_choice) so that a session log that names one can be read back.
+// score their candidates (maxregret: the regret of keeping the best path; volume, infogain). Others are
+// registered by name in the table of query_selection.cc (make_task_choice) so that a session log that
+// names one can be read back.
 #pragma once
 
 #include <cstddef>
@@ -63,9 +64,10 @@ class MaxTimeSaving : public TaskChoice {
   std::optional<std::size_t> choose(const std::vector<TaskAlternative>& alternatives) const override;
 };
 
-// The choice of the scoring policies (Policy::scores(): volume, infogain), their default: the
-// alternative of the highest Candidate::score (volume removed, information gained); ties go to the one
-// listed first. The policy's score replaces the time saved as Algorithm 3's criterion.
+// The choice of the scoring policies (Policy::scores(): maxregret, volume, infogain), their default:
+// the alternative of the highest Candidate::score (maxregret: the regret ratio of keeping the task's
+// best path; volume removed; information gained); ties go to the one listed first. The policy's score
+// replaces the time saved as Algorithm 3's criterion.
 class MaxScore : public TaskChoice {
  public:
   static constexpr const char* kName = "maxscore";

@@ -314,11 +314,46 @@ TEST_CASE("query selection: a scoring policy's query is the highest-scoring alte
       }
     }
     CHECK(tasks[0] == tasks[1]);
-    // without a posterior the policy cannot run
+    // without a posterior a policy that needs one cannot run
+    if (!policy_needs_posterior(name)) continue;
     FeasibleSpace f(problem.lower(), problem.upper());
     SelectionOptions opt;
     opt.policy.name = name;
     std::mt19937_64 rng(1);
     CHECK_THROWS_WITH(select_query(problem, f, initial_states(problem, f), opt, rng, 1), Catch::Contains("--learner bayes"));
+  }
+}
+
+TEST_CASE("query selection: maxregret with maxscore asks the task of largest regret, whatever the thread count") {
+  EnumeratedProblem problem(4, 3, 6, 3, kTasks);
+  FeasibleSpace f(problem.lower(), problem.upper());
+  const auto states = initial_states(problem, f);
+  SelectionOptions opt;
+  opt.policy.name = "maxregret";
+  opt.task_choice = make_task_choice("maxscore");
+  opt.sample = 0;
+  // every task's own proposal, by hand
+  const auto policy = make_policy(opt.policy);
+  double top = -1.0;
+  int top_task = -1;
+  for (int t = 0; t < problem.num_tasks(); ++t) {
+    LpCache cache;
+    TaskView view{{&states[static_cast<std::size_t>(t)].shown[0]}, &states[static_cast<std::size_t>(t)].best_weight};
+    const PathFn path_of = [&](const Eigen::VectorXd& w) { return problem.optimal_path(t, w); };
+    const auto c = policy->propose(f, cache, view, path_of, derive_seed(42, static_cast<std::uint64_t>(t)));
+    if (!c.empty() && *c[0].score > top) {
+      top = *c[0].score;
+      top_task = t;
+    }
+  }
+  REQUIRE(top > 0.0);
+  for (const int jobs : {1, 2, 3}) {
+    INFO("jobs " << jobs);
+    opt.jobs = jobs;
+    std::mt19937_64 rng(1);
+    const auto choice = select_query(problem, f, states, opt, rng, 42);
+    REQUIRE(choice);
+    CHECK(choice->task == top_task);
+    CHECK(*choice->alternative.score == top);
   }
 }

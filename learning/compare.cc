@@ -51,7 +51,7 @@ std::vector<double> per_participant(const CompareResult& r, std::size_t arm, dou
 
 // Mean and 95% t-interval as "0.123 [0.100, 0.146]".
 std::string mean_ci(const std::vector<double>& v, const char* format = "%.3f") {
-  const ConfidenceInterval ci = mean_confidence_interval(v, 0.95);
+  const MeanInterval ci = mean_t_interval(v, 0.95);
   if (!std::isfinite(ci.mean)) return "n/a";
   return fmt(format, ci.mean) + " [" + fmt(format, ci.lower) + ", " + fmt(format, ci.upper) + "]";
 }
@@ -73,7 +73,7 @@ std::string curve(const CompareResult& r, std::size_t arm, int iterations, doubl
     std::vector<double> v;
     for (const auto& [p, sn] : sums) v.push_back(sn.first / sn.second);
     if (v.empty()) continue;
-    const ConfidenceInterval ci = mean_confidence_interval(v, 0.95);
+    const MeanInterval ci = mean_t_interval(v, 0.95);
     s += std::to_string(it) + " " + fmt("%.6f", ci.mean) + " " +
          fmt("%.6f", std::isfinite(ci.lower) ? ci.lower : ci.mean) + " " +
          fmt("%.6f", std::isfinite(ci.upper) ? ci.upper : ci.mean) + "\n";
@@ -374,7 +374,7 @@ std::string compare_table(const CompareResult& r, const std::string& title) {
     std::string gain = "n/a";
     if (rn.size() == rf.size() && !rf.empty()) {
       const WilcoxonTest w = wilcoxon_signed_rank(rn, rf);
-      gain = fmt("%+.3f", summarize(rf).mean - summarize(rn).mean) + ", p " + p_value(w.p) + ", d_z " +
+      gain = fmt("%+.3f", summarize(rf).mean - summarize(rn).mean) + ", p " + p_value(w.p_two_sided) + ", d_z " +
              fmt("%+.2f", cohens_dz(rn, rf));
     }
     s += pad("  " + r.arms[a].name(), 43) + pad(fmt("%.3f", summarize(ri).mean), 10) +
@@ -395,7 +395,7 @@ std::string compare_table(const CompareResult& r, const std::string& title) {
     if (a == ref) continue;
     const auto v = per_participant(r, a, [](const ArmRun& x) { return x.row.hidden_cost_excess_final; });
     others.push_back(a);
-    ps.push_back(v.size() == ref_regret.size() ? wilcoxon_signed_rank(ref_regret, v).p
+    ps.push_back(v.size() == ref_regret.size() ? wilcoxon_signed_rank(ref_regret, v).p_two_sided
                                                : std::numeric_limits<double>::quiet_NaN());
   }
   const std::vector<double> adjusted = holm_adjust(ps);

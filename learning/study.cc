@@ -167,6 +167,38 @@ std::string metric_line(const std::string& name, const std::vector<double>& init
   return line;
 }
 
+// The same metric's paired variance test and the permutation null of its change correlation.
+std::string variance_line(const std::string& name, const std::vector<double>& initial,
+                          const std::vector<double>& final_v) {
+  if (!std::isfinite(summarize(initial).mean)) return "";
+  const PitmanMorganTest pm = pitman_morgan(initial, final_v);
+  const ChangeCorrelation cc = change_correlation(initial, final_v);
+  return "  " + pad(name, 20) + pad("r=" + fmt("%.2f", pm.r) + " t=" + fmt("%.2f", pm.t) + " p " + p_value(pm.p), 32) +
+         "r=" + fmt("%.2f", cc.r) + ", null mean " + fmt("%.2f", cc.null_mean) + " [" + fmt("%.2f", cc.null_lower) +
+         ", " + fmt("%.2f", cc.null_upper) + "], p(r <= null) " + p_value(cc.p_less) + "\n";
+}
+
+// One metric's baselines: initial, no-learning, final and w*-optimal mean (SD), and the learning gain
+// final - no-learning with the paired Wilcoxon signed-rank test and d_z.
+std::string baseline_line(const std::string& name, const std::vector<double>& initial,
+                          const std::vector<double>& none, const std::vector<double>& final_v,
+                          const std::vector<double>& w_star, bool percent) {
+  const Summary a = summarize(initial), nl = summarize(none), f = summarize(final_v), w = summarize(w_star);
+  if (!std::isfinite(f.mean)) return "  " + pad(name, 20) + "not computed\n";
+  const double scale = percent ? 100.0 : 1.0;
+  const char* format = percent ? "%.1f%%" : "%.3f";
+  auto ms = [&](const Summary& s) {
+    return std::isfinite(s.mean) ? fmt(format, scale * s.mean) + " (" + fmt(format, scale * s.sd) + ")" : "n/a";
+  };
+  std::string gain = "n/a";
+  if (std::isfinite(nl.mean)) {
+    const WilcoxonTest wt = wilcoxon_signed_rank(none, final_v);
+    gain = fmt(percent ? "%+.1f%%" : "%+.3f", scale * (f.mean - nl.mean)) + ", p " + p_value(wt.p_two_sided) +
+           ", d_z " + fmt("%+.2f", cohens_dz(none, final_v));
+  }
+  return "  " + pad(name, 20) + pad(ms(a), 18) + pad(ms(nl), 20) + pad(ms(f), 18) + pad(ms(w), 20) + gain + "\n";
+}
+
 }  // namespace
 
 std::string participants_csv(const std::vector<ParticipantRow>& rows) {
@@ -239,6 +271,39 @@ std::string results_table(const std::vector<ParticipantRow>& rows, const std::st
   s += metric_line("entropy ratio", column(rows, [](const ParticipantRow& r) { return r.entropy_ratio_initial; }),
                    column(rows, [](const ParticipantRow& r) { return r.entropy_ratio_final; }), Tail::kGreater);
   s += "  (t-tests one-sided: time ratios final < initial, entropy ratio final > initial; F-tests two-sided)\n\n";
+
+  // the paired variance test beside the paper's F-test, and the change correlation against its null
+  s += "paired measures       Pitman-Morgan variances (two-sided) Pearson(initial, change) and its permutation null\n";
+  s += variance_line("time ratio, task", column(rows, [](const ParticipantRow& r) { return r.time_ratio_task_initial; }),
+                     column(rows, [](const ParticipantRow& r) { return r.time_ratio_task_final; }));
+  s += variance_line("time ratio, global",
+                     column(rows, [](const ParticipantRow& r) { return r.time_ratio_global_initial; }),
+                     column(rows, [](const ParticipantRow& r) { return r.time_ratio_global_final; }));
+  s += variance_line("entropy ratio", column(rows, [](const ParticipantRow& r) { return r.entropy_ratio_initial; }),
+                     column(rows, [](const ParticipantRow& r) { return r.entropy_ratio_final; }));
+  s += "  (the paper's F-test treats the two as independent samples; Pearson(initial, change) is negative by\n"
+       "   construction, so it says something only against the null of random re-pairings)\n\n";
+
+  // the baselines: how much of the change the final rule makes on its own, without any answer
+  auto col = [&](double ParticipantRow::*m) { return column(rows, [m](const ParticipantRow& r) { return r.*m; }); };
+  s += "baselines             initial M (SD)    no-learning M (SD)  final M (SD)      w*-optimal M (SD)   "
+       "learning gain (final - no-learning), Wilcoxon p, d_z\n";
+  s += baseline_line("time ratio, task", col(&ParticipantRow::time_ratio_task_initial),
+                     col(&ParticipantRow::time_ratio_task_no_learning), col(&ParticipantRow::time_ratio_task_final),
+                     col(&ParticipantRow::time_ratio_task_w_star), false);
+  s += baseline_line("time ratio, global", col(&ParticipantRow::time_ratio_global_initial),
+                     col(&ParticipantRow::time_ratio_global_no_learning), col(&ParticipantRow::time_ratio_global_final),
+                     col(&ParticipantRow::time_ratio_global_w_star), false);
+  s += baseline_line("entropy ratio", col(&ParticipantRow::entropy_ratio_initial),
+                     col(&ParticipantRow::entropy_ratio_no_learning), col(&ParticipantRow::entropy_ratio_final),
+                     col(&ParticipantRow::entropy_ratio_w_star), false);
+  std::vector<double> zeros;
+  for (const ParticipantRow& r : rows) zeros.push_back(std::isfinite(r.hidden_cost_excess_final) ? 0.0 : std::nan(""));
+  s += baseline_line("hidden-cost excess", col(&ParticipantRow::hidden_cost_excess_initial),
+                     col(&ParticipantRow::hidden_cost_excess_no_learning), col(&ParticipantRow::hidden_cost_excess_final),
+                     zeros, true);
+  s += "  (no-learning: the final rule, argmax 1.w, applied with zero answers; w*-optimal: the participant's own\n"
+       "   weights; learning gain tested two-sided, paired, zeros dropped)\n\n";
 
   // against the hidden weights
   const Summary hi = summarize(column(rows, [](const ParticipantRow& r) { return r.hidden_cost_excess_initial; }));

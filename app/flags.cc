@@ -200,6 +200,12 @@ void add_session_flags(CLI::App* cmd, SessionFlags& f, const char* iterations_he
   cmd->add_option("--learner-samples", f.learner_samples, "bayes: posterior samples M (default 200)");
   cmd->add_option("--learner-moves", f.learner_moves,
                   "bayes: hit-and-run steps per sample after each resampling (default 10)");
+  if (one_method) {
+    cmd->add_option("--diagnostics", f.diagnostics,
+                    "Log per-iteration diagnostics (regret, task time ratio, acceptance, width, distinct paths left) "
+                    "with this many sample weights; 0: none")
+        ->capture_default_str();
+  }
 }
 
 const std::vector<std::string>& session_flag_names() {
@@ -244,6 +250,8 @@ learning::SessionOptions session_options(const SessionFlags& f) {
     if (*f.learner_moves < 1) throw InputError("--learner-moves " + std::to_string(*f.learner_moves) + ": give at least 1");
     p.moves = *f.learner_moves;
   }
+  if (f.diagnostics < 0) throw InputError("--diagnostics " + std::to_string(f.diagnostics) + ": give 0 or more samples");
+  o.diagnostics = f.diagnostics;
   learning::check_session_options(o);
   return o;
 }

@@ -137,6 +137,7 @@ struct SessionFlags {
   std::optional<std::string> learner_prior;
   std::optional<int> learner_samples;
   std::optional<int> learner_moves;
+  int diagnostics = 0;  // per-iteration diagnostics' sample weights; 0: none
 };
 
 // `one_method` false: without --policy and --learner (aplnav compare takes lists of them).

@@ -33,6 +33,7 @@ struct ServeOptions {
   int iterations = 20;
   std::uint64_t seed = 1;
   std::string policy = "minvertex";
+  std::string learner = "feasible";
   std::string sample = "5";
   bool images = true;
 };
@@ -58,8 +59,16 @@ int run_serve(const ServeOptions& opt) {
   if (opt.images) renderer = std::make_unique<study::OsmesaQueryRenderer>(world);
   study::LearnerSettings learner;
   learner.policy.name = learning::checked_policy_name(opt.policy);
+  learner.learner.model = learning::parse_learner_model(opt.learner, "--learner");
   learner.sample = parse_sample(opt.sample);
   learner.iterations = opt.iterations;
+  {
+    // the same checks as for one session (e.g. volume and infogain need the bayes learner)
+    learning::SessionOptions check;
+    check.policy = learner.policy;
+    check.learner = learner.learner;
+    learning::check_session_options(check);
+  }
   study::LearnerInteraction interaction(base, learner, renderer.get());
   study::StudyServer server(world, db, &interaction, &preview, sopt);
   const int port = server.bind(opt.host, opt.port);
@@ -93,6 +102,8 @@ void add_serve_commands(CLI::App& app, Action& action) {
   s->add_option("--policy", serve->policy, "Query policy of the learner: " +
                                                learning::name_list(learning::policy_names()) +
                                                " (default minvertex, as in the study)");
+  s->add_option("--learner", serve->learner, "Learner model: feasible (the paper's, default) or bayes (a posterior; "
+                                             "needed by volume and infogain)");
   s->add_option("--sample", serve->sample, "Tasks sampled per query by Algorithm 3: a number (default 5, as "
                                            "in the study) or all");
   s->add_flag("!--no-images", serve->images, "Show no rendered query images (the page draws the paths itself)");

@@ -12,6 +12,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "learning/compare.h"
 #include "learning/participants.h"
 #include "learning/planner_problem.h"
 #include "learning/query_selection.h"
@@ -195,6 +196,11 @@ BENCHMARK(BM_PosteriorUpdate)
     ->Args({0, 1})
     ->Args({10, 1})
     ->Args({10, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(7)
+    ->ReportAggregatesOnly(true)
+    ->UseRealTime();
+
 // The maxregret policy's query selection (issue 12, item 9: L' = 5, median <= 100 ms), Algorithm 3
 // choosing between tasks by regret (TaskChoice maxscore). range(0): |L'| (0: all tasks); range(1):
 // answers of a simulated user to maxregret's own queries before the measured selection; range(2): i_max
@@ -242,7 +248,7 @@ void BM_SelectQueryMaxRegret(benchmark::State& state) {
     benchmark::DoNotOptimize(c);
     if (c) {
       stats = c->stats;
-      regret = c->alternative.score;
+      regret = c->alternative.score.value_or(0.0);
     }
   }
   state.counters["process_cpu_ms"] = 1e3 * (process_cpu_s() - cpu_before) / static_cast<double>(state.iterations());
@@ -283,5 +289,29 @@ void BM_DefaultStudy(benchmark::State& state) {
   std::filesystem::remove_all(out);
 }
 BENCHMARK(BM_DefaultStudy)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+// The default comparison grid of `aplnav compare` (issue 12, item 9: <= 20 min): every policy x the
+// learners it works with x three simulated users x 31 participants, one seed, 20 iterations, L' = 5,
+// diagnostics on, no global ratio; two threads. Long: run it with --benchmark_filter=BM_DefaultCompare.
+void BM_DefaultCompare(benchmark::State& state) {
+  const std::filesystem::path out = std::filesystem::temp_directory_path() / "aplnav_bench_compare";
+  std::size_t sessions = 0;
+  for (auto _ : state) {
+    std::filesystem::remove_all(out);
+    CompareOptions o = default_compare_options();
+    o.out_dir = out.string();
+    o.jobs = 2;
+    o.plots = false;
+    const CompareResult r = run_compare(o);
+    sessions = r.runs.size();
+    benchmark::DoNotOptimize(sessions);
+  }
+  struct rusage usage {};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["sessions"] = static_cast<double>(sessions);
+  state.counters["max_rss_MB"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
+  std::filesystem::remove_all(out);
+}
+BENCHMARK(BM_DefaultCompare)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace

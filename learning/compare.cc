@@ -158,6 +158,15 @@ bool write_plots(const CompareResult& r, int iterations, const fs::path& dir, st
 
 }  // namespace
 
+CompareOptions default_compare_options() {
+  CompareOptions o;
+  o.policies = policy_names();
+  o.learners = {"feasible", "bayes"};
+  o.users = {"sim", "noisy", "rule"};
+  o.session.diagnostics = 8;
+  return o;
+}
+
 std::vector<Arm> compare_arms(const CompareOptions& o) {
   if (o.policies.empty() || o.learners.empty() || o.users.empty()) {
     throw InputError("compare: give at least one policy, one learner and one user (--policies, --learners, --users)");

@@ -59,6 +59,11 @@ struct CompareOptions {
   bool resume = false;           // continue the logs in out_dir; read ended ones instead of running them
 };
 
+// The default grid of `aplnav compare`: every registered policy x feasible and bayes (where the policy
+// works with the learner) x the users sim, noisy and rule, 31 participants, one seed, 20 iterations,
+// L' = 5, diagnostics with 8 sample weights.
+CompareOptions default_compare_options();
+
 // The arms of the grid: every policy x learner x user where the policy works with the learner (those
 // that need a posterior only with a learner that keeps one), in flag order.
 // @throws InputError for an unknown policy, learner or user, or an empty grid.

@@ -21,7 +21,9 @@ struct CostEntry {
   std::uint64_t last_use = 0;
 };
 
-constexpr std::size_t kEntries = 4;   // weight vectors kept per thread
+// weight vectors kept per thread: the posterior policies try the same 16 sample weights on every task of
+// L', so fewer entries would rebuild their costs for each task (about 2.4 MB an entry on the facility)
+constexpr std::size_t kEntries = 20;
 constexpr std::size_t kTrees = 32;    // start trees kept per weight vector
 
 struct ThreadCache {

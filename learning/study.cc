@@ -123,7 +123,7 @@ SimulatedSessionResult run_simulated_session(const planner::Scenario& base, cons
 namespace {
 
 // One participant of the study, start to end.
-ParticipantRow run_participant(const StudyOptions& opt, const planner::Scenario& base,
+SimulatedSessionResult run_participant(const StudyOptions& opt, const planner::Scenario& base,
                                const planner::MetricsBaseline& baseline, int index) {
   const std::string name = participant_name(index);
   SimulatedSessionOptions o;
@@ -136,7 +136,7 @@ ParticipantRow run_participant(const StudyOptions& opt, const planner::Scenario&
   o.rules_file = (fs::path(opt.out_dir) / "rules" / (name + ".yaml")).string();
   o.rules_label = "rules/" + name + ".yaml";  // relative to the study folder, so logs do not depend on it
   o.log_path = (fs::path(opt.out_dir) / "logs" / (name + ".jsonl")).string();
-  return run_simulated_session(base, baseline, o).row;
+  return run_simulated_session(base, baseline, o);
 }
 
 // A column of the rows.
@@ -200,6 +200,23 @@ std::string baseline_line(const std::string& name, const std::vector<double>& in
 }
 
 }  // namespace
+
+std::string diagnostics_csv(const std::vector<ParticipantRow>& rows,
+                            const std::vector<std::vector<Diagnostics>>& diagnostics) {
+  std::string s = "participant,iteration,regret,time_ratio_task,alpha_all,width,distinct_paths\n";
+  for (std::size_t i = 0; i < rows.size() && i < diagnostics.size(); ++i) {
+    const ParticipantRow& r = rows[i];
+    const std::string p = std::to_string(r.participant) + ",";
+    // the no-learning start, then after each answer
+    s += p + "0," + csv_num(r.hidden_cost_excess_no_learning) + "," + csv_num(r.time_ratio_task_no_learning) +
+         ",0.000000,1.000000,\n";
+    for (const Diagnostics& d : diagnostics[i]) {
+      s += p + std::to_string(d.iteration) + "," + csv_num(d.regret) + "," + csv_num(d.time_ratio_task) + "," +
+           csv_num(d.alpha_all) + "," + csv_num(d.width) + "," + csv_num(d.distinct_paths) + "\n";
+    }
+  }
+  return s;
+}
 
 std::string participants_csv(const std::vector<ParticipantRow>& rows) {
   std::string s =
@@ -411,6 +428,7 @@ StudyResult run_study(const StudyOptions& opt, const std::function<void(const st
 
   // the participants, in parallel, each into its own row
   std::vector<ParticipantRow> rows(static_cast<std::size_t>(opt.participants));
+  std::vector<std::vector<Diagnostics>> diagnostics(static_cast<std::size_t>(opt.participants));
   std::atomic<int> next{0};
   std::mutex report;
   std::exception_ptr error;
@@ -419,7 +437,9 @@ StudyResult run_study(const StudyOptions& opt, const std::function<void(const st
       const int i = next++;
       if (i >= opt.participants) break;
       try {
-        rows[static_cast<std::size_t>(i)] = run_participant(opt, base, baseline, i);
+        SimulatedSessionResult r = run_participant(opt, base, baseline, i);
+        rows[static_cast<std::size_t>(i)] = r.row;
+        diagnostics[static_cast<std::size_t>(i)] = std::move(r.report.diagnostics);
       } catch (...) {
         std::lock_guard<std::mutex> lock(report);
         if (!error) error = std::current_exception();
@@ -456,6 +476,8 @@ StudyResult run_study(const StudyOptions& opt, const std::function<void(const st
                             ", seed " + std::to_string(opt.session.seed);
   result.table = results_table(rows, title);
   write_file(out / "participants.csv", participants_csv(rows));
+  result.diagnostics = diagnostics;
+  if (opt.session.diagnostics > 0) write_file(out / "long.csv", diagnostics_csv(rows, diagnostics));
   write_file(out / "results.txt", result.table);
   if (opt.plots) result.plotted = write_plots(rows, (out / "plots").string(), result.plot_note);
   return result;

@@ -96,6 +96,7 @@ std::string participant_name(int index);
 
 struct StudyResult {
   std::vector<ParticipantRow> rows;
+  std::vector<std::vector<Diagnostics>> diagnostics;  // per participant, after each answer (when asked for)
   std::string table;       // results.txt
   bool plotted = false;    // gnuplot made the PNGs
   std::string plot_note;   // why not, if not
@@ -104,6 +105,11 @@ struct StudyResult {
 // Runs the study and writes its outputs. `progress` gets one line per finished participant.
 // @throws InputError for a bad world, options or output folder.
 StudyResult run_study(const StudyOptions& options, const std::function<void(const std::string&)>& progress = {});
+
+// The per-iteration diagnostics as a long CSV: participant, iteration, regret, time_ratio_task, alpha_all,
+// width, distinct_paths (iteration 0: the no-learning start).
+std::string diagnostics_csv(const std::vector<ParticipantRow>& rows,
+                            const std::vector<std::vector<Diagnostics>>& diagnostics);
 
 // The CSV header and rows.
 std::string participants_csv(const std::vector<ParticipantRow>& rows);

@@ -27,15 +27,17 @@ planner::Scenario load_study_scenario(const std::string& world) {
 }
 
 std::string session_header_record(const LearnerSettings& settings, std::uint64_t seed, const std::string& world) {
-  return json{{"type", "session"},
+  json h = {{"type", "session"},
               {"world", world},
               {"policy", settings.policy.name},
               {"k", settings.policy.k},
               {"i_max", settings.policy.i_max},
               {"sample", settings.sample},
               {"iterations", settings.iterations},
-              {"seed", std::to_string(seed)}}
-      .dump();
+              {"seed", std::to_string(seed)}};
+  // the learner, unless it is the paper's feasible space (records of the default do not mention it)
+  if (settings.learner.bayes()) h["learner"] = learning::learner_json(settings.learner);
+  return h.dump();
 }
 
 LearnerSettings settings_from_header(const std::string& record, const std::string& participant) {
@@ -48,6 +50,7 @@ LearnerSettings settings_from_header(const std::string& record, const std::strin
     s.policy.i_max = h.at("i_max");
     s.sample = h.at("sample");
     s.iterations = h.at("iterations");
+    if (h.contains("learner")) s.learner = learning::learner_from_json(h.at("learner"), "participant " + participant);
     return s;
   } catch (const InputError&) {
     throw;
@@ -76,6 +79,7 @@ std::unique_ptr<ReplayedSession> replay_session(const planner::Scenario& base,
   s->problem = std::make_unique<learning::PlannerProblem>(*s->scenario, baseline, metrics);
   learning::SessionOptions options;
   options.policy = settings.policy;
+  options.learner = settings.learner;
   options.iterations = settings.iterations;
   options.sample = settings.sample;
   options.seed = p.seed;

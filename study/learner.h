@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "study/engine.h"
+#include "learning/learner.h"
 #include "learning/planner_problem.h"
 #include "learning/session.h"
 #include "planner/constraints.h"
@@ -39,6 +40,7 @@ planner::Scenario load_study_scenario(const std::string& world);
 // How the sessions run (the study's settings, paper section 4.2.1).
 struct LearnerSettings {
   learning::PolicyOptions policy;  // minVertex by default
+  learning::LearnerOptions learner;  // the paper's feasible space by default; bayes for volume, infogain
   int sample = 5;                  // |L'| of Algorithm 3 (<= 0: all tasks)
   int iterations = 20;             // the query budget
   int jobs = 2;                    // threads for Algorithm 3

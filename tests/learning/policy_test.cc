@@ -427,11 +427,12 @@ TEST_CASE("policy: maxregret scores each alternative with the regret of keeping 
         const TaskState& task = m.tasks[static_cast<std::size_t>(t)];
         const PathFn path_of = [&](const Eigen::VectorXd& w) { return m.problem.optimal_path(t, w); };
         LpCache cache;
-        const auto found = policy->propose(m.space, cache, view_of(task), path_of, seed);
+        const auto found = policy->propose(m.space, cache, view_of(task, nullptr), path_of, seed);
         for (std::size_t i = 0; i < found.size(); ++i) {
-          CHECK(found[i].score == Approx(regret_ratio(task.best, found[i].path, found[i].vertex.w)));
-          CHECK(found[i].score >= 0.0);
-          if (i > 0) CHECK(found[i].score <= found[i - 1].score);
+          REQUIRE(found[i].score.has_value());
+          CHECK(*found[i].score == Approx(regret_ratio(task.best, found[i].path, found[i].vertex.w)));
+          CHECK(*found[i].score >= 0.0);
+          if (i > 0) CHECK(*found[i].score <= *found[i - 1].score);
         }
       }
     }
@@ -454,17 +455,19 @@ TEST_CASE("policy: maxregret nearly always finds the largest regret over the ver
         const TaskState& task = m.tasks[static_cast<std::size_t>(t)];
         const PathFn path_of = [&](const Eigen::VectorXd& w) { return m.problem.optimal_path(t, w); };
         LpCache cache;
-        const auto found = policy->propose(m.space, cache, view_of(task), path_of, seed);
+        const auto found = policy->propose(m.space, cache, view_of(task, nullptr), path_of, seed);
         const double top = brute_force_max_regret(m.problem, t, m.space, task.best, task.shown);
         if (top < 0.0) {
           CHECK(found.empty());
           continue;
         }
         REQUIRE(found.size() == 1);
-        CHECK(found[0].score <= top * (1.0 + 1e-9) + 1e-12);
+        REQUIRE(found[0].score.has_value());
+        const double score = *found[0].score;
+        CHECK(score <= top * (1.0 + 1e-9) + 1e-12);
         ++compared;
-        exact += found[0].score >= top * (1.0 - 1e-9) - 1e-12;
-        share += top > 0.0 ? found[0].score / top : 1.0;
+        exact += score >= top * (1.0 - 1e-9) - 1e-12;
+        share += top > 0.0 ? score / top : 1.0;
       }
     }
   }

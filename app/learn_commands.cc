@@ -64,6 +64,10 @@ class ReportingUser : public User {
   bool simulated() const override { return inner_->simulated(); }
   nlohmann::json describe() const override { return inner_->describe(); }
   const Eigen::VectorXd* hidden_weights() const override { return inner_->hidden_weights(); }
+  std::optional<double> cost(const PathInfo& path, const Problem& problem) const override {
+    return inner_->cost(path, problem);
+  }
+  bool linear_cost() const override { return inner_->linear_cost(); }
 
  private:
   User* inner_;
@@ -77,9 +81,13 @@ void print_report(const SessionReport& r, const std::string& log) {
   std::printf("time ratio, task     %7.3f  %7.3f\n", r.initial.time_ratio_task, r.final_spec.time_ratio_task);
   std::printf("time ratio, global   %7.3f  %7.3f\n", r.initial.time_ratio_global, r.final_spec.time_ratio_global);
   std::printf("entropy ratio        %7.3f  %7.3f\n", r.initial.entropy_ratio, r.final_spec.entropy_ratio);
-  if (r.has_hidden)
+  // w* in F is said for the users whose w* is in the learner's units (sim, noisy)
+  if (r.has_hidden && r.final_record["hidden"].contains("w_star_in_final_space"))
     std::printf("hidden-cost excess   %6.1f%%  %6.1f%%   (w* %s the final feasible space)\n", 100 * r.hidden_excess_initial,
                 100 * r.hidden_excess_final, r.hidden_in_final_space ? "in" : "outside");
+  else if (r.has_hidden)
+    std::printf("hidden-cost excess   %6.1f%%  %6.1f%%   (the user's own cost, against %s)\n", 100 * r.hidden_excess_initial,
+                100 * r.hidden_excess_final, r.hidden_reference_exact ? "its optimal paths" : "the best of candidates");
   std::printf("log: %s (w_final in its last record)\n", log.c_str());
 }
 

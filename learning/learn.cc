@@ -5,7 +5,6 @@
 #include <filesystem>
 
 #include "learning/name_list.h"
-#include "learning/participants.h"
 #include "learning/random.h"
 #include "worlds/errors.h"
 
@@ -49,10 +48,12 @@ PreparedSession prepare_session(const LearnRequest& r, std::istream& in, std::os
   if (r.user == TerminalUser::kName) {
     s.user = std::make_unique<TerminalUser>(in, out);
   } else {
-    const planner::Weights w_star = r.hidden.empty()
-                                        ? draw_hidden_weights(s.problem->constraints(), 1.0, derive_seed(r.options.seed, 2))
-                                        : s.scenario.weights(r.hidden);
-    s.user = make_simulated_user(r.user, w_star, SimulatedUserParams{r.beta}, derive_seed(r.options.seed, 4));
+    const planner::Weights w_star =
+        r.hidden.empty() ? draw_simulated_user_weights(r.user, s.problem->constraints(), 1.0, derive_seed(r.options.seed, 2))
+                         : s.scenario.weights(r.hidden);
+    SimulatedUserParams params = r.user_params;
+    params.beta = r.beta;
+    s.user = make_simulated_user(r.user, w_star, params, derive_seed(r.options.seed, 4));
   }
   return s;
 }

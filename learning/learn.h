@@ -23,9 +23,12 @@ namespace aplnav::learning {
 // A new session.
 struct LearnRequest {
   planner::ScenarioOptions scenario;  // the world is made absolute, so that the log resumes from any folder
-  std::string user;                   // sim (linear, w*), noisy (Boltzmann) or terminal (a person)
-  double beta = 1.0;                  // the noisy user's rationality [1/s]
-  std::string hidden;                 // w* as a weights file; "" = drawn as for study participants from seed
+  std::string user;                   // a registered simulated user model (sim, noisy, rule, ...) or terminal
+  double beta = 1.0;                  // the noisy models' rationality [1/s]
+  SimulatedUserParams user_params;    // the models' other parameters (its beta is replaced by `beta`)
+  // w* as a weights file (in the meaning the model reads, learning/users.h); "" = drawn as for study
+  // participants from seed (draw_simulated_user_weights with strictness 1)
+  std::string hidden;
   SessionOptions options;             // policy, k, i_max, iterations, sample, seed; jobs
   bool global_metrics = true;         // the global time ratio of the initial and final specifications
   std::string log_path;

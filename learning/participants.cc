@@ -215,4 +215,52 @@ planner::Weights draw_hidden_weights(const std::vector<ConstraintInfo>& constrai
   return w;
 }
 
+planner::Weights draw_rule_importances(const std::vector<ConstraintInfo>& constraints, double strictness,
+                                      std::uint64_t seed) {
+  return draw_rule_importances(constraints, strictness, seed, ImportanceModel{});
+}
+
+planner::Weights draw_rule_importances(const std::vector<ConstraintInfo>& constraints, double strictness,
+                                      std::uint64_t seed, const ImportanceModel& m) {
+  // the rules, in the order of their first constraints
+  std::vector<const std::string*> rules;
+  std::vector<int> rule_of(constraints.size());
+  for (std::size_t k = 0; k < constraints.size(); ++k) {
+    const auto it = std::find_if(rules.begin(), rules.end(), [&](const std::string* id) { return *id == constraints[k].rule_id; });
+    rule_of[k] = static_cast<int>(it - rules.begin());
+    if (it == rules.end()) rules.push_back(&constraints[k].rule_id);
+  }
+
+  // the participant's care and spread for n rules
+  const double n = std::max<double>(1.0, static_cast<double>(rules.size()));
+  const double care = std::pow(m.n_ref / n, m.gamma);
+  const double share = std::clamp((n - m.n_few) / (m.n_many - m.n_few), 0.0, 1.0);
+  const double sigma = m.sigma_few + (m.sigma_many - m.sigma_few) * share;
+
+  // one normal (importance) and one uniform (road reward) per rule
+  std::mt19937_64 rng(seed);
+  std::vector<double> z(rules.size()), u(rules.size());
+  for (std::size_t r = 0; r < rules.size(); ++r) {
+    z[r] = standard_normal(rng);
+    u[r] = uniform01(rng);
+  }
+
+  // each constraint by its rule's draws and kind
+  Eigen::VectorXd w(static_cast<Eigen::Index>(constraints.size()));
+  for (std::size_t k = 0; k < constraints.size(); ++k) {
+    const ConstraintInfo& c = constraints[k];
+    const auto r = static_cast<std::size_t>(rule_of[k]);
+    if (c.penalty) {
+      const double base = c.rule_kind == "avoid"                                        ? m.base_avoid_s
+                          : c.rule_kind == "speed_limit"                                ? m.base_speed_s
+                          : c.rule_kind == "one_way_road" || c.rule_kind == "two_way_road" ? m.base_road_s
+                                                                                           : m.base_other_s;
+      w[static_cast<Eigen::Index>(k)] = strictness * care * base * std::exp(sigma * z[r]);
+    } else {
+      w[static_cast<Eigen::Index>(k)] = care * (m.f_lo + (m.f_hi - m.f_lo) * u[r]) * c.lower;
+    }
+  }
+  return w;
+}
+
 }  // namespace aplnav::learning

@@ -54,8 +54,44 @@ struct Participant {
 // @throws InputError if the world has no traversable space to draw on.
 Participant generate_participant(const World& world, std::uint64_t seed, int index);
 
-// Draws w* for a participant's constraints (as described above) from `seed`.
+// Draws w* for a participant's constraints (as described above) from `seed`: the hidden weights of the
+// linear users (sim, noisy), per edge.
 planner::Weights draw_hidden_weights(const std::vector<ConstraintInfo>& constraints, double strictness,
                                     std::uint64_t seed);
+
+// The hidden importances of the rule-level users (rule, threshold, lexicographic; learning/users.h),
+// which depend on a rule's kind and on how many rules the participant drew. With n the number of rules
+// that have constraints and, per rule r, Z_r standard normal and U_r uniform on [0, 1):
+//   care    c(n) = (n_ref / n)^gamma: a participant's attention spread over their rules, so that the
+//           more rules someone draws the less each one matters to them on average (total care grows
+//           as n^(1 - gamma));
+//   spread  sigma(n) = sigma_few + (sigma_many - sigma_few) clamp((n - n_few) / (n_many - n_few), 0, 1):
+//           who draws many rules mixes essential ones with incidental ones (the paper's section 5.3,
+//           after Wilde et al. 2018: low-trust users with many rules of drastically varying importance);
+//   penalty constraints of rule r: I_r = s c(n) base(kind) exp(sigma(n) Z_r) seconds per violation,
+//           the same for all of the rule's penalty constraints (s the participant's strictness);
+//   reward constraints of rule r: f_r l_k seconds per edge with f_r = c(n) (f_lo + (f_hi - f_lo) U_r):
+//           a share of the learner's largest reward, above 1 (outside the learner's bounds: the road is
+//           worth more to the participant than the learner can express) for some participants with
+//           few rules.
+// Weights are kept as drawn, inside the learner's bounds or not.
+struct ImportanceModel {
+  double base_avoid_s = 60.0;  // base(avoid) [s per violation]
+  double base_speed_s = 20.0;  // base(speed_limit)
+  double base_road_s = 30.0;   // base(one_way_road, two_way_road): driving against the direction of travel
+  double base_other_s = 30.0;  // a rule of unknown kind
+  double n_ref = 21.0;         // the paper's median number of rules (Table 1)
+  double gamma = 0.5;
+  double sigma_few = 0.4, sigma_many = 1.2;  // at n_few and n_many rules
+  double n_few = 10.0, n_many = 38.0;        // the paper's fewest and most rules (Table 1)
+  double f_lo = 0.2, f_hi = 0.9;
+};
+
+// Draws the rule-level users' w* (as described above) from `seed`: one normal and one uniform per
+// rule, in the order of the rules' first constraints.
+planner::Weights draw_rule_importances(const std::vector<ConstraintInfo>& constraints, double strictness,
+                                      std::uint64_t seed);
+planner::Weights draw_rule_importances(const std::vector<ConstraintInfo>& constraints, double strictness,
+                                      std::uint64_t seed, const ImportanceModel& model);
 
 }  // namespace aplnav::learning

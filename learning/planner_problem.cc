@@ -5,7 +5,9 @@
 #include <limits>
 #include <memory>
 #include <stdexcept>
+
 #include "worlds/errors.h"
+#include "worlds/rules.h"
 
 namespace aplnav::learning {
 namespace {
@@ -95,6 +97,8 @@ PlannerProblem::PlannerProblem(planner::Scenario scenario, const planner::Metric
     info.penalty = c.kind == planner::ConstraintKind::kPenalty;
     info.lower = c.lower;
     info.upper = c.upper;
+    APLNAV_DEMAND(c.rule >= 0 && c.rule < static_cast<int>(scenario_.rules().rules.size()));
+    info.rule_kind = aplnav::to_string(scenario_.rules().rules[static_cast<std::size_t>(c.rule)].type);
     info_.push_back(std::move(info));
   }
 }

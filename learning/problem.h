@@ -40,6 +40,10 @@ struct ConstraintInfo {
   bool penalty = true;  // penalty (w >= 0) or reward (w <= 0)
   double lower = 0.0;   // l_k
   double upper = 0.0;   // u_k
+  // The kind of the rule as rules.yaml spells it ("one_way_road", "two_way_road", "avoid",
+  // "speed_limit"; worlds/rules.h), "" when the problem does not say (simulated users draw their
+  // hidden importances by it).
+  std::string rule_kind;
 };
 
 // The metrics of a specification (section 3.6).

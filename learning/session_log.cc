@@ -86,16 +86,6 @@ std::string first_difference(const json& logged, const json& now) {
 
 std::string line_of(const std::string& path, std::size_t index) { return path + ":" + std::to_string(index + 1); }
 
-double mean_excess(const std::vector<PathInfo>& paths, const std::vector<PathInfo>& optimal, const Eigen::VectorXd& w) {
-  if (paths.empty()) return 0.0;
-  double sum = 0.0;
-  for (std::size_t t = 0; t < paths.size(); ++t) {
-    const double best = path_cost(optimal[t], w);
-    sum += best > 0.0 ? path_cost(paths[t], w) / best - 1.0 : 0.0;
-  }
-  return sum / static_cast<double>(paths.size());
-}
-
 }  // namespace
 
 LogWriter::LogWriter(const std::string& path, bool sync) : path_(path), sync_(sync) {
@@ -309,18 +299,35 @@ SessionReport run_session(const Problem& problem, const SessionOptions& options,
     report.final_spec = problem.metrics(report.w_final);
     final_record["metrics"] = {{"initial", metrics_json(report.initial)}, {"final", metrics_json(report.final_spec)}};
   }
-  if (const planner::Weights* w_star = user.hidden_weights(); w_star && w_star->size() == problem.dim()) {
-    const std::vector<PathInfo> optimal = all_optimal_paths(problem, *w_star, options.jobs);
+  const planner::Weights* w_star = user.hidden_weights();
+  if (user.simulated() && w_star && w_star->size() == problem.dim()) {
+    // against the user's own best paths, under the user's own cost
+    bool exact = false;
+    const std::vector<PathInfo> best = user_best_paths(user, problem, options.jobs, &exact);
     const std::vector<PathInfo> final_paths = all_optimal_paths(problem, report.w_final, options.jobs);
     std::vector<PathInfo> initial_paths;
     for (const TaskState& t : session.tasks()) initial_paths.push_back(t.shown.front());
     report.has_hidden = true;
-    report.hidden_excess_initial = mean_excess(initial_paths, optimal, *w_star);
-    report.hidden_excess_final = mean_excess(final_paths, optimal, *w_star);
-    report.hidden_in_final_space = session.space().contains(*w_star);
-    final_record["hidden"] = {{"cost_excess_initial", report.hidden_excess_initial},
-                              {"cost_excess_final", report.hidden_excess_final},
-                              {"w_star_in_final_space", report.hidden_in_final_space}};
+    report.hidden_excess_initial = user_cost_excess(user, problem, initial_paths, best);
+    report.hidden_excess_final = user_cost_excess(user, problem, final_paths, best);
+    report.hidden_reference_exact = exact;
+    report.hidden_outside_bounds = outside_bounds(*w_star, problem).total();
+    json hidden = {{"cost_excess_initial", report.hidden_excess_initial},
+                   {"cost_excess_final", report.hidden_excess_final}};
+    // w* in F means something only where w* is in the learner's units (sim, noisy)
+    if (user.linear_cost()) {
+      report.hidden_in_final_space = session.space().contains(*w_star);
+      hidden["w_star_in_final_space"] = report.hidden_in_final_space;
+    }
+    // written only where they are not the linear users' (exact reference, w* inside the bounds), so
+    // that those logs stay as they were
+    if (!exact) hidden["reference"] = "best of candidates (an upper bound on the optimum)";
+    if (report.hidden_outside_bounds > 0 || !user.linear_cost()) {
+      const OutsideBounds out = outside_bounds(*w_star, problem);
+      hidden["w_star_outside_bounds"] = {{"below_lower", out.below_lower}, {"above_upper", out.above_upper},
+                                         {"of", problem.dim()}};
+    }
+    final_record["hidden"] = hidden;
   }
   if (next < replay.size()) check(final_record, "final record");
   else if (log) log->write(final_record);

@@ -12,7 +12,10 @@
 //   answer   iteration, task, choice (best | alternative), accepted, inconsistent, the half-space
 //   final    iterations, converged, accepted, inconsistent answers (and their iterations), alpha_all,
 //            alpha_tasks, w_final, metrics of the initial and final specifications, and for simulated
-//            users an evaluation against the hidden weights
+//            users an evaluation against the hidden weights ("hidden": hidden-cost excess of the
+//            initial and final specifications under the user's own cost against its own best paths;
+//            w* in the final F for the linear users; for the others also how the reference was found
+//            and how many hidden weights lie outside the learner's bounds)
 // Keys are sorted and numbers printed to round-trip, so the same session gives the same bytes. Nothing
 // time-of-day or machine dependent is logged.
 //
@@ -97,11 +100,14 @@ struct SessionReport {
   SpecMetrics initial;
   SpecMetrics final_spec;
   // against the hidden weights (simulated users only): mean over tasks of the relative excess hidden
-  // cost C*(P) / C*(P*) - 1 of the initial and final specifications' paths over the w*-optimal P*
+  // cost C*(P) / C*(P*) - 1 of the initial and final specifications' paths over the user's own best
+  // paths P* (user_cost_excess and user_best_paths of learning/users.h), C* the user's own cost
   bool has_hidden = false;
   double hidden_excess_initial = 0.0;
   double hidden_excess_final = 0.0;
-  bool hidden_in_final_space = false;  // w* in F at the end
+  bool hidden_in_final_space = false;  // w* in F at the end (linear users only; false for the others)
+  bool hidden_reference_exact = true;  // P* optimal (sim, noisy), else the best of candidates
+  int hidden_outside_bounds = 0;       // hidden weights outside the learner's bounds
   nlohmann::json final_record;         // the final record as logged
 };
 

@@ -82,9 +82,12 @@ ParticipantRow run_participant(const StudyOptions& opt, const planner::Scenario&
   mopt.global = opt.global_metrics;
   const PlannerProblem problem(scenario, baseline, mopt);
 
-  // the simulated user with hidden weights
-  const planner::Weights w_star = draw_hidden_weights(problem.constraints(), part.strictness, derive_seed(seed, 2));
-  const std::unique_ptr<User> user = make_simulated_user(opt.user, w_star, SimulatedUserParams{opt.beta}, derive_seed(seed, 4));
+  // the simulated user with hidden weights drawn for its model
+  const planner::Weights w_star =
+      draw_simulated_user_weights(opt.user, problem.constraints(), part.strictness, derive_seed(seed, 2));
+  SimulatedUserParams params = opt.user_params;
+  params.beta = opt.beta;
+  const std::unique_ptr<User> user = make_simulated_user(opt.user, w_star, params, derive_seed(seed, 4));
 
   // the session, logged
   SessionOptions so = opt.session;
@@ -126,6 +129,8 @@ ParticipantRow run_participant(const StudyOptions& opt, const planner::Scenario&
   row.hidden_cost_excess_initial = r.hidden_excess_initial;
   row.hidden_cost_excess_final = r.hidden_excess_final;
   row.w_star_in_final_space = r.hidden_in_final_space;
+  row.w_star_outside_bounds = r.hidden_outside_bounds;
+  row.reference_exact = r.hidden_reference_exact;
   return row;
 }
 
@@ -196,7 +201,8 @@ std::string participants_csv(const std::vector<ParticipantRow>& rows) {
       "participant,seed,n_rules,n_roads,n_one_way,n_two_way,n_avoid,n_speed,n_constraints,strictness,iterations,"
       "converged,accepted,alpha_all,alpha_tasks,tasks_asked,time_ratio_task_initial,time_ratio_task_final,"
       "time_ratio_global_initial,time_ratio_global_final,entropy_ratio_initial,entropy_ratio_final,"
-      "inconsistent_answers,hidden_cost_excess_initial,hidden_cost_excess_final,w_star_in_final_space\n";
+      "inconsistent_answers,hidden_cost_excess_initial,hidden_cost_excess_final,w_star_in_final_space,"
+      "w_star_outside_bounds,reference_exact\n";
   for (const ParticipantRow& r : rows) {
     s += std::to_string(r.participant) + "," + std::to_string(r.seed) + "," + std::to_string(r.n_rules) + "," +
          std::to_string(r.n_roads) + "," + std::to_string(r.n_one_way) + "," + std::to_string(r.n_two_way) + "," +
@@ -208,7 +214,8 @@ std::string participants_csv(const std::vector<ParticipantRow>& rows) {
          csv_num(r.time_ratio_global_final) + "," + csv_num(r.entropy_ratio_initial) + "," +
          csv_num(r.entropy_ratio_final) + "," + std::to_string(r.inconsistent_answers) + "," +
          csv_num(r.hidden_cost_excess_initial) + "," + csv_num(r.hidden_cost_excess_final) + "," +
-         (r.w_star_in_final_space ? "1" : "0") + "\n";
+         (r.w_star_in_final_space ? "1" : "0") + "," + std::to_string(r.w_star_outside_bounds) + "," +
+         (r.reference_exact ? "1" : "0") + "\n";
   }
   return s;
 }

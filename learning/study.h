@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "learning/session.h"
+#include "learning/users.h"
 #include "planner/lattice_graph.h"
 
 namespace aplnav::learning {
@@ -30,8 +31,9 @@ struct StudyOptions {
   double eps = 0.01;                 // reward lower bound -(1 - eps) t_min
   int participants = 31;
   SessionOptions session;            // policy, iterations, sample, base seed (jobs is ignored)
-  std::string user = "sim";          // sim | noisy
-  double beta = 1.0;                 // the noisy user's rationality [1/s]
+  std::string user = "sim";          // a registered simulated user model (simulated_user_names())
+  double beta = 1.0;                 // the noisy models' rationality [1/s]
+  SimulatedUserParams user_params;   // the models' other parameters (its beta is replaced by `beta`)
   int jobs = 2;                      // participants in parallel
   std::string out_dir;               // required
   bool plots = true;
@@ -54,7 +56,9 @@ struct ParticipantRow {
   double entropy_ratio_initial = 0.0, entropy_ratio_final = 0.0;
   int inconsistent_answers = 0;
   double hidden_cost_excess_initial = 0.0, hidden_cost_excess_final = 0.0;
-  bool w_star_in_final_space = false;
+  bool w_star_in_final_space = false;  // sim and noisy only (0 for the rule-level models)
+  int w_star_outside_bounds = 0;       // hidden weights outside the learner's bounds
+  bool reference_exact = true;         // the user's best paths are optimal, not the best of candidates
 };
 
 struct StudyResult {

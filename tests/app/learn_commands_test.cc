@@ -188,7 +188,7 @@ TEST_CASE("learn command: bad flags are errors that say what would be right") {
   CHECK_THAT(r.out, Catch::Contains("--sample few") && Catch::Contains("'all'"));
   r = aplnav("learn " + kTiny + " --user robot " + log);
   CHECK(r.code == 2);
-  CHECK_THAT(r.out, Catch::Contains("sim, noisy or terminal"));
+  CHECK_THAT(r.out, Catch::Contains("sim, noisy, rule") && Catch::Contains("or terminal"));
   r = aplnav("learn " + kTiny + " --user sim --policy greedy " + log);
   CHECK(r.code == 2);
   CHECK_THAT(r.out, Catch::Contains("minvertex, vertexsearch or random"));

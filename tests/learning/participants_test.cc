@@ -106,3 +106,105 @@ TEST_CASE("participants: hidden weights lie inside the bounds with the documente
   CHECK(strict[1] == Approx(2.0 * w[1]));
   CHECK(strict[0] == w[0]);
 }
+
+namespace {
+
+// n rules of the given kinds in turn, each with a reward and a penalty constraint for roads and one
+// penalty constraint otherwise.
+std::vector<ConstraintInfo> rules_of_kinds(int n, const std::vector<std::string>& kinds) {
+  std::vector<ConstraintInfo> cs;
+  for (int r = 0; r < n; ++r) {
+    const std::string kind = kinds[static_cast<std::size_t>(r) % kinds.size()];
+    const bool road = kind == "one_way_road" || kind == "two_way_road";
+    for (int lane = 0; lane < (kind == "two_way_road" ? 2 : 1); ++lane) {
+      for (const bool penalty : {false, true}) {
+        if (!road && !penalty) continue;
+        ConstraintInfo c;
+        c.rule_id = "r" + std::to_string(r);
+        c.id = c.rule_id + (lane ? ".back" : "") + (penalty ? ".penalty" : ".reward");
+        c.penalty = penalty;
+        c.lower = penalty ? 0.0 : -0.99;
+        c.upper = penalty ? 1e5 : 0.0;
+        c.rule_kind = kind;
+        cs.push_back(c);
+      }
+    }
+  }
+  return cs;
+}
+
+// The penalty weights of the rules of one kind.
+std::vector<double> penalties_of(const std::vector<ConstraintInfo>& cs, const Eigen::VectorXd& w, const std::string& kind) {
+  std::vector<double> out;
+  for (std::size_t k = 0; k < cs.size(); ++k) {
+    if (cs[k].penalty && cs[k].rule_kind == kind) out.push_back(w[static_cast<Eigen::Index>(k)]);
+  }
+  return out;
+}
+
+std::vector<double> logs(const std::vector<double>& v) {
+  std::vector<double> out;
+  for (const double x : v) out.push_back(std::log(x));
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("participants: rule importances depend on the kind, the same for all of a rule's penalty constraints") {
+  const auto cs = rules_of_kinds(300, {"avoid", "speed_limit", "one_way_road", "two_way_road"});
+  const Eigen::VectorXd w = draw_rule_importances(cs, 1.0, 5);
+  // medians in the order of the kinds' base importances (60, 30, 20 s)
+  const double avoid = summarize(penalties_of(cs, w, "avoid")).median;
+  const double road = summarize(penalties_of(cs, w, "one_way_road")).median;
+  const double speed = summarize(penalties_of(cs, w, "speed_limit")).median;
+  CHECK(avoid > road);
+  CHECK(road > speed);
+  // a two-way road's two wrong-way constraints are one rule, one importance; its rewards one share
+  for (std::size_t k = 0; k + 2 < cs.size(); ++k) {
+    if (cs[k].rule_kind != "two_way_road" || cs[k].rule_id != cs[k + 2].rule_id) continue;
+    CHECK(w[static_cast<Eigen::Index>(k)] == w[static_cast<Eigen::Index>(k + 2)]);
+  }
+  // penalties positive, rewards negative; the same seed, the same weights
+  for (std::size_t k = 0; k < cs.size(); ++k) CHECK((cs[k].penalty ? w[static_cast<Eigen::Index>(k)] > 0 : w[static_cast<Eigen::Index>(k)] < 0));
+  CHECK(draw_rule_importances(cs, 1.0, 5) == w);
+  CHECK(draw_rule_importances(cs, 1.0, 6) != w);
+  // strictness scales the penalties only
+  const Eigen::VectorXd strict = draw_rule_importances(cs, 3.0, 5);
+  REQUIRE(!cs[2].penalty);  // the first road's reward
+  CHECK(strict[1] == Approx(3.0 * w[1]));
+  CHECK(strict[2] == w[2]);
+}
+
+TEST_CASE("participants: who draws more rules cares less about each and more unevenly") {
+  const ImportanceModel m;
+  // the mean log importance falls by gamma log(n2 / n1), the spread grows from sigma_few to sigma_many
+  const auto few = rules_of_kinds(10, {"avoid"}), many = rules_of_kinds(38, {"avoid"});
+  std::vector<double> few_logs, many_logs;
+  for (std::uint64_t seed = 0; seed < 200; ++seed) {
+    for (const double x : logs(penalties_of(few, draw_rule_importances(few, 1.0, seed), "avoid"))) few_logs.push_back(x);
+    for (const double x : logs(penalties_of(many, draw_rule_importances(many, 1.0, seed), "avoid"))) many_logs.push_back(x);
+  }
+  const Summary f = summarize(few_logs), g = summarize(many_logs);
+  CHECK(f.mean - g.mean == Approx(m.gamma * std::log(38.0 / 10.0)).margin(0.05));
+  CHECK(f.mean == Approx(std::log(m.base_avoid_s * std::pow(m.n_ref / 10.0, m.gamma))).margin(0.05));
+  CHECK(f.sd == Approx(m.sigma_few).margin(0.03));
+  CHECK(g.sd == Approx(m.sigma_many).margin(0.03));
+  // rewards: a share c(n) [f_lo, f_hi] of l, beyond l (outside the learner's bounds) only for few rules
+  const auto road_few = rules_of_kinds(10, {"one_way_road"}), road_many = rules_of_kinds(38, {"one_way_road"});
+  int outside_few = 0, outside_many = 0;
+  for (std::uint64_t seed = 0; seed < 50; ++seed) {
+    const Eigen::VectorXd a = draw_rule_importances(road_few, 1.0, seed), b = draw_rule_importances(road_many, 1.0, seed);
+    for (std::size_t k = 0; k < road_few.size(); ++k) {
+      if (road_few[k].penalty) continue;
+      const double share = a[static_cast<Eigen::Index>(k)] / road_few[k].lower;
+      CHECK(share >= std::pow(2.1, 0.5) * m.f_lo - 1e-12);
+      CHECK(share <= std::pow(2.1, 0.5) * m.f_hi + 1e-12);
+      outside_few += a[static_cast<Eigen::Index>(k)] < road_few[k].lower;
+    }
+    for (std::size_t k = 0; k < road_many.size(); ++k) {
+      if (!road_many[k].penalty) outside_many += b[static_cast<Eigen::Index>(k)] < road_many[k].lower;
+    }
+  }
+  CHECK(outside_few > 0);
+  CHECK(outside_many == 0);
+}

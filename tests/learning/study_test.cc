@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -79,7 +80,11 @@ TEST_CASE("study: a small study writes one CSV row per participant, the table, l
     CHECK(row.entropy_ratio_initial <= 1.0 + 1e-9);
     CHECK(row.w_star_in_final_space);  // deterministic users never contradict themselves
     CHECK(row.inconsistent_answers == 0);
+    // sim users' weights are drawn inside the bounds, their reference paths are exact
+    CHECK(row.w_star_outside_bounds == 0);
+    CHECK(row.reference_exact);
   }
+  CHECK_THAT(header, Catch::Contains("w_star_outside_bounds") && Catch::Contains("reference_exact"));
   CHECK_THAT(r.table, Catch::Contains("alpha_all") && Catch::Contains("time ratio, task") &&
                           Catch::Contains("time ratio, global") && Catch::Contains("entropy ratio") &&
                           Catch::Contains("F-test") && Catch::Contains("Pearson"));
@@ -118,8 +123,40 @@ TEST_CASE("study: noisy users and bad options") {
   CHECK(r.rows.size() == 4);
   StudyOptions bad = tiny_study(dir.path, 2);
   bad.user = "oracle";
-  CHECK_THROWS_WITH(run_study(bad), Catch::Contains("sim or noisy"));
+  CHECK_THROWS_WITH(run_study(bad), Catch::Contains("sim, noisy, rule"));
   bad = tiny_study(dir.path, 2);
   bad.participants = 0;
   CHECK_THROWS_WITH(run_study(bad), Catch::Contains("--participants"));
+}
+
+TEST_CASE("study: participants who are not the learner, the same for any number of threads") {
+  for (const char* user : {"rule", "threshold-noisy", "lexicographic"}) {
+    INFO("user " << user);
+    TempDir a(std::string("aplnav_study_") + user + "_1"), b(std::string("aplnav_study_") + user + "_3");
+    StudyOptions one = tiny_study(a.path, 1), three = tiny_study(b.path, 3);
+    one.user = three.user = user;
+    one.beta = three.beta = 0.2;
+    one.plots = three.plots = false;
+    const StudyResult r = run_study(one);
+    run_study(three);
+    CHECK(read_all(a.path / "participants.csv") == read_all(b.path / "participants.csv"));
+    for (int i = 1; i <= 4; ++i) {
+      const std::string log = "logs/p0" + std::to_string(i) + ".jsonl";
+      CHECK(read_all(a.path / log) == read_all(b.path / log));
+      // the user's record and the evaluation against its own best paths
+      const auto records = read_log((a.path / log).string(), false);
+      CHECK(records.front()["user"]["kind"] == user);
+      const auto& hidden = records.back()["hidden"];
+      CHECK(hidden.contains("cost_excess_final"));
+      CHECK(hidden.contains("w_star_outside_bounds"));
+      CHECK_FALSE(hidden.contains("w_star_in_final_space"));
+    }
+    for (const ParticipantRow& row : r.rows) {
+      CHECK_FALSE(row.reference_exact);
+      // the initial paths are among the reference's candidates (the final ones need not be: a final
+      // specification may beat the reference, an upper bound, which would show as a negative excess)
+      CHECK(row.hidden_cost_excess_initial >= 0.0);
+      CHECK(std::isfinite(row.hidden_cost_excess_final));
+    }
+  }
 }

@@ -81,44 +81,100 @@ std::optional<Rect> random_zone(const World& world, const Rect& extent, std::mt1
 
 struct Road {
   Rect rect;
+  int axis = 0;  // 0: along x, 1: along y
   int heading_deg = 0;
 };
 
-// A road grown along free space from a seed point (see the file comment of participants.h).
-std::optional<Road> draw_road(const World& world, const Rect& extent, bool two_way, std::mt19937_64& rng) {
+// How participants draw roads (see the file comment of participants.h).
+constexpr double kCirculating = 0.8;     // a participant's one-way roads follow one sense of rotation
+constexpr double kJoinEarlier = 0.7;     // a road starts at an end of an earlier road
+constexpr double kTurn = 0.6;            // ... turning there (else going on)
+constexpr double kInLane = 0.5;          // else it lies in a corridor or storage area
+constexpr double kNearEndpoint = 0.3;    // else it starts within kEndpointReach of a task endpoint
+constexpr double kEndpointReach = 6.0;   // [m]
+constexpr double kMaxLength = 80.0;      // a road spans the free run of its centre line, up to this [m]
+constexpr double kShortest = 6.0;        // shorter free runs are no place for a road [m]
+constexpr double kMaxOverlap = 0.25;     // share of a road's area that may lie in earlier roads
+constexpr int kStrictAttempts = 150;     // attempts that keep kMaxOverlap (of kAttempts)
+constexpr int kAttempts = 200;
+
+// The share of area of r that lies in the earlier roads (overlaps counted once per road).
+double overlap_share(const Rect& r, const std::vector<Road>& earlier) {
+  double overlap = 0.0;
+  for (const Road& e : earlier) {
+    const Vec2 lo = r.lo.cwiseMax(e.rect.lo), hi = r.hi.cwiseMin(e.rect.hi);
+    if ((hi - lo).minCoeff() > 0) overlap += (hi - lo).prod();
+  }
+  return overlap / (r.hi - r.lo).prod();
+}
+
+// A road grown along free space from a seed point (see the file comment of participants.h);
+// `circulation` +1 or -1 turns a one-way road counter-clockwise or clockwise around the map's centre,
+// 0 leaves its direction to chance.
+std::optional<Road> draw_road(const World& world, const Rect& extent, bool two_way, int circulation,
+                              const std::vector<Road>& earlier, std::mt19937_64& rng) {
   const std::vector<int> lanes = areas_of(world, {AreaKind::kHighPedestrianTraffic, AreaKind::kStorage});
-  for (int attempt = 0; attempt < 200; ++attempt) {
-    // a seed point and an axis
+  std::vector<Vec2> endpoints;
+  for (const Area& a : world.areas) {
+    if (a.endpoint && !a.impassable) endpoints.push_back(a.poi);
+  }
+  const Vec2 centre = 0.5 * (extent.lo + extent.hi);
+  for (int attempt = 0; attempt < kAttempts; ++attempt) {
+    // a seed point and an axis: at an earlier road's end, in a lane area, near an endpoint, anywhere
     std::optional<Vec2> seed;
-    int axis = static_cast<int>(uniform_index(rng, 2));  // 0: along x, 1: along y
-    if (!lanes.empty() && uniform01(rng) < 0.6) {
+    int axis = static_cast<int>(uniform_index(rng, 2));
+    const double where = uniform01(rng);
+    if (!earlier.empty() && uniform01(rng) < kJoinEarlier) {
+      const Road& e = earlier[uniform_index(rng, earlier.size())];
+      const bool at_hi = uniform_index(rng, 2) == 0;
+      const bool turn = uniform01(rng) < kTurn;
+      Vec2 end = 0.5 * (e.rect.lo + e.rect.hi);
+      end[e.axis] = at_hi ? e.rect.hi[e.axis] : e.rect.lo[e.axis];
+      if (!turn) end[e.axis] += at_hi ? 1.0 : -1.0;
+      end[1 - e.axis] += uniform_real(rng, -1.0, 1.0);
+      axis = turn ? 1 - e.axis : e.axis;
+      if (world.traversable(end)) seed = end;
+    } else if (!lanes.empty() && where < kInLane) {
       const Rect r = bounds_of(world.areas[static_cast<std::size_t>(lanes[uniform_index(rng, lanes.size())])]);
       seed = free_point_in(world, r, rng);
       axis = (r.hi.x() - r.lo.x()) >= (r.hi.y() - r.lo.y()) ? 0 : 1;
+    } else if (!endpoints.empty() && where < kInLane + kNearEndpoint) {
+      const Vec2 poi = endpoints[uniform_index(rng, endpoints.size())];
+      const Vec2 reach(kEndpointReach, kEndpointReach);
+      seed = free_point_in(world, clamp(Rect{poi - reach, poi + reach}, extent), rng);
     } else {
       seed = free_point_in(world, extent, rng);
     }
     if (!seed) continue;
 
     // grow both ways while the centre line is free
-    const double max_len = uniform_real(rng, 8.0, 35.0);
     const Vec2 dir = axis == 0 ? Vec2(1, 0) : Vec2(0, 1);
     double back = 0.0, ahead = 0.0;
     const double step = 0.25;
-    while (back + ahead < max_len && world.traversable(Vec2(*seed + dir * (ahead + step)))) ahead += step;
-    while (back + ahead < max_len && world.traversable(Vec2(*seed - dir * (back + step)))) back += step;
-    if (back + ahead < 6.0) continue;
+    while (back + ahead < kMaxLength && world.traversable(Vec2(*seed + dir * (ahead + step)))) ahead += step;
+    while (back + ahead < kMaxLength && world.traversable(Vec2(*seed - dir * (back + step)))) back += step;
+    if (back + ahead < kShortest) continue;
 
-    // the rectangle and the direction of travel
+    // the rectangle
     const double half_width = 0.5 * (two_way ? uniform_real(rng, 3.0, 4.2) : uniform_real(rng, 1.6, 2.6));
     const Vec2 across = axis == 0 ? Vec2(0, 1) : Vec2(1, 0);
     const Vec2 a = *seed - dir * back, b = *seed + dir * ahead;
     Rect r{a.cwiseMin(b) - across * half_width, a.cwiseMax(b) + across * half_width};
     r = clamp(r, extent);
     if (!usable(r)) continue;
-    const bool forward = uniform_index(rng, 2) == 0;
+    // where there is no road yet (after kStrictAttempts anywhere, so that every road is drawn)
+    if (attempt < kStrictAttempts && overlap_share(r, earlier) > kMaxOverlap) continue;
+
+    // the direction of travel: along the participant's circulation, or either way
+    bool forward = uniform_index(rng, 2) == 0;
+    if (circulation != 0 && !two_way) {
+      const Vec2 mid = 0.5 * (r.lo + r.hi);
+      const double tangent = axis == 0 ? -(mid.y() - centre.y()) : (mid.x() - centre.x());
+      forward = tangent * circulation > 0;
+    }
     Road road;
     road.rect = r;
+    road.axis = axis;
     road.heading_deg = axis == 0 ? (forward ? 0 : 180) : (forward ? 90 : 270);
     return road;
   }
@@ -148,10 +204,14 @@ Participant generate_participant(const World& world, std::uint64_t seed, int ind
 
   // roads
   int drawn = 0;
+  std::vector<Road> drawn_roads;
+  const int circulation = uniform01(rng) < kCirculating ? (uniform_index(rng, 2) == 0 ? 1 : -1) : 0;
+  p.circulation = circulation;
   for (int i = 0; i < roads; ++i) {
     const bool two_way = uniform_index(rng, 2) == 0;
-    const auto road = draw_road(world, extent, two_way, rng);
+    const auto road = draw_road(world, extent, two_way, circulation, drawn_roads, rng);
     if (!road) continue;
+    drawn_roads.push_back(*road);
     std::snprintf(id, sizeof id, "road_%02d", ++drawn);
     yaml += std::string("  - {id: ") + id + ", type: " + (two_way ? "two_way_road" : "one_way_road") +
             ", heading_deg: " + std::to_string(road->heading_deg) + ",\n     polygon: " + polygon_yaml(road->rect) + "}\n";
@@ -177,9 +237,11 @@ Participant generate_participant(const World& world, std::uint64_t seed, int ind
     yaml += std::string("  - {id: ") + id + ", type: avoid,\n     polygon: " + polygon_yaml(*r) + "}\n";
   }
 
-  // speed zones near docks, work and pedestrian areas
+  // speed zones where people work or robots stop: docks, work, pedestrian and storage areas, the line's
+  // ends, parking
   const std::vector<int> speed_areas =
-      areas_of(world, {AreaKind::kLoadingDock, AreaKind::kHumanWorkArea, AreaKind::kHighPedestrianTraffic});
+      areas_of(world, {AreaKind::kLoadingDock, AreaKind::kHumanWorkArea, AreaKind::kHighPedestrianTraffic,
+                       AreaKind::kStorage, AreaKind::kAssemblyLine, AreaKind::kRobotParkingCharging});
   for (int i = 0; i < p.speed_zones; ++i) {
     std::optional<Rect> r;
     if (!speed_areas.empty()) {

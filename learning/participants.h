@@ -9,13 +9,35 @@
 // 1..min(5, T - 1) otherwise (mean about 4); speed zones uniform on 0..min(19, T - avoid); the rest
 // are roads (at most 40 by construction), each one-way or two-way with probability 1/2.
 //
-// Geometry, in map coordinates, rectangles only, all inside the map:
-//  - roads lie along corridors and aisles: a seed point in a corridor (high pedestrian traffic) or
-//    storage area (probability 0.6) or anywhere in free space, grown along the area's long side (or a
-//    random axis) while the centre line stays traversable, 6-35 m long, 1.6-2.6 m wide (one-way) or
-//    3.0-4.2 m (two-way), direction of travel either way along it;
+// Geometry, in map coordinates, rectangles only, all inside the map. Roads are drawn as a traffic
+// system, because what makes a specification demanding is how its roads channel traffic: a road edge
+// costs the initial specification about 1% of its time (its reward is at l = -(1 - eps) t_min), so
+// initial paths detour to ride a connected network of long roads, and one-way roads make traffic
+// against them go round (the facility's typical.yaml, such a network, has an initial task time ratio
+// of 2.08 from its roads alone; each of its roads alone adds 2-12%).
+//  - a road starts at an end of an earlier road with probability 0.7 (turning there with probability
+//    0.6, else going on along the same axis): people extend their network; otherwise its seed point
+//    lies in a corridor (high pedestrian traffic) or storage area (probability 0.5, along the area's
+//    long side), within 6 m of a task endpoint's point of interest (0.3), or anywhere free (0.2);
+//  - it spans the whole free run of its centre line, up to 80 m (people draw a road along a whole
+//    corridor or aisle, not a piece of it; a free run shorter than 6 m is redrawn), 1.6-2.6 m wide
+//    (one-way) or 3.0-4.2 m (two-way);
+//  - at most 25% of its area may lie in earlier roads (people draw a road where there is none yet; after
+//    150 of 200 attempts this is dropped so that every road is drawn);
+//  - 80% of participants give all their one-way roads one sense of rotation around the map's centre
+//    (counter-clockwise or clockwise with probability 1/2; `circulation`), the others either direction
+//    at random per road; two-way roads have right-hand lanes (planner/constraints.h).
 //  - avoid zones cover 50-100% of each side of a pedestrian, work or break area;
-//  - speed zones cover a loading dock, work or pedestrian area grown by 0-3 m on each side, factor 0.5.
+//  - speed zones cover an area where people work or robots stop (loading dock, work area, pedestrian
+//    corridor, storage, the assembly line's infeed and outfeed, parking), grown by 0-3 m on each side
+//    (or 50-100% of each side of that, with probability 1/2), factor 0.5.
+// Measured on the facility with 31 participants (`aplnav study --participants 31 --no-global`, seeds
+// 1, 2, 3): initial task time ratio mean 1.79, 1.79, 1.81 with SD 0.36, 0.31, 0.36, entropy ratio
+// 0.83, 0.83, 0.80 (the paper: 1.81, SD 0.43, entropy ratio 0.881; the generator before the road
+// network: 1.37, SD 0.13, entropy ratio 0.916). What each part adds (mean over the three seeds,
+// 1.80 with all): without joining earlier roads 1.68, with roads of at most 35 m 1.55, without the
+// overlap limit 1.72, without seeds near endpoints 1.73, without circulation 1.77. Widening roads
+// across their corridors (tried) gave 1.79 too, but at an entropy ratio of 0.70.
 //
 // Hidden weights (seconds per edge): each participant has a strictness s = 10^U(-0.6, 0.6); a penalty
 // constraint's weight is s * 10^U(log10 0.05, log10 20) (log-uniform over 0.05-20 s per edge before
@@ -44,6 +66,7 @@ struct Participant {
   int avoid_zones = 0;
   int speed_zones = 0;
   double strictness = 1.0;  // s, the factor on penalty weights
+  int circulation = 0;      // +1 / -1: one-way roads run counter-clockwise / clockwise; 0: at random
   std::string rules_yaml;   // the rule set in rules.yaml form (worlds/rules.h)
 
   int roads() const { return one_way_roads + two_way_roads; }

@@ -6,11 +6,42 @@
 #include "learning/planner_problem.h"
 #include "learning/stats.h"
 #include "planner/constraints.h"
+#include "planner/metrics.h"
+#include "planner/scenario.h"
 #include "worlds/rules.h"
 #include "worlds/world.h"
 
 using namespace aplnav;
 using namespace aplnav::learning;
+
+namespace {
+
+// The largest share of traversable points on a line along a road's direction through its polygon,
+// over lines 0.25 m apart across it.
+double free_line_share(const World& world, const Rule& road) {
+  const Vec2 lo = road.polygon.min_corner(), hi = road.polygon.max_corner();
+  const int axis = std::abs(road.direction.x()) > 0.5 ? 0 : 1;
+  double best = 0.0;
+  for (double across = lo[1 - axis] + 0.01; across < hi[1 - axis]; across += 0.25) {
+    int free = 0, n = 0;
+    for (double along = lo[axis] + 0.1; along < hi[axis] - 0.1; along += 0.25, ++n) {
+      Vec2 p;
+      p[axis] = along;
+      p[1 - axis] = across;
+      free += world.traversable(p);
+    }
+    if (n > 0) best = std::max(best, static_cast<double>(free) / n);
+  }
+  return best;
+}
+
+// The length of a road along its direction [m].
+double road_length(const Rule& road) {
+  const Vec2 size = road.polygon.max_corner() - road.polygon.min_corner();
+  return std::abs(road.direction.x()) > 0.5 ? size.x() : size.y();
+}
+
+}  // namespace
 
 TEST_CASE("participants: rule counts have the spread of Table 1 and the rules are valid") {
   const World world = load_world(default_world_dir());
@@ -51,8 +82,8 @@ TEST_CASE("participants: roads lie along free space and zones over their areas")
     INFO(r.id);
     const Vec2 c = r.polygon.centroid();
     if (r.type == RuleType::kOneWayRoad || r.type == RuleType::kTwoWayRoad) {
-      // the centre line of a road is traversable, its direction along an axis
-      CHECK(world.traversable(c));
+      // a road lies along a free line (its seed's), its direction along an axis
+      CHECK(free_line_share(world, r) == Approx(1.0).margin(0.05));
       CHECK((std::abs(r.direction.x()) == Approx(1.0) || std::abs(r.direction.y()) == Approx(1.0)));
     }
     if (r.type == RuleType::kAvoid) {
@@ -207,4 +238,85 @@ TEST_CASE("participants: who draws more rules cares less about each and more une
   }
   CHECK(outside_few > 0);
   CHECK(outside_many == 0);
+}
+
+TEST_CASE("participants: roads form a network of long corridor roads with a sense of rotation") {
+  const World world = load_world(default_world_dir());
+  const Vec2 centre = 0.5 * (world.grid.origin() + world.grid.origin() + Vec2(world.grid.width_m(), world.grid.height_m()));
+  std::vector<double> lengths;
+  int roads = 0, apart = 0, joined = 0, circulating = 0, one_way_circulating = 0, one_way_with = 0;
+  for (int i = 0; i < 12; ++i) {
+    const Participant p = generate_participant(world, 500 + static_cast<std::uint64_t>(i), i);
+    const RuleSet rules = parse_rules(p.rules_yaml, "participant");
+    std::vector<const Rule*> earlier;
+    circulating += p.circulation != 0;
+    for (const Rule& r : rules.rules) {
+      if (r.type != RuleType::kOneWayRoad && r.type != RuleType::kTwoWayRoad) continue;
+      INFO("participant " << i << ", " << r.id);
+      ++roads;
+      lengths.push_back(road_length(r));
+      // a road overlaps earlier roads little (25% of its area in the generator's first attempts)
+      const Vec2 lo = r.polygon.min_corner(), hi = r.polygon.max_corner();
+      double overlap = 0.0;
+      bool touches = false;
+      for (const Rule* e : earlier) {
+        const Vec2 a = lo.cwiseMax(e->polygon.min_corner()), b = hi.cwiseMin(e->polygon.max_corner());
+        if ((b - a).minCoeff() > 0) overlap += (b - a).prod();
+        touches = touches || (b - a).minCoeff() > -1.6;  // within 1.6 m of an earlier road
+      }
+      apart += overlap <= 0.25 * (hi - lo).prod() + 1e-9;
+      joined += !earlier.empty() && touches;
+      earlier.push_back(&r);
+      // one-way roads of a circulating participant run around the centre in its sense
+      if (r.type == RuleType::kOneWayRoad && p.circulation != 0) {
+        const Vec2 mid = 0.5 * (lo + hi);
+        const Vec2 tangent(-(mid.y() - centre.y()), mid.x() - centre.x());
+        ++one_way_circulating;
+        one_way_with += tangent.dot(r.direction) * p.circulation > 0;
+      }
+    }
+  }
+  REQUIRE(roads > 40);
+  // long: most span 20 m or more (a free run up to 40-80 m; obstacles cut some short)
+  CHECK(summarize(lengths).median >= 20.0);
+  CHECK(summarize(lengths).min >= 6.0 - 1e-9);
+  // where there was no road yet, but for a few drawn after many attempts on a crowded map
+  CHECK(apart >= roads * 8 / 10);
+  // a network: most roads after a participant's first join an earlier one
+  CHECK(joined >= (roads - 12) / 2);
+  // most participants circulate, and then all their one-way roads do
+  CHECK(circulating >= 6);
+  CHECK(one_way_with == one_way_circulating);
+}
+
+TEST_CASE("participants: the roads are what makes an initial specification demanding") {
+  // initial task time ratio of a participant's rules, and of the same rules without their roads
+  const World world = load_world(default_world_dir());
+  planner::ScenarioOptions so;
+  so.world = default_world_dir();
+  so.rules_path = "none";
+  const planner::Scenario base = planner::Scenario::load(so);
+  const planner::MetricsBaseline baseline = planner::compute_baseline(base.graph(), {1, false});
+  auto ratio = [&](const std::string& yaml) {
+    const planner::Scenario s = base.with_rules(yaml, "participant");
+    const planner::ConstraintSet& c = s.constraints();
+    return planner::compute_metrics(s.graph(), c, c.initial_weights(), baseline, {1, false}).time_ratio_task;
+  };
+  int demanding = 0, checked = 0;
+  for (int i = 0; i < 6; ++i) {
+    const Participant p = generate_participant(world, 900 + static_cast<std::uint64_t>(i), i);
+    if (p.roads() < 6) continue;
+    RuleSet rules = parse_rules(p.rules_yaml, "participant");
+    RuleSet zones;
+    for (const Rule& r : rules.rules) {
+      if (r.type != RuleType::kOneWayRoad && r.type != RuleType::kTwoWayRoad) zones.rules.push_back(r);
+    }
+    const double with = ratio(p.rules_yaml), without = ratio(rules_yaml(zones));
+    INFO("participant " << i << ": " << p.roads() << " roads, time ratio " << with << ", without roads " << without);
+    ++checked;
+    CHECK(with >= 1.0);
+    demanding += with > without + 0.1;
+  }
+  REQUIRE(checked >= 3);
+  CHECK(demanding == checked);
 }

@@ -534,13 +534,11 @@ std::vector<PathInfo> user_best_paths(const User& user, const Problem& problem, 
   }
   fixed.push_back({keep_rules({}), {}});
 
-  // each rule free alone (every other penalty at u), each rule priced per edge
+  // each rule free alone (every other penalty at u)
   for (int r = 0; r < n_rules; ++r) fixed.push_back({keep_rules({r}), {}});
-  for (const double price : {4.0, 16.0}) {
-    for (int r = 0; r < n_rules; ++r) fixed.push_back({keep_rules({}, r, price), {}});
-  }
 
-  // random linear weights from a fixed seed
+  // random linear weights, then w* with each rule's penalties spread over its own number of edges,
+  // from a fixed seed
   std::mt19937_64 rng(1);
   for (int s = 0; s < 32; ++s) {
     planner::Weights w = planner::Weights::Zero(d);
@@ -554,6 +552,14 @@ std::vector<PathInfo> user_best_paths(const User& user, const Problem& problem, 
     }
     fixed.push_back({w, {}});
   }
+  for (int s = 0; hidden && s < 96; ++s) {
+    planner::Weights w = clamped;
+    for (const std::vector<int>& rule : rules) {
+      const double edges = std::pow(2.0, uniform_real(rng, 0.0, 6.0));
+      for (const int k : rule) w[k] = clamped[k] / edges;
+    }
+    fixed.push_back({w, {}});
+  }
   search_candidates(user, problem, fixed, jobs, best);
 
   // greedy: for the tasks whose best breaks the same rules S, S free, S with one more rule free, and
@@ -561,10 +567,7 @@ std::vector<PathInfo> user_best_paths(const User& user, const Problem& problem, 
   std::set<std::tuple<std::vector<int>, int, double, int>> tried;  // (free, priced, price, task) searched
   for (int t = 0; t < n_tasks; ++t) {
     tried.emplace(std::vector<int>{}, -1, 0.0, t);
-    for (int r = 0; r < n_rules; ++r) {
-      tried.emplace(std::vector<int>{r}, -1, 0.0, t);
-      for (const double price : {4.0, 16.0}) tried.emplace(std::vector<int>{}, r, price, t);
-    }
+    for (int r = 0; r < n_rules; ++r) tried.emplace(std::vector<int>{r}, -1, 0.0, t);
   }
   for (int round = 0; round < 3; ++round) {
     // the tasks grouped by the rules their best paths break

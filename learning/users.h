@@ -318,17 +318,17 @@ OutsideBounds outside_bounds(const planner::Weights& w, const Problem& problem);
 //    bounds with its penalties divided by 1, 2, 4, ..., 64 (a per-violation importance spread over
 //    that many edges); with "R" the user's rewards clamped into the bounds (l if it has no w*) and
 //    "kept" a rule's penalties at u: every rule kept; each rule free (penalties 0, every other rule
-//    kept); each rule priced at 4 and at 16 s per edge (every other rule kept), so that paths
-//    clipping it appear; 32 random linear weights drawn from seed 1 (each rule kept with
-//    probability 1/2, else priced log-uniformly in [0.1, 100] s per edge; rewards a uniform share of
-//    l); then up to three greedy rounds: for the tasks whose best path breaks the same rules S, S
-//    free and each S + {r} free (the rest kept, rewards R).
+//    kept); from seed 1, 32 random linear weights (each rule kept with probability 1/2, else priced
+//    log-uniformly in [0.1, 100] s per edge; rewards a uniform share of l) and 96 jittered copies of
+//    the clamped w* (each rule's penalties divided by its own 2^U(0, 6)); then up to three greedy
+//    rounds: for the tasks whose best path breaks the same rules S, S free, each S + {r} free, and S
+//    with one of its rules priced at 1, 4 or 16 s per edge instead of free (the rest kept, rewards R).
 //    For a rule user with rewards inside the bounds, a search with the rules S free finds the path of
 //    least time-and-reward cost among those breaking only rules of S, which its once-per-path cost
 //    rates at least as well as any path breaking exactly S; so the reference is that user's true
-//    optimum whenever the optimum breaks no rule, one rule, or a set the greedy rounds reach.
-//    Measured on the facility: the greedy rounds and random weights lower the summed reference
-//    cost by under 1% beyond the first candidates (README, "Users").
+//    optimum whenever the optimum breaks no rule, one rule, or a set the greedy rounds reach. A
+//    threshold user's optimum may clip zones by up to minor_edges edges, which no linear weight need
+//    produce: its reference is the loosest (README, "Users", has the measured gaps).
 // Deterministic: the same for any `jobs` (threads over the candidates).
 // @throws InternalError if the user has no cost (a person) or its hidden weights do not fit.
 std::vector<PathInfo> user_best_paths(const User& user, const Problem& problem, int jobs, bool* exact);

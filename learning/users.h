@@ -145,7 +145,7 @@ class RuleLevelUser : public User {
   std::optional<double> cost(const PathInfo& path, const Problem& problem) const override;
   // What breaking a rule of importance `importance_s` with `edges` edges costs [s].
   virtual double violation_cost(double importance_s, int edges) const = 0;
-  // P(choose the alternative) for this query (0 or 1, or 1/2 on a tie, for a deterministic user).
+  // P(choose the alternative) for this query (1 or 0 for a deterministic user, 0 on a tie).
   double p_alternative(const Query& query, const Problem& problem) const;
   bool noisy() const { return noisy_; }
 

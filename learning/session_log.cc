@@ -119,16 +119,6 @@ std::string first_difference(const json& logged, const json& now) {
 
 std::string line_of(const std::string& path, std::size_t index) { return path + ":" + std::to_string(index + 1); }
 
-double mean_excess(const std::vector<PathInfo>& paths, const std::vector<PathInfo>& optimal, const Eigen::VectorXd& w) {
-  if (paths.empty()) return 0.0;
-  double sum = 0.0;
-  for (std::size_t t = 0; t < paths.size(); ++t) {
-    const double best = path_cost(optimal[t], w);
-    sum += best > 0.0 ? path_cost(paths[t], w) / best - 1.0 : 0.0;
-  }
-  return sum / static_cast<double>(paths.size());
-}
-
 }  // namespace
 
 LogWriter::LogWriter(const std::string& path, bool sync) : path_(path), sync_(sync) {
@@ -296,14 +286,23 @@ SessionReport run_session(const Problem& problem, const SessionOptions& options,
     ++next;
   };
 
-  // the per-iteration diagnostics, with the regret under the user's hidden weights when known
+  // The user's own best paths per task, the reference of regret (per iteration and in the final
+  // record); computed once, only for simulated users with hidden weights that fit.
+  const planner::Weights* w_star = user.hidden_weights();
+  const bool known = w_star && w_star->size() == problem.dim();
+  bool reference_exact = false;
+  std::shared_ptr<const std::vector<PathInfo>> best;
+  if (user.simulated() && known)
+    best = std::make_shared<const std::vector<PathInfo>>(user_best_paths(user, problem, options.jobs, &reference_exact));
+
+  // the per-iteration diagnostics, with the regret under the user's own cost when known
   std::optional<DiagnosticsProbe> probe;
   if (options.diagnostics > 0) {
     DiagnosticsProbe::RegretFn regret;
-    if (const planner::Weights* w_star = user.hidden_weights(); w_star && w_star->size() == problem.dim()) {
-      auto optimal = std::make_shared<const std::vector<PathInfo>>(all_optimal_paths(problem, *w_star, options.jobs));
-      const planner::Weights w = *w_star;
-      regret = [optimal, w](const std::vector<PathInfo>& paths) { return mean_excess(paths, *optimal, w); };
+    if (best) {
+      regret = [best, &user, &problem](const std::vector<PathInfo>& paths) {
+        return user_cost_excess(user, problem, paths, *best);
+      };
     }
     probe.emplace(problem, regret, options.diagnostics, options.jobs);
   }
@@ -400,8 +399,9 @@ SessionReport run_session(const Problem& problem, const SessionOptions& options,
   // the no-learning baseline: the final rule of the same session with zero answers
   report.w_no_learning = Session(problem, options).final_weights();
   final_record["w_no_learning"] = vector_json(report.w_no_learning);
-  const planner::Weights* w_star = user.hidden_weights();
-  const bool known = w_star && w_star->size() == problem.dim();
+  // the w*-optimal specification is a specification only where w* is in the learner's units (sim,
+  // noisy); a rule-level user's w* prices violations, not edges
+  const bool w_star_spec = known && user.linear_cost();
   if (run.metrics) {
     report.initial = problem.metrics(session.initial_weights());
     report.no_learning = problem.metrics(report.w_no_learning);
@@ -409,27 +409,42 @@ SessionReport run_session(const Problem& problem, const SessionOptions& options,
     final_record["metrics"] = {{"initial", metrics_json(report.initial)},
                                {"no_learning", metrics_json(report.no_learning)},
                                {"final", metrics_json(report.final_spec)}};
-    if (known) {
+    if (w_star_spec) {
       report.has_w_star_metrics = true;
       report.w_star = problem.metrics(*w_star);
       final_record["metrics"]["w_star"] = metrics_json(report.w_star);
     }
   }
-  if (known) {
-    const std::vector<PathInfo> optimal = all_optimal_paths(problem, *w_star, options.jobs);
+  if (best) {
+    // against the user's own best paths, under the user's own cost
+    const bool exact = reference_exact;
     const std::vector<PathInfo> final_paths = all_optimal_paths(problem, report.w_final, options.jobs);
     const std::vector<PathInfo> none_paths = all_optimal_paths(problem, report.w_no_learning, options.jobs);
     std::vector<PathInfo> initial_paths;
     for (const TaskState& t : session.tasks()) initial_paths.push_back(t.shown.front());
     report.has_hidden = true;
-    report.hidden_excess_initial = mean_excess(initial_paths, optimal, *w_star);
-    report.hidden_excess_no_learning = mean_excess(none_paths, optimal, *w_star);
-    report.hidden_excess_final = mean_excess(final_paths, optimal, *w_star);
-    report.hidden_in_final_space = session.space().contains(*w_star);
-    final_record["hidden"] = {{"cost_excess_initial", report.hidden_excess_initial},
-                              {"cost_excess_no_learning", report.hidden_excess_no_learning},
-                              {"cost_excess_final", report.hidden_excess_final},
-                              {"w_star_in_final_space", report.hidden_in_final_space}};
+    report.hidden_excess_initial = user_cost_excess(user, problem, initial_paths, *best);
+    report.hidden_excess_no_learning = user_cost_excess(user, problem, none_paths, *best);
+    report.hidden_excess_final = user_cost_excess(user, problem, final_paths, *best);
+    report.hidden_reference_exact = exact;
+    report.hidden_outside_bounds = outside_bounds(*w_star, problem).total();
+    json hidden = {{"cost_excess_initial", report.hidden_excess_initial},
+                   {"cost_excess_no_learning", report.hidden_excess_no_learning},
+                   {"cost_excess_final", report.hidden_excess_final}};
+    // w* in F means something only where w* is in the learner's units (sim, noisy)
+    if (user.linear_cost()) {
+      report.hidden_in_final_space = session.space().contains(*w_star);
+      hidden["w_star_in_final_space"] = report.hidden_in_final_space;
+    }
+    // written only where they are not the linear users' (exact reference, w* inside the bounds), so
+    // that those logs stay as they were
+    if (!exact) hidden["reference"] = "best of candidates (an upper bound on the optimum)";
+    if (report.hidden_outside_bounds > 0 || !user.linear_cost()) {
+      const OutsideBounds out = outside_bounds(*w_star, problem);
+      hidden["w_star_outside_bounds"] = {{"below_lower", out.below_lower}, {"above_upper", out.above_upper},
+                                         {"of", problem.dim()}};
+    }
+    final_record["hidden"] = hidden;
   }
   if (next < replay.size()) check(final_record, "final record");
   else if (log) log->write(final_record);

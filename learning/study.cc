@@ -56,9 +56,12 @@ SimulatedSessionResult run_simulated_session(const planner::Scenario& base, cons
   mopt.global = o.global_metrics;
   const PlannerProblem problem(scenario, baseline, mopt);
 
-  // the simulated user with hidden weights
-  const planner::Weights w_star = draw_hidden_weights(problem.constraints(), part.strictness, derive_seed(seed, 2));
-  const std::unique_ptr<User> user = make_simulated_user(o.user, w_star, SimulatedUserParams{o.beta}, derive_seed(seed, 4));
+  // the simulated user with hidden weights drawn for its model
+  const planner::Weights w_star =
+      draw_simulated_user_weights(o.user, problem.constraints(), part.strictness, derive_seed(seed, 2));
+  SimulatedUserParams params = o.user_params;
+  params.beta = o.beta;
+  const std::unique_ptr<User> user = make_simulated_user(o.user, w_star, params, derive_seed(seed, 4));
 
   // the session, logged: anew, resumed, or read back when it has ended
   SessionOptions so = o.session;
@@ -117,6 +120,8 @@ SimulatedSessionResult run_simulated_session(const planner::Scenario& base, cons
   row.time_ratio_global_w_star = r.has_w_star_metrics ? r.w_star.time_ratio_global : nan;
   row.entropy_ratio_w_star = r.has_w_star_metrics ? r.w_star.entropy_ratio : nan;
   row.hidden_cost_excess_no_learning = r.has_hidden ? r.hidden_excess_no_learning : nan;
+  row.w_star_outside_bounds = r.hidden_outside_bounds;
+  row.reference_exact = r.hidden_reference_exact;
   return out;
 }
 
@@ -132,6 +137,7 @@ SimulatedSessionResult run_participant(const StudyOptions& opt, const planner::S
   o.session = opt.session;
   o.user = opt.user;
   o.beta = opt.beta;
+  o.user_params = opt.user_params;
   o.global_metrics = opt.global_metrics;
   o.rules_file = (fs::path(opt.out_dir) / "rules" / (name + ".yaml")).string();
   o.rules_label = "rules/" + name + ".yaml";  // relative to the study folder, so logs do not depend on it
@@ -225,7 +231,8 @@ std::string participants_csv(const std::vector<ParticipantRow>& rows) {
       "time_ratio_global_initial,time_ratio_global_final,entropy_ratio_initial,entropy_ratio_final,"
       "inconsistent_answers,hidden_cost_excess_initial,hidden_cost_excess_final,w_star_in_final_space,"
       "time_ratio_task_no_learning,time_ratio_task_w_star,time_ratio_global_no_learning,time_ratio_global_w_star,"
-      "entropy_ratio_no_learning,entropy_ratio_w_star,hidden_cost_excess_no_learning\n";
+      "entropy_ratio_no_learning,entropy_ratio_w_star,hidden_cost_excess_no_learning,"
+      "w_star_outside_bounds,reference_exact\n";
   for (const ParticipantRow& r : rows) {
     s += std::to_string(r.participant) + "," + std::to_string(r.seed) + "," + std::to_string(r.n_rules) + "," +
          std::to_string(r.n_roads) + "," + std::to_string(r.n_one_way) + "," + std::to_string(r.n_two_way) + "," +
@@ -240,7 +247,8 @@ std::string participants_csv(const std::vector<ParticipantRow>& rows) {
          (r.w_star_in_final_space ? "1" : "0") + "," + csv_num(r.time_ratio_task_no_learning) + "," +
          csv_num(r.time_ratio_task_w_star) + "," + csv_num(r.time_ratio_global_no_learning) + "," +
          csv_num(r.time_ratio_global_w_star) + "," + csv_num(r.entropy_ratio_no_learning) + "," +
-         csv_num(r.entropy_ratio_w_star) + "," + csv_num(r.hidden_cost_excess_no_learning) + "\n";
+         csv_num(r.entropy_ratio_w_star) + "," + csv_num(r.hidden_cost_excess_no_learning) + "," +
+         std::to_string(r.w_star_outside_bounds) + "," + (r.reference_exact ? "1" : "0") + "\n";
   }
   return s;
 }

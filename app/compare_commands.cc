@@ -29,15 +29,22 @@ std::vector<std::string> split_list(const std::string& text, const char* flag) {
   return out;
 }
 
+std::string join(const std::vector<std::string>& names) {
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "" : ",") + n;
+  return s;
+}
+
 struct CompareFlags {
   ScenarioFlags scenario;
   SessionFlags session;
-  std::string policies = "minvertex,random";
-  std::string learners = "feasible";
-  std::string users = "sim";
+  // the default grid (learning::default_compare_options): every policy, both learners, three users
+  std::string policies = join(learning::default_compare_options().policies);
+  std::string learners = join(learning::default_compare_options().learners);
+  std::string users = join(learning::default_compare_options().users);
   int participants = 31;
   int seeds = 1;
-  double beta = 1.0;
+  double beta = learning::default_compare_options().beta;
   int diagnostics = 8;
   std::string reference;
   int jobs = 2;

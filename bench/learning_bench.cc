@@ -7,6 +7,7 @@
 // and one Bayesian update after an answer (<= 50 ms), with the bayes learner's default settings.
 #include <sys/resource.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 
@@ -294,14 +295,17 @@ BENCHMARK(BM_DefaultStudy)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime
 // learners it works with x three simulated users x 31 participants, one seed, 20 iterations, L' = 5,
 // diagnostics on, no global ratio; two threads. Long: run it with --benchmark_filter=BM_DefaultCompare.
 void BM_DefaultCompare(benchmark::State& state) {
-  const std::filesystem::path out = std::filesystem::temp_directory_path() / "aplnav_bench_compare";
+  // APLNAV_BENCH_COMPARE_OUT keeps the run's folder (with plots) there, e.g. for the README's table
+  const char* keep = std::getenv("APLNAV_BENCH_COMPARE_OUT");
+  const std::filesystem::path out =
+      keep && *keep ? std::filesystem::path(keep) : std::filesystem::temp_directory_path() / "aplnav_bench_compare";
   std::size_t sessions = 0;
   for (auto _ : state) {
     std::filesystem::remove_all(out);
     CompareOptions o = default_compare_options();
     o.out_dir = out.string();
     o.jobs = 2;
-    o.plots = false;
+    o.plots = keep && *keep;
     const CompareResult r = run_compare(o);
     sessions = r.runs.size();
     benchmark::DoNotOptimize(sessions);
@@ -310,7 +314,7 @@ void BM_DefaultCompare(benchmark::State& state) {
   getrusage(RUSAGE_SELF, &usage);
   state.counters["sessions"] = static_cast<double>(sessions);
   state.counters["max_rss_MB"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
-  std::filesystem::remove_all(out);
+  if (!(keep && *keep)) std::filesystem::remove_all(out);
 }
 BENCHMARK(BM_DefaultCompare)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 

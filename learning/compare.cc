@@ -95,6 +95,9 @@ std::vector<Diagnostics> with_start(const SessionReport& r) {
   return out;
 }
 
+// One set of plots per user model, so that each figure holds at most one arm per policy and learner
+// (10 in the default grid, each with its own colour): files `<diagnostic>_<user>.png` and
+// `fig9_time_ratio_<user>.png`.
 bool write_plots(const CompareResult& r, int iterations, const fs::path& dir, std::string& note) {
   fs::create_directories(dir);
   struct Panel {
@@ -110,49 +113,67 @@ bool write_plots(const CompareResult& r, int iterations, const fs::path& dir, st
       {"distinct_paths", "distinct optimal paths left per task", [](const Diagnostics& d) { return d.distinct_paths; }}};
   const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#7f7f7f",
                            "#bcbd22", "#17becf"};
-  std::vector<std::string> scripts;
-  for (const Panel& p : panels) {
-    std::string plot;
-    for (std::size_t a = 0; a < r.arms.size(); ++a) {
-      const std::string data = std::string(p.file) + "_" + std::to_string(a) + ".dat";
-      write_file(dir / data, "# iteration mean lower upper (95% t-interval over participants), " + r.arms[a].name() +
-                                 "\n" + curve(r, a, iterations, p.get));
-      const std::string colour = colours[a % 10];
-      plot += std::string(plot.empty() ? "plot " : ", \\\n     ") + "'" + data +
-              "' using 1:3:4 with filledcurves lc rgb '" + colour + "' fs transparent solid 0.15 notitle, '" + data +
-              "' using 1:2 with linespoints pt 7 ps 0.6 lc rgb '" + colour + "' title '" + r.arms[a].name() + "'";
-    }
-    const std::string script = std::string(p.file) + ".gp";
-    write_file(dir / script, std::string("# ") + p.label + " against the iteration: mean and 95% CI per arm\n" +
-                                 "reset\nset terminal pngcairo size 900,560 font ',10'\nset output '" + p.file +
-                                 ".png'\nset xlabel 'iteration (answers given)'\nset ylabel '" + p.label +
-                                 "'\nset grid\nset key outside right top\n" + plot + "\n");
-    scripts.push_back(script);
-  }
-
-  // the paper's Fig. 9 kind: the initial and the final task time ratio of each arm's participants
-  std::string plot;
-  std::string tics;
+  // the users in the grid's order, each with its arms
+  std::vector<std::pair<std::string, std::vector<std::size_t>>> users;
   for (std::size_t a = 0; a < r.arms.size(); ++a) {
-    const double x = 1.0 + 2.0 * static_cast<double>(a);
-    const auto initial = per_participant(r, a, [](const ArmRun& run) { return run.row.time_ratio_task_initial; });
-    const auto final_v = per_participant(r, a, [](const ArmRun& run) { return run.row.time_ratio_task_final; });
-    write_file(dir / ("fig9_initial_" + std::to_string(a) + ".dat"), violin(initial, x - 0.45));
-    write_file(dir / ("fig9_final_" + std::to_string(a) + ".dat"), violin(final_v, x + 0.45));
-    plot += std::string(plot.empty() ? "plot " : ", \\\n     ") + "'fig9_initial_" + std::to_string(a) +
-            ".dat' with filledcurves closed lc rgb '#d62728' " + (a == 0 ? "title 'initial'" : "notitle") +
-            ", 'fig9_final_" + std::to_string(a) + ".dat' with filledcurves closed lc rgb '#1f77b4' " +
-            (a == 0 ? "title 'final'" : "notitle");
-    tics += std::string(tics.empty() ? "" : ", ") + "'" + r.arms[a].name() + "' " + fmt("%.1f", x);
+    auto it = std::find_if(users.begin(), users.end(), [&](const auto& u) { return u.first == r.arms[a].user; });
+    if (it == users.end()) it = users.insert(users.end(), {r.arms[a].user, {}});
+    it->second.push_back(a);
   }
-  write_file(dir / "fig9.gp", "# the paper's Fig. 9 kind: task time ratios of the initial (red) and final (blue) "
-                              "specifications per arm\nreset\nset terminal pngcairo size " +
-                                  std::to_string(std::max<std::size_t>(600, 160 * r.arms.size())) +
-                                  ",520 font ',10'\nset output 'fig9_time_ratio.png'\nset ylabel 'task time ratio'\n"
-                                  "set grid ytics\nset style fill transparent solid 0.5 border\nset xtics rotate by -30 (" +
-                                  tics + ")\nset xrange [0:" + fmt("%.1f", 2.0 * static_cast<double>(r.arms.size())) +
-                                  "]\n" + plot + "\n");
-  scripts.push_back("fig9.gp");
+  std::vector<std::string> scripts;
+  for (const auto& [user, arms] : users) {
+    for (const Panel& p : panels) {
+      std::string plot;
+      for (std::size_t i = 0; i < arms.size(); ++i) {
+        const std::size_t a = arms[i];
+        const std::string data = std::string(p.file) + "_" + std::to_string(a) + ".dat";
+        write_file(dir / data, "# iteration mean lower upper (95% t-interval over participants), " + r.arms[a].name() +
+                                   "\n" + curve(r, a, iterations, p.get));
+        const std::string colour = colours[i % 10];
+        const std::string dash = i < 10 ? "" : " dt 2";
+        plot += std::string(plot.empty() ? "plot " : ", \\\n     ") + "'" + data +
+                "' using 1:3:4 with filledcurves lc rgb '" + colour + "' fs transparent solid 0.12 notitle, '" + data +
+                "' using 1:2 with linespoints pt 7 ps 0.5" + dash + " lc rgb '" + colour + "' title '" +
+                r.arms[a].policy + "/" + r.arms[a].learner + "'";
+      }
+      const std::string name = std::string(p.file) + "_" + user;
+      write_file(dir / (name + ".gp"), std::string("# ") + p.label + " against the iteration, user " + user +
+                                           ": mean and 95% CI per arm\nreset\nset terminal pngcairo size 900,560 "
+                                           "font ',10'\nset output '" + name +
+                                           ".png'\nset title 'user " + user +
+                                           "'\nset xlabel 'iteration (answers given)'\nset ylabel '" + p.label +
+                                           "'\nset grid\nset key outside right top\n" + plot + "\n");
+      scripts.push_back(name + ".gp");
+    }
+
+    // the paper's Fig. 9 kind: the initial and the final task time ratio of each arm's participants
+    std::string plot;
+    std::string tics;
+    for (std::size_t i = 0; i < arms.size(); ++i) {
+      const std::size_t a = arms[i];
+      const double x = 1.0 + 2.0 * static_cast<double>(i);
+      const auto initial = per_participant(r, a, [](const ArmRun& run) { return run.row.time_ratio_task_initial; });
+      const auto final_v = per_participant(r, a, [](const ArmRun& run) { return run.row.time_ratio_task_final; });
+      write_file(dir / ("fig9_initial_" + std::to_string(a) + ".dat"), violin(initial, x - 0.45));
+      write_file(dir / ("fig9_final_" + std::to_string(a) + ".dat"), violin(final_v, x + 0.45));
+      plot += std::string(plot.empty() ? "plot " : ", \\\n     ") + "'fig9_initial_" + std::to_string(a) +
+              ".dat' with filledcurves closed lc rgb '#d62728' " + (i == 0 ? "title 'initial'" : "notitle") +
+              ", 'fig9_final_" + std::to_string(a) + ".dat' with filledcurves closed lc rgb '#1f77b4' " +
+              (i == 0 ? "title 'final'" : "notitle");
+      tics += std::string(tics.empty() ? "" : ", ") + "'" + r.arms[a].policy + "/" + r.arms[a].learner + "' " +
+              fmt("%.1f", x);
+    }
+    const std::string name = "fig9_time_ratio_" + user;
+    write_file(dir / (name + ".gp"),
+               "# the paper's Fig. 9 kind: task time ratios of the initial (red) and final (blue) specifications per "
+               "arm, user " + user + "\nreset\nset terminal pngcairo size " +
+                   std::to_string(std::max<std::size_t>(600, 130 * arms.size())) + ",560 font ',10'\nset output '" +
+                   name + ".png'\nset title 'user " + user +
+                   "'\nset ylabel 'task time ratio'\nset grid ytics\nset style fill transparent solid 0.5 border\n"
+                   "set bmargin 6\nset xtics rotate by -30 (" + tics + ")\nset xrange [0:" +
+                   fmt("%.1f", 2.0 * static_cast<double>(arms.size())) + "]\n" + plot + "\n");
+    scripts.push_back(name + ".gp");
+  }
   return run_gnuplot(dir.string(), scripts, note);
 }
 
@@ -214,6 +235,7 @@ CompareResult run_compare(const CompareOptions& opt, const std::function<void(co
   const fs::path out(opt.out_dir);
   std::error_code ec;
   for (const char* sub : {"logs", "rules", "plots"}) {
+    if (std::string(sub) == "plots" && !opt.plots) continue;
     fs::create_directories(out / sub, ec);
     if (ec) throw InputError("compare: cannot create " + (out / sub).string() + ": " + ec.message());
   }

@@ -11,8 +11,9 @@
 //               over participants (seeds averaged first); the baselines (initial, no-learning, final,
 //               w*-optimal); the learning gain over no-learning; against the reference arm the paired
 //               Wilcoxon signed-rank test with Holm's correction over arms and Cohen's d_z
-//   plots/      each diagnostic against the iteration (mean and 95% CI per arm), and the initial and
-//               final task time ratios per arm (the paper's Fig. 9); gnuplot scripts, data and PNGs
+//   plots/      per user model: each diagnostic against the iteration (mean and 95% CI per arm), and
+//               the initial and final task time ratios per arm (the paper's Fig. 9); gnuplot scripts,
+//               data and PNGs
 //   logs/, rules/  every session's log (resumable) and every participant's rules
 // Deterministic: each session's results depend only on (seed, participant, arm); sessions run on
 // `jobs` threads into their own slots, so the outputs are the same for any --jobs.
@@ -50,7 +51,8 @@ struct CompareOptions {
   int seeds = 1;                 // study seeds seed, seed + 1, ...
   std::uint64_t seed = 1;
   SessionOptions session;        // iterations, sample, k, i_max, diagnostics (policy, seed, jobs are set per session)
-  double beta = 1.0;             // the noisy users' rationality [1/s]
+  double beta = 0.1;             // the noisy users' rationality [1/s]: 0.1, where wrong answers are common
+                                 // enough to matter (1, the study's default, is nearly deterministic here)
   std::string reference;         // the reference arm's name (policy/learner/user); "" = the first arm
   int jobs = 2;                  // sessions in parallel
   std::string out_dir;           // required
@@ -61,7 +63,7 @@ struct CompareOptions {
 
 // The default grid of `aplnav compare`: every registered policy x feasible and bayes (where the policy
 // works with the learner) x the users sim, noisy and rule, 31 participants, one seed, 20 iterations,
-// L' = 5, diagnostics with 8 sample weights.
+// L' = 5, diagnostics with 8 sample weights, noisy users at beta 0.1.
 CompareOptions default_compare_options();
 
 // The arms of the grid: every policy x learner x user where the policy works with the learner (those

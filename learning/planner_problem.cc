@@ -28,7 +28,11 @@ struct CostEntry {
 constexpr std::size_t kEntries = 20;
 constexpr std::size_t kTrees = 32;    // start trees kept per weight vector
 
+// bumped by forget_thread_cache(); a thread whose cache is older clears it at its next lookup
+std::atomic<std::uint64_t> cache_generation{0};
+
 struct ThreadCache {
+  std::uint64_t generation = 0;
   std::vector<std::unique_ptr<CostEntry>> entries;
   planner::SearchWorkspace ws;
   std::uint64_t clock = 0;
@@ -36,8 +40,23 @@ struct ThreadCache {
 
 thread_local ThreadCache cache;
 
+// Forgets what the entries hold but keeps their memory, as replacing an entry does (so that a "cold"
+// cache in a benchmark costs the searches, not the operating system's page faults of fresh memory).
+void invalidate(ThreadCache& c) {
+  for (auto& e : c.entries) {
+    e->owner = 0;
+    e->w.resize(0);
+    e->trees.clear();
+    e->last_use = 0;
+  }
+}
+
 CostEntry& entry_for(std::uint64_t owner, const planner::LatticeGraph& graph, const planner::ConstraintSet& constraints,
                      const Eigen::VectorXd& w) {
+  if (const std::uint64_t g = cache_generation.load(std::memory_order_acquire); g != cache.generation) {
+    invalidate(cache);
+    cache.generation = g;
+  }
   ++cache.clock;
   for (auto& e : cache.entries) {
     if (e->owner == owner && e->w.size() == w.size() && e->w == w) {
@@ -72,7 +91,10 @@ const std::vector<int>& tree_for(CostEntry& e, const planner::LatticeGraph& grap
 
 }  // namespace
 
-void PlannerProblem::forget_thread_cache() { cache.entries.clear(); }
+void PlannerProblem::forget_thread_cache() {
+  cache_generation.fetch_add(1, std::memory_order_acq_rel);
+  invalidate(cache);
+}
 
 PathInfo to_path_info(const planner::Path& path) {
   PathInfo p;

@@ -39,7 +39,10 @@ class PlannerProblem : public Problem {
   // The planner's description of the optimal path (violated rules, roads, cost) for a task.
   planner::Path planner_path(int task, const planner::Weights& w) const;
 
-  // Drops the calling thread's cached costs and trees (for benchmarks that must not reuse them).
+  // Forgets every thread's cached costs and trees, for benchmarks that must not reuse them; each thread
+  // forgets its own at its next lookup and keeps the memory, as replacing an entry does. Query
+  // selection's helper threads live as long as the process and keep their caches between selections
+  // (learning/query_selection.cc), so forgetting only the calling thread's would leave theirs warm.
   static void forget_thread_cache();
 
   const planner::Scenario& scenario() const { return scenario_; }

@@ -2,7 +2,11 @@
 #include "learning/query_selection.h"
 
 #include <algorithm>
+#include <condition_variable>
+#include <deque>
 #include <exception>
+#include <functional>
+#include <mutex>
 #include <thread>
 
 #include "learning/name_list.h"
@@ -32,8 +36,83 @@ TaskResult evaluate_task(const Problem& problem, FeasibleSpace& space, LpCache& 
   return r;
 }
 
+// The helper threads of query selection, kept for the life of the process: a thread keeps its
+// per-thread path cache (learning/planner_problem.h, tens of MB of edge costs and trees on the
+// facility) and its GLPK environment from one selection to the next. A thread started per selection
+// (as before) began every selection with a cold cache and fresh memory, whose page faults made a
+// posterior policy's selection over L' = 5 take 120-160 ms instead of 25 ms once the process had
+// started and ended many threads (measured in bench/, BM_SelectQueryPosterior after BM_SelectQuery).
+// Jobs are pure functions of their inputs (the caches only memoise), so which thread runs one never
+// changes a result. Several callers may submit at once; helpers never submit, so nothing waits on
+// itself.
+class SelectionHelpers {
+ public:
+  static SelectionHelpers& instance() {
+    static SelectionHelpers helpers;
+    return helpers;
+  }
+
+  // Runs jobs[0] on the calling thread and the others on helper threads; returns when all are done.
+  void run(const std::vector<std::function<void()>>& jobs) {
+    if (jobs.empty()) return;
+    struct Batch {
+      std::mutex m;
+      std::condition_variable done;
+      std::size_t left = 0;
+    } batch;
+    batch.left = jobs.size() - 1;
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      while (threads_.size() < jobs.size() - 1) threads_.emplace_back([this] { loop(); });
+      for (std::size_t i = 1; i < jobs.size(); ++i) {
+        queue_.push_back([&batch, &job = jobs[i]] {
+          job();
+          std::lock_guard<std::mutex> l(batch.m);
+          if (--batch.left == 0) batch.done.notify_one();
+        });
+      }
+    }
+    work_.notify_all();
+    jobs[0]();
+    std::unique_lock<std::mutex> l(batch.m);
+    batch.done.wait(l, [&] { return batch.left == 0; });
+  }
+
+  ~SelectionHelpers() {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      stop_ = true;
+    }
+    work_.notify_all();
+    for (std::thread& t : threads_) t.join();
+  }
+
+ private:
+  void loop() {
+    for (;;) {
+      std::function<void()> job;
+      {
+        std::unique_lock<std::mutex> lock(m_);
+        work_.wait(lock, [this] { return stop_ || !queue_.empty(); });
+        if (queue_.empty()) break;  // stopping
+        job = std::move(queue_.front());
+        queue_.pop_front();
+      }
+      job();  // jobs catch their own exceptions
+    }
+    release_thread_lp_memory();
+  }
+
+  std::mutex m_;
+  std::condition_variable work_;
+  std::deque<std::function<void()>> queue_;
+  std::vector<std::thread> threads_;
+  bool stop_ = false;
+};
+
 // The policy's candidates for every task in `list`, in list order, on `jobs` threads. Worker 0 is the
-// calling thread with `space`; the others build their own copy of F (GLPK objects stay per thread).
+// calling thread with `space`; the others (helper threads) build their own copy of F (GLPK objects
+// stay per thread).
 std::vector<TaskResult> evaluate_tasks(const Problem& problem, FeasibleSpace& space, const std::vector<TaskState>& tasks,
                                        const std::vector<int>& list, const SelectionOptions& options,
                                        const Policy& policy, std::uint64_t iteration_seed) {
@@ -53,26 +132,33 @@ std::vector<TaskResult> evaluate_tasks(const Problem& problem, FeasibleSpace& sp
                                  options.posterior, iteration_seed);
     }
   };
-  std::vector<std::thread> threads;
-  for (int worker = 1; worker < jobs; ++worker) {
-    threads.emplace_back([&, worker] {
+  if (jobs == 1) {
+    try {
+      work(0, space);
+    } catch (...) {
+      errors[0] = std::current_exception();
+    }
+  } else {
+    std::vector<std::function<void()>> batch;
+    batch.emplace_back([&] {
       try {
-        {
-          FeasibleSpace local(space.lower(), space.upper(), space.rows());
-          work(worker, local);
-        }
-        release_thread_lp_memory();
+        work(0, space);
       } catch (...) {
-        errors[static_cast<std::size_t>(worker)] = std::current_exception();
+        errors[0] = std::current_exception();
       }
     });
+    for (int worker = 1; worker < jobs; ++worker) {
+      batch.emplace_back([&, worker] {
+        try {
+          FeasibleSpace local(space.lower(), space.upper(), space.rows());
+          work(worker, local);
+        } catch (...) {
+          errors[static_cast<std::size_t>(worker)] = std::current_exception();
+        }
+      });
+    }
+    SelectionHelpers::instance().run(batch);
   }
-  try {
-    work(0, space);
-  } catch (...) {
-    errors[0] = std::current_exception();
-  }
-  for (std::thread& t : threads) t.join();
   for (const std::exception_ptr& e : errors) {
     if (e) std::rethrow_exception(e);
   }

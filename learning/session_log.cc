@@ -582,7 +582,14 @@ SessionReport report_from_log(const SessionLog& log) {
       r.hidden_excess_initial = h.at("cost_excess_initial").get<double>();
       r.hidden_excess_no_learning = number_or_nan(h.value("cost_excess_no_learning", json()));
       r.hidden_excess_final = h.at("cost_excess_final").get<double>();
-      r.hidden_in_final_space = h.at("w_star_in_final_space").get<bool>();
+      // w* in F only for the linear users; how the reference was found and w* outside the bounds only
+      // where they are not the linear users' defaults (see run_session)
+      r.hidden_in_final_space = h.value("w_star_in_final_space", false);
+      r.hidden_reference_exact = !h.contains("reference");
+      if (h.contains("w_star_outside_bounds")) {
+        const json& o = h.at("w_star_outside_bounds");
+        r.hidden_outside_bounds = o.at("below_lower").get<int>() + o.at("above_upper").get<int>();
+      }
     }
     for (const json& rec : log.records) {
       if (rec.value("type", std::string()) != "diagnostics") continue;

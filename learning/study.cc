@@ -333,8 +333,17 @@ std::string results_table(const std::vector<ParticipantRow>& rows, const std::st
   // against the hidden weights
   const Summary hi = summarize(column(rows, [](const ParticipantRow& r) { return r.hidden_cost_excess_initial; }));
   const Summary hf = summarize(column(rows, [](const ParticipantRow& r) { return r.hidden_cost_excess_final; }));
-  s += "hidden-cost excess over the w*-optimal paths: initial " + fmt("%.1f%%", 100 * hi.mean) + ", final " +
-       fmt("%.1f%%", 100 * hf.mean) + "\n";
+  s += "hidden-cost excess over the participants' own best paths (their own cost): initial " +
+       fmt("%.1f%%", 100 * hi.mean) + ", final " + fmt("%.1f%%", 100 * hf.mean) + "\n";
+  // hidden weights the learner's bounds cannot express (possible for the rule-level models)
+  int outside_people = 0, outside_weights = 0, weights = 0;
+  for (const ParticipantRow& r : rows) {
+    outside_people += r.w_star_outside_bounds > 0;
+    outside_weights += r.w_star_outside_bounds;
+    weights += r.n_constraints;
+  }
+  s += "hidden weights outside the learner's bounds: " + std::to_string(outside_people) + " of " + std::to_string(n) +
+       " participants, " + std::to_string(outside_weights) + " of " + std::to_string(weights) + " weights\n";
   s += "inconsistent feedback: " + std::to_string(inconsistent_people) + " of " + std::to_string(n) +
        " participants, " + std::to_string(inconsistent_answers) + " answers set aside\n";
   return s;

@@ -66,3 +66,16 @@ TEST_CASE("aplnav study export: writes the files of a database and lists them") 
   const auto missing = run(aplnav_binary() + " study export --db " + dir.file("none.db") + " --out " + dir.file("o"));
   CHECK(missing.exit_code != 0);
 }
+
+TEST_CASE("aplnav serve: --learner is checked with the policy before the server starts") {
+  TempDir dir;
+  const std::string base = aplnav_binary() + " serve --world " + APLNAV_SOURCE_DIR + "/worlds/tiny --db " +
+                           dir.file("s.db") + " --port 0";
+  const auto unknown = run(base + " --learner psychic");
+  CHECK(unknown.exit_code == 2);
+  CHECK_THAT(unknown.output, Catch::Contains("aplnav: error:") && Catch::Contains("psychic"));
+  // volume needs a posterior, which only the bayes learner keeps
+  const auto volume = run(base + " --policy volume");
+  CHECK(volume.exit_code == 2);
+  CHECK_THAT(volume.output, Catch::Contains("volume") && Catch::Contains("bayes"));
+}

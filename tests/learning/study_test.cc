@@ -12,6 +12,7 @@
 #include <catch2/catch.hpp>
 
 #include "learning/session_log.h"
+#include "learning/report.h"
 #include "learning/stats.h"
 
 using namespace aplnav::learning;
@@ -159,4 +160,47 @@ TEST_CASE("study: participants who are not the learner, the same for any number 
       CHECK(std::isfinite(row.hidden_cost_excess_final));
     }
   }
+}
+
+TEST_CASE("study: --diagnostics writes long.csv, one row per participant and iteration, starting from no learning") {
+  TempDir dir("aplnav_study_diag_test");
+  StudyOptions o = tiny_study(dir.path, 2);
+  o.plots = false;
+  o.session.diagnostics = 4;
+  const StudyResult r = run_study(o);
+  const std::string csv = read_all(dir.path / "long.csv");
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  CHECK(line == "participant,iteration,regret,time_ratio_task,alpha_all,width,distinct_paths");
+  std::size_t expected = 0;
+  for (const ParticipantRow& row : r.rows) expected += static_cast<std::size_t>(row.iterations) + 1;
+  std::size_t n = 0;
+  int last_participant = 0, last_iteration = -1;
+  while (std::getline(lines, line)) {
+    ++n;
+    const int participant = std::stoi(line.substr(0, line.find(',')));
+    const int iteration = std::stoi(line.substr(line.find(',') + 1));
+    if (participant != last_participant) {
+      // each participant starts at the no-learning specification, with its regret and ratio
+      CHECK(iteration == 0);
+      const ParticipantRow& row = r.rows[static_cast<std::size_t>(participant - 1)];
+      CHECK_THAT(line, Catch::StartsWith(std::to_string(participant) + ",0," + csv_num(row.hidden_cost_excess_no_learning) +
+                                         "," + csv_num(row.time_ratio_task_no_learning) + ","));
+    } else {
+      CHECK(iteration == last_iteration + 1);
+    }
+    last_participant = participant;
+    last_iteration = iteration;
+  }
+  CHECK(n == expected);
+  // and the logs carry the same records
+  CHECK(read_all(dir.path / "logs" / "p01.jsonl").find("\"type\":\"diagnostics\"") != std::string::npos);
+
+  // without the flag there is no long.csv
+  TempDir plain("aplnav_study_nodiag_test");
+  StudyOptions q = tiny_study(plain.path, 2);
+  q.plots = false;
+  run_study(q);
+  CHECK_FALSE(fs::exists(plain.path / "long.csv"));
 }

@@ -110,3 +110,37 @@ TEST_CASE("study learner: stored answers that do not fit the learner are refused
   CHECK_THROWS_WITH(restarted.next_query(p, tiny_rules(), queries, answers),
                     Catch::Contains("participant P1, iteration 2") && Catch::Contains("other settings"));
 }
+
+TEST_CASE("study learner: the bayes learner with volume is recorded in the header and rebuilt after a restart") {
+  LearnerSettings settings;
+  settings.iterations = 4;
+  settings.policy.name = "volume";
+  settings.learner.model = learning::LearnerModel::kBayes;
+  settings.learner.posterior.samples = 40;
+  const ParticipantRecord p = participant(2, 5);
+  std::vector<QueryRecord> q1, q2;
+  std::vector<AnswerRecord> a1, a2;
+  {
+    LearnerInteraction engine(testing::tiny_base(), settings, nullptr);
+    run(engine, p, 3, q1, a1);
+  }
+  const json header = json::parse(session_header_record(settings, 5, "tiny"));
+  CHECK(header["learner"]["model"] == "bayes");
+  const LearnerSettings back = settings_from_header(header.dump(), "P2");
+  CHECK(back.learner.bayes());
+  CHECK(back.learner.posterior.samples == 40);
+  CHECK(back.policy.name == "volume");
+  // the default learner leaves the header as it was
+  CHECK_FALSE(json::parse(session_header_record(LearnerSettings{}, 5, "tiny")).contains("learner"));
+  {
+    LearnerInteraction engine(testing::tiny_base(), settings, nullptr);
+    q2.assign(q1.begin(), q1.begin() + 1);
+    a2.assign(a1.begin(), a1.begin() + 1);
+    run(engine, p, 3, q2, a2);
+  }
+  REQUIRE(q2.size() == 3);
+  for (std::size_t k = 0; k < 3; ++k) {
+    CHECK(q2[k].task == q1[k].task);
+    CHECK(json::parse(q2[k].query_json)["paths"] == json::parse(q1[k].query_json)["paths"]);
+  }
+}

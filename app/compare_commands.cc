@@ -122,7 +122,7 @@ void add_compare_commands(CLI::App& app, Action& action) {
   c->add_option("--beta", cf->beta, "Rationality of noisy users [1/s]")->capture_default_str();
   c->add_option("--diagnostics", cf->diagnostics, "Sample weights for the distinct paths left, per iteration")
       ->capture_default_str();
-  c->add_option("--reference", cf->reference, "The arm the others are tested against, policy/learner/user "
+  c->add_option("--reference", cf->reference, "The method the others are tested against on the same user, policy/learner "
                                               "(default: the first)");
   c->add_option("--jobs", cf->jobs, "Sessions run in parallel")->capture_default_str();
   c->add_option("--out", cf->out, "Folder for long.csv, arms.csv, table.txt, plots/, logs/ and rules/ (required)");

@@ -224,11 +224,13 @@ CompareResult run_compare(const CompareOptions& opt, const std::function<void(co
   if (!(opt.beta > 0.0)) throw InputError("compare: --beta must be positive [1/s]");
   if (opt.out_dir.empty()) throw InputError("compare: --out DIR is required");
   if (!opt.reference.empty()) {
-    const auto it = std::find_if(result.arms.begin(), result.arms.end(),
-                                 [&](const Arm& a) { return a.name() == opt.reference; });
+    const auto it = std::find_if(result.arms.begin(), result.arms.end(), [&](const Arm& a) {
+      return a.policy + "/" + a.learner == opt.reference;
+    });
     if (it == result.arms.end()) {
-      throw InputError("compare: --reference " + opt.reference + " is not an arm of the grid (e.g. " +
-                       result.arms.front().name() + ")");
+      throw InputError("compare: --reference " + opt.reference + " is not a method of the grid; give policy/learner (e.g. " +
+                       result.arms.front().policy + "/" + result.arms.front().learner +
+                       "): each arm is tested against that method on the same user");
     }
     result.reference = static_cast<std::size_t>(it - result.arms.begin());
   }
@@ -414,32 +416,40 @@ std::string compare_table(const CompareResult& r, const std::string& title) {
          pad(fmt("%.3f", summarize(tf).mean), 8) + pad(fmt("%.3f", summarize(tw).mean), 11) + "| " + gain + "\n";
   }
 
-  // against the reference arm, paired by participant, Holm-corrected over the other arms
-  const std::size_t ref = r.reference;
-  s += "\nagainst the reference arm " + r.arms[ref].name() +
-       " (final regret, paired by participant): difference, Wilcoxon signed-rank p (two-sided), Holm-adjusted p, "
-       "Cohen's d_z\n";
-  const auto ref_regret = per_participant(r, ref, [](const ArmRun& x) { return x.row.hidden_cost_excess_final; });
-  std::vector<std::size_t> others;
+  // against the reference method on the same user, paired by participant, Holm-corrected over all
+  // the comparisons (regrets under different users' costs are different measures, never compared)
+  const Arm& ref_arm = r.arms[r.reference];
+  s += "\nagainst the reference method " + ref_arm.policy + "/" + ref_arm.learner +
+       " on the same user (final regret, paired by participant): difference, Wilcoxon signed-rank p (two-sided), "
+       "Holm-adjusted p over all comparisons, Cohen's d_z\n";
+  auto regret_of = [&](std::size_t a) {
+    return per_participant(r, a, [](const ArmRun& x) { return x.row.hidden_cost_excess_final; });
+  };
+  std::vector<std::pair<std::size_t, std::size_t>> others;  // (arm, its reference)
   std::vector<double> ps;
   for (std::size_t a = 0; a < r.arms.size(); ++a) {
-    if (a == ref) continue;
-    const auto v = per_participant(r, a, [](const ArmRun& x) { return x.row.hidden_cost_excess_final; });
-    others.push_back(a);
-    ps.push_back(v.size() == ref_regret.size() ? wilcoxon_signed_rank(ref_regret, v).p_two_sided
-                                               : std::numeric_limits<double>::quiet_NaN());
+    std::size_t ref = r.arms.size();
+    for (std::size_t b = 0; b < r.arms.size(); ++b) {
+      if (r.arms[b].policy == ref_arm.policy && r.arms[b].learner == ref_arm.learner && r.arms[b].user == r.arms[a].user)
+        ref = b;
+    }
+    if (ref == r.arms.size() || ref == a) continue;
+    const auto base = regret_of(ref), v = regret_of(a);
+    others.push_back({a, ref});
+    ps.push_back(v.size() == base.size() ? wilcoxon_signed_rank(base, v).p_two_sided
+                                         : std::numeric_limits<double>::quiet_NaN());
   }
   const std::vector<double> adjusted = holm_adjust(ps);
   for (std::size_t i = 0; i < others.size(); ++i) {
-    const std::size_t a = others[i];
-    const auto v = per_participant(r, a, [](const ArmRun& x) { return x.row.hidden_cost_excess_final; });
-    const double diff = v.size() == ref_regret.size() && !v.empty() ? summarize(v).mean - summarize(ref_regret).mean
-                                                                   : std::numeric_limits<double>::quiet_NaN();
+    const auto [a, ref] = others[i];
+    const auto base = regret_of(ref), v = regret_of(a);
+    const double diff = v.size() == base.size() && !v.empty() ? summarize(v).mean - summarize(base).mean
+                                                             : std::numeric_limits<double>::quiet_NaN();
     s += "  " + pad(r.arms[a].name(), 34) + pad(fmt("%+.3f", diff), 10) + pad("p " + p_value(ps[i]), 12) +
          pad("Holm p " + p_value(adjusted[i]), 16) + "d_z " +
-         fmt("%+.2f", v.size() == ref_regret.size() ? cohens_dz(ref_regret, v) : std::nan("")) + "\n";
+         fmt("%+.2f", v.size() == base.size() ? cohens_dz(base, v) : std::nan("")) + "\n";
   }
-  if (others.empty()) s += "  (one arm: nothing to compare with)\n";
+  if (others.empty()) s += "  (no other method on the same user: nothing to compare with)\n";
   return s;
 }
 

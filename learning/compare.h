@@ -9,7 +9,8 @@
 //   arms.csv    one row per seed, participant and arm: the session's results with its baselines
 //   table.txt   per arm: final regret, time and entropy ratios, acceptance, each with a 95% t-interval
 //               over participants (seeds averaged first); the baselines (initial, no-learning, final,
-//               w*-optimal); the learning gain over no-learning; against the reference arm the paired
+//               w*-optimal); the learning gain over no-learning; against the reference method (a
+//               policy and learner) on the same user model, the paired
 //               Wilcoxon signed-rank test with Holm's correction over arms and Cohen's d_z
 //   plots/      per user model: each diagnostic against the iteration (mean and 95% CI per arm), and
 //               the initial and final task time ratios per arm (the paper's Fig. 9); gnuplot scripts,
@@ -53,7 +54,9 @@ struct CompareOptions {
   SessionOptions session;        // iterations, sample, k, i_max, diagnostics (policy, seed, jobs are set per session)
   double beta = 0.1;             // the noisy users' rationality [1/s]: 0.1, where wrong answers are common
                                  // enough to matter (1, the study's default, is nearly deterministic here)
-  std::string reference;         // the reference arm's name (policy/learner/user); "" = the first arm
+  std::string reference;         // the reference method, "policy/learner": every arm is tested against the
+                                 // arm of this method with the same user (regrets under different users'
+                                 // costs are not one measure); "" = the first arm's policy and learner
   int jobs = 2;                  // sessions in parallel
   std::string out_dir;           // required
   bool global_metrics = false;   // the global time ratio (one search per vertex, the slow part)
@@ -83,7 +86,7 @@ struct ArmRun {
 
 struct CompareResult {
   std::vector<Arm> arms;
-  std::size_t reference = 0;     // index of the reference arm
+  std::size_t reference = 0;     // index of the reference method's first arm (its first user)
   std::vector<ArmRun> runs;      // by seed, participant, arm
   std::string table;             // table.txt
   bool plotted = false;

@@ -28,7 +28,11 @@ TEST_CASE("compare command: a small grid writes the long and arms CSVs and the t
   const auto r = run(compare(dir, "--policies minvertex,random --learners feasible --users sim,rule"));
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("aplnav compare: 4 arms x 2 participants x 1 seed(s)"));
-  CHECK_THAT(r.output, Contains("against the reference arm minvertex/feasible/sim"));
+  CHECK_THAT(r.output, Contains("against the reference method minvertex/feasible on the same user"));
+  // each arm against the reference method on its own user, never across users
+  const std::string against = r.output.substr(r.output.find("against the reference method"));
+  CHECK_THAT(against, Contains("random/feasible/sim") && Contains("random/feasible/rule"));
+  CHECK(against.find("minvertex/feasible/rule") == std::string::npos);
   CHECK_THAT(r.output, Contains("baselines"));
   const std::string table = read_file(dir.file("cmp/table.txt"));
   CHECK_THAT(r.output, Contains(table.substr(0, table.find('\n'))));
@@ -73,7 +77,7 @@ TEST_CASE("compare command: flags that cannot work are errors naming the flag an
   CHECK(posterior.exit_code == 2);
   CHECK_THAT(posterior.output, Contains("need a posterior"));
 
-  const auto reference = run(compare(dir, "--policies minvertex --learners feasible --users sim --reference x/y/z"));
+  const auto reference = run(compare(dir, "--policies minvertex --learners feasible --users sim --reference x/y"));
   CHECK(reference.exit_code == 2);
-  CHECK_THAT(reference.output, Contains("x/y/z"));
+  CHECK_THAT(reference.output, Contains("x/y") && Contains("policy/learner"));
 }

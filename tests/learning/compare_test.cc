@@ -93,7 +93,7 @@ TEST_CASE("compare: every (seed, participant, arm) runs once, on the same partic
   CHECK(static_cast<std::size_t>(std::count(long_csv.begin(), long_csv.end(), '\n')) == rows + 1);
   const std::string table = test::read_file(dir.file("table.txt"));
   for (const Arm& a : r.arms) CHECK_THAT(table, Contains(a.name()));
-  CHECK_THAT(table, Contains("against the reference arm minvertex/feasible/sim") && Contains("Holm") &&
+  CHECK_THAT(table, Contains("against the reference method minvertex/feasible on the same user") && Contains("Holm") &&
                         Contains("no-learning"));
   CHECK(fs::exists(dir.file("arms.csv")));
   CHECK(fs::exists(dir.file("logs/s1/p01/minvertex-feasible-sim.jsonl")));
@@ -131,8 +131,10 @@ TEST_CASE("compare: bad options are input errors naming the flag") {
   o.participants = 0;
   CHECK_THROWS_WITH(run_compare(o), Contains("--participants"));
   o = tiny_grid(dir.path(), 1);
-  o.reference = "nope/feasible/sim";
-  CHECK_THROWS_WITH(run_compare(o), Contains("--reference nope/feasible/sim"));
+  o.reference = "nope/feasible";
+  CHECK_THROWS_WITH(run_compare(o), Contains("--reference nope/feasible"));
+  o.reference = "random/feasible/sim";  // an arm, not a method
+  CHECK_THROWS_WITH(run_compare(o), Contains("give policy/learner"));
   o = tiny_grid(dir.path(), 1);
   o.out_dir.clear();
   CHECK_THROWS_WITH(run_compare(o), Contains("--out"));

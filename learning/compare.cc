@@ -307,8 +307,9 @@ CompareResult run_compare(const CompareOptions& opt, const std::function<void(co
         std::lock_guard lock(report);
         progress("seed " + std::to_string(run.study_seed) + " " + participant_name(participant) + " " + a.name() +
                  ": " + std::to_string(run.row.iterations) + " iterations, regret " +
-                 fmt("%.3f", run.row.hidden_cost_excess_no_learning) + " -> " +
-                 fmt("%.3f", run.row.hidden_cost_excess_final) + ", alpha_all " + fmt("%.2f", run.row.alpha_all));
+                 fmt("%.3f", run.row.hidden_cost_excess_initial) + " initial, " +
+                 fmt("%.3f", run.row.hidden_cost_excess_no_learning) + " no learning, " +
+                 fmt("%.3f", run.row.hidden_cost_excess_final) + " final, alpha_all " + fmt("%.2f", run.row.alpha_all));
       }
     }
   };

@@ -10,6 +10,7 @@
 #include "learning/compare.h"
 #include "learning/name_list.h"
 #include "learning/policy.h"
+#include "learning/shards.h"
 #include "learning/users.h"
 #include "worlds/errors.h"
 
@@ -52,7 +53,32 @@ struct CompareFlags {
   bool global = false;
   bool no_plots = false;
   bool resume = false;
+  std::string shard;  // "I/N"
 };
+
+struct CompareMergeFlags {
+  std::string out;
+  std::vector<std::string> shards;
+  int jobs = 2;
+  bool no_plots = false;
+};
+
+void print_outputs(const learning::CompareResult& r, const std::string& out, bool plots) {
+  std::printf("\n%s\n", r.table.c_str());
+  std::printf("wrote %s/long.csv, %s/arms.csv, %s/table.txt, %s/logs/, %s/rules/\n", out.c_str(), out.c_str(),
+              out.c_str(), out.c_str(), out.c_str());
+  if (plots) {
+    if (r.plotted) std::printf("plots: %s/plots/*.png\n", out.c_str());
+    else std::printf("plots: not drawn: %s\n", r.plot_note.c_str());
+  }
+}
+
+int run_compare_merge(const CompareMergeFlags& f) {
+  const learning::CompareResult r = learning::merge_compare(f.out, f.shards, f.jobs, !f.no_plots);
+  std::printf("merged %zu shard(s), %zu sessions\n", f.shards.size(), r.runs.size());
+  print_outputs(r, f.out, !f.no_plots);
+  return 0;
+}
 
 int run_compare_command(const CompareFlags& f) {
   if (f.out.empty()) throw InputError("aplnav compare: --out DIR is required (the folder for the comparison's files)");
@@ -84,17 +110,18 @@ int run_compare_command(const CompareFlags& f) {
   o.global_metrics = f.global;
   o.plots = !f.no_plots;
   o.resume = f.resume;
+  if (!f.shard.empty()) o.shard = learning::parse_shard(f.shard, "--shard");
   const learning::CompareResult r = learning::run_compare(o, [](const std::string& line) {
     std::printf("%s\n", line.c_str());
     std::fflush(stdout);
   });
-  std::printf("\n%s\n", r.table.c_str());
-  std::printf("wrote %s/long.csv, %s/arms.csv, %s/table.txt, %s/logs/, %s/rules/\n", f.out.c_str(), f.out.c_str(),
-              f.out.c_str(), f.out.c_str(), f.out.c_str());
-  if (o.plots) {
-    if (r.plotted) std::printf("plots: %s/plots/*.png\n", f.out.c_str());
-    else std::printf("plots: not drawn: %s\n", r.plot_note.c_str());
+  if (!o.shard.whole()) {
+    std::printf("\nshard %s: %zu sessions; wrote %s/arms.csv, %s/shard.json, %s/logs/, %s/rules/\n"
+                "merge the shards with: aplnav compare merge OUT SHARD_DIR...\n",
+                o.shard.name().c_str(), r.runs.size(), f.out.c_str(), f.out.c_str(), f.out.c_str(), f.out.c_str());
+    return 0;
   }
+  print_outputs(r, f.out, o.plots);
   return 0;
 }
 
@@ -129,7 +156,20 @@ void add_compare_commands(CLI::App& app, Action& action) {
   c->add_flag("--global", cf->global, "Also compute the global time ratio (one search per vertex, slow)");
   c->add_flag("--no-plots", cf->no_plots, "Do not write or draw the plots");
   c->add_flag("--resume", cf->resume, "Continue the sessions in --out: ended ones are read, cut ones resumed");
-  c->callback([cf, &action] { action = [cf] { return run_compare_command(*cf); }; });
+  c->add_option("--shard", cf->shard, "Run only shard I of N (I/N, 0 <= I < N): session k of the grid (seed, "
+                                      "participant, arm order) when k mod N = I; merge with aplnav compare merge");
+  auto mf = std::make_shared<CompareMergeFlags>();
+  CLI::App* m = c->add_subcommand("merge", "Merge the folders of aplnav compare --shard I/N into the whole "
+                                           "comparison's files (the same as one machine's run)");
+  m->add_option("out", mf->out, "Folder for the merged comparison")->required();
+  m->add_option("shards", mf->shards, "The shards' folders")->required();
+  m->add_option("--jobs", mf->jobs, "Threads reading the logs back")->capture_default_str();
+  m->add_flag("--no-plots", mf->no_plots, "Do not write or draw the plots");
+  m->callback([mf, &action] { action = [mf] { return run_compare_merge(*mf); }; });
+  c->require_subcommand(0, 1);
+  c->callback([cf, c, &action] {
+    if (c->get_subcommands().empty()) action = [cf] { return run_compare_command(*cf); };
+  });
 }
 
 }  // namespace aplnav::app

@@ -12,6 +12,7 @@
 #include "learning/learn.h"
 #include "learning/name_list.h"
 #include "learning/session_log.h"
+#include "learning/shards.h"
 #include "learning/study.h"
 #include "learning/users.h"
 #include "render/session_images.h"
@@ -46,6 +47,15 @@ struct StudyFlags {
   int jobs = 2;
   std::string out;
   bool no_global = false;
+  bool no_plots = false;
+  std::string shard;   // "I/N"
+  bool resume = false;
+};
+
+struct StudyMergeFlags {
+  std::string out;
+  std::vector<std::string> shards;
+  int jobs = 2;
   bool no_plots = false;
 };
 
@@ -182,14 +192,35 @@ int run_study_command(const StudyFlags& f) {
   o.out_dir = f.out;
   o.plots = !f.no_plots;
   o.global_metrics = !f.no_global;
+  if (!f.shard.empty()) o.shard = parse_shard(f.shard, "--shard");
+  o.resume = f.resume;
   const StudyResult r = run_study(o, [](const std::string& line) {
     std::printf("%s\n", line.c_str());
     std::fflush(stdout);
   });
+  if (!o.shard.whole()) {
+    std::printf("\nshard %s: %zu of %d participants; wrote %s/participants.csv, %s/shard.json, %s/logs/, %s/rules/\n"
+                "merge the shards with: aplnav study merge OUT SHARD_DIR...\n",
+                o.shard.name().c_str(), r.rows.size(), o.participants, f.out.c_str(), f.out.c_str(), f.out.c_str(),
+                f.out.c_str());
+    return 0;
+  }
   std::printf("\n%s\n", r.table.c_str());
   std::printf("wrote %s/participants.csv, %s/results.txt, %s/logs/, %s/rules/\n", f.out.c_str(), f.out.c_str(),
               f.out.c_str(), f.out.c_str());
   if (o.plots) {
+    if (r.plotted) std::printf("plots: %s/plots/fig7_time_ratio.png, %s/plots/fig8_time_entropy.png\n", f.out.c_str(), f.out.c_str());
+    else std::printf("plots: not drawn: %s\n", r.plot_note.c_str());
+  }
+  return 0;
+}
+
+int run_study_merge(const StudyMergeFlags& f) {
+  const StudyResult r = merge_study(f.out, f.shards, f.jobs, !f.no_plots);
+  std::printf("merged %zu shard(s), %zu participants\n\n%s\n", f.shards.size(), r.rows.size(), r.table.c_str());
+  std::printf("wrote %s/participants.csv, %s/results.txt, %s/logs/, %s/rules/\n", f.out.c_str(), f.out.c_str(),
+              f.out.c_str(), f.out.c_str());
+  if (!f.no_plots) {
     if (r.plotted) std::printf("plots: %s/plots/fig7_time_ratio.png, %s/plots/fig8_time_entropy.png\n", f.out.c_str(), f.out.c_str());
     else std::printf("plots: not drawn: %s\n", r.plot_note.c_str());
   }
@@ -238,6 +269,17 @@ void add_learn_commands(CLI::App& app, Action& action) {
   s->add_option("--out", sf->out, "Folder for participants.csv, results.txt, logs/, rules/ and plots/ (required)");
   s->add_flag("--no-global", sf->no_global, "Skip the global time ratio (the slowest metric)");
   s->add_flag("--no-plots", sf->no_plots, "Do not write or draw the plots");
+  s->add_option("--shard", sf->shard, "Run only shard I of N (I/N, 0 <= I < N): participants i with i mod N = I, "
+                                      "into --out with shard.json; merge with aplnav study merge");
+  s->add_flag("--resume", sf->resume, "Continue the sessions in --out: ended ones are read, cut ones resumed");
+  auto mf = std::make_shared<StudyMergeFlags>();
+  CLI::App* m = s->add_subcommand("merge", "Merge the folders of aplnav study --shard I/N into the whole study's "
+                                           "files (the same as one machine's run)");
+  m->add_option("out", mf->out, "Folder for the merged study")->required();
+  m->add_option("shards", mf->shards, "The shards' folders")->required();
+  m->add_option("--jobs", mf->jobs, "Threads reading the logs back")->capture_default_str();
+  m->add_flag("--no-plots", mf->no_plots, "Do not write or draw the plots");
+  m->callback([mf, &action] { action = [mf] { return run_study_merge(*mf); }; });
   s->require_subcommand(0, 1);  // `aplnav study export` (app/serve_commands.cc) exports a real study
   s->callback([sf, s, &action] {
     if (s->get_subcommands().empty()) action = [sf] { return run_study_command(*sf); };

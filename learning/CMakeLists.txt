@@ -29,4 +29,5 @@ aplnav_library(aplnav_learning
     learn.cc
     diagnostics.cc
     compare.cc
+    shards.cc
   DEPS aplnav_planner aplnav_worlds GLPK::GLPK Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers Threads::Threads)

@@ -17,6 +17,7 @@
 #include "learning/policy.h"
 #include "learning/random.h"
 #include "learning/report.h"
+#include "learning/shards.h"
 #include "learning/stats.h"
 #include "learning/users.h"
 #include "planner/metrics.h"
@@ -179,6 +180,11 @@ bool write_plots(const CompareResult& r, int iterations, const fs::path& dir, st
 
 }  // namespace
 
+std::string compare_log_file(std::uint64_t study_seed, int participant_index, const Arm& arm) {
+  return "logs/s" + std::to_string(study_seed) + "/" + participant_name(participant_index) + "/" + arm_file(arm) +
+         ".jsonl";
+}
+
 CompareOptions default_compare_options() {
   CompareOptions o;
   o.policies = policy_names();
@@ -237,7 +243,7 @@ CompareResult run_compare(const CompareOptions& opt, const std::function<void(co
   const fs::path out(opt.out_dir);
   std::error_code ec;
   for (const char* sub : {"logs", "rules", "plots"}) {
-    if (std::string(sub) == "plots" && !opt.plots) continue;
+    if (std::string(sub) == "plots" && (!opt.plots || !opt.shard.whole())) continue;
     fs::create_directories(out / sub, ec);
     if (ec) throw InputError("compare: cannot create " + (out / sub).string() + ": " + ec.message());
   }
@@ -254,9 +260,14 @@ CompareResult run_compare(const CompareOptions& opt, const std::function<void(co
   mopt.global = opt.global_metrics;
   const planner::MetricsBaseline baseline = planner::compute_baseline(base.graph(), mopt);
 
-  // every (seed, participant, arm), each into its own slot
+  // every (seed, participant, arm) of this shard, each into its own slot
   const std::size_t n_arms = result.arms.size();
-  const std::size_t total = static_cast<std::size_t>(opt.seeds) * static_cast<std::size_t>(opt.participants) * n_arms;
+  const std::size_t all = static_cast<std::size_t>(opt.seeds) * static_cast<std::size_t>(opt.participants) * n_arms;
+  std::vector<std::size_t> mine;
+  for (std::size_t u = 0; u < all; ++u) {
+    if (opt.shard.has(u)) mine.push_back(u);
+  }
+  const std::size_t total = mine.size();
   result.runs.resize(total);
   std::atomic<std::size_t> next{0};
   std::mutex report;
@@ -265,9 +276,10 @@ CompareResult run_compare(const CompareOptions& opt, const std::function<void(co
     for (;;) {
       const std::size_t i = next++;
       if (i >= total) break;
-      const std::size_t arm = i % n_arms;
-      const int participant = static_cast<int>((i / n_arms) % static_cast<std::size_t>(opt.participants));
-      const int seed_index = static_cast<int>(i / n_arms / static_cast<std::size_t>(opt.participants));
+      const std::size_t u = mine[i];
+      const std::size_t arm = u % n_arms;
+      const int participant = static_cast<int>((u / n_arms) % static_cast<std::size_t>(opt.participants));
+      const int seed_index = static_cast<int>(u / n_arms / static_cast<std::size_t>(opt.participants));
       const Arm& a = result.arms[arm];
       try {
         SimulatedSessionOptions s;
@@ -286,8 +298,9 @@ CompareResult run_compare(const CompareOptions& opt, const std::function<void(co
         fs::create_directories(out / "rules" / seed_dir);
         s.rules_file = (out / "rules" / seed_dir / (name + ".yaml")).string();
         s.rules_label = "rules/" + seed_dir + "/" + name + ".yaml";
-        s.log_path = (out / "logs" / seed_dir / name / (arm_file(a) + ".jsonl")).string();
+        s.log_path = (out / compare_log_file(s.study_seed, participant, a)).string();
         s.resume = opt.resume;
+        s.ended_only = opt.ended_only;
         const SimulatedSessionResult r = run_simulated_session(base, baseline, s);
         ArmRun& run = result.runs[i];
         run.seed_index = seed_index;
@@ -324,7 +337,16 @@ CompareResult run_compare(const CompareOptions& opt, const std::function<void(co
   for (std::thread& t : threads) t.join();
   if (error) std::rethrow_exception(error);
 
-  // the outputs
+  // the outputs; a shard writes its rows and its manifest, the merge the rest (learning/shards.h)
+  if (!opt.shard.whole()) {
+    write_file(out / "arms.csv", compare_arms_csv(result));
+    std::vector<std::string> units;
+    for (const ArmRun& run : result.runs) {
+      units.push_back(compare_log_file(run.study_seed, run.participant - 1, result.arms[run.arm]));
+    }
+    write_compare_shard_manifest(opt, units);
+    return result;
+  }
   const std::string title = "aplnav compare: " + std::to_string(n_arms) + " arms x " +
                             std::to_string(opt.participants) + " participants x " + std::to_string(opt.seeds) +
                             " seed(s) from " + std::to_string(opt.seed) + " on " + base.world().name + ", " +

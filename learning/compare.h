@@ -62,7 +62,14 @@ struct CompareOptions {
   bool global_metrics = false;   // the global time ratio (one search per vertex, the slow part)
   bool plots = true;
   bool resume = false;           // continue the logs in out_dir; read ended ones instead of running them
+  // Sharding (learning/shards.h): a shard runs its sessions only and writes their logs, rules, rows
+  // (arms.csv) and shard.json, no table or plots; `aplnav compare merge` makes the whole.
+  Shard shard;
+  bool ended_only = false;       // (merge) every log must have ended: read them back, never run a session
 };
+
+// A session's log file relative to the comparison's folder: logs/s{seed}/pNN/{policy}-{learner}-{user}.jsonl
+std::string compare_log_file(std::uint64_t study_seed, int participant_index, const Arm& arm);
 
 // The default grid of `aplnav compare`: every registered policy x feasible and bayes (where the policy
 // works with the learner) x the users sim, noisy and rule, 31 participants, one seed, 20 iterations,

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -20,6 +21,7 @@
 #include "learning/random.h"
 #include "learning/session_context.h"
 #include "learning/session_log.h"
+#include "learning/shards.h"
 #include "learning/report.h"
 #include "learning/stats.h"
 #include "learning/users.h"
@@ -36,6 +38,23 @@ namespace {
 
 
 }  // namespace
+
+Shard parse_shard(const std::string& text, const std::string& flag) {
+  const std::size_t slash = text.find('/');
+  Shard s;
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("no slash");
+    std::size_t a = 0, b = 0;
+    s.index = std::stoi(text.substr(0, slash), &a);
+    s.count = std::stoi(text.substr(slash + 1), &b);
+    if (a != slash || b != text.size() - slash - 1) throw std::invalid_argument("trailing text");
+  } catch (const std::exception&) {
+    throw InputError(flag + " " + text + ": give I/N with whole numbers, e.g. 0/4 for the first of four shards");
+  }
+  if (s.count < 1 || s.index < 0 || s.index >= s.count)
+    throw InputError(flag + " " + text + ": give I/N with 0 <= I < N, e.g. 0/4 for the first of four shards");
+  return s;
+}
 
 std::string participant_name(int index) {
   char buf[16];
@@ -76,8 +95,16 @@ SimulatedSessionResult run_simulated_session(const planner::Scenario& base, cons
   SimulatedSessionResult out;
   std::error_code ec;
   const bool exists = fs::exists(run.log_path, ec) && fs::file_size(run.log_path, ec) > 0;
-  if (o.resume && exists && read_session_log(run.log_path).final_record()) {
-    out.report = report_from_log(read_session_log(run.log_path));
+  std::optional<SessionLog> ended;
+  if ((o.resume || o.ended_only) && exists) {
+    SessionLog log = read_session_log(run.log_path);
+    if (log.final_record()) ended = std::move(log);
+  }
+  if (ended) {
+    out.report = report_from_log(*ended);
+  } else if (o.ended_only) {
+    throw InputError("session log " + run.log_path + (exists ? ": the session has not ended" : ": missing") +
+                     "; run or resume its shard (--shard I/N --resume) before merging");
   } else {
     run.resume = o.resume && exists;
     if (!run.resume) fs::remove(run.log_path, ec);
@@ -142,6 +169,8 @@ SimulatedSessionResult run_participant(const StudyOptions& opt, const planner::S
   o.rules_file = (fs::path(opt.out_dir) / "rules" / (name + ".yaml")).string();
   o.rules_label = "rules/" + name + ".yaml";  // relative to the study folder, so logs do not depend on it
   o.log_path = (fs::path(opt.out_dir) / "logs" / (name + ".jsonl")).string();
+  o.resume = opt.resume;
+  o.ended_only = opt.ended_only;
   return run_simulated_session(base, baseline, o);
 }
 
@@ -426,6 +455,7 @@ StudyResult run_study(const StudyOptions& opt, const std::function<void(const st
   const fs::path out(opt.out_dir);
   std::error_code ec;
   for (const char* sub : {"rules", "logs", "plots"}) {
+    if (std::string(sub) == "plots" && (!opt.plots || !opt.shard.whole())) continue;
     fs::create_directories(out / sub, ec);
     if (ec) throw InputError("study: cannot create " + (out / sub).string() + ": " + ec.message());
   }
@@ -443,28 +473,34 @@ StudyResult run_study(const StudyOptions& opt, const std::function<void(const st
   mopt.global = opt.global_metrics;
   const planner::MetricsBaseline baseline = planner::compute_baseline(base.graph(), mopt);
 
-  // the participants, in parallel, each into its own row
-  std::vector<ParticipantRow> rows(static_cast<std::size_t>(opt.participants));
-  std::vector<std::vector<Diagnostics>> diagnostics(static_cast<std::size_t>(opt.participants));
+  // the participants (of this shard), in parallel, each into its own row
+  std::vector<int> mine;
+  for (int i = 0; i < opt.participants; ++i) {
+    if (opt.shard.has(static_cast<std::size_t>(i))) mine.push_back(i);
+  }
+  const int count = static_cast<int>(mine.size());
+  std::vector<ParticipantRow> rows(mine.size());
+  std::vector<std::vector<Diagnostics>> diagnostics(mine.size());
   std::atomic<int> next{0};
   std::mutex report;
   std::exception_ptr error;
   auto work = [&] {
     for (;;) {
-      const int i = next++;
-      if (i >= opt.participants) break;
+      const int slot = next++;
+      if (slot >= count) break;
+      const int i = mine[static_cast<std::size_t>(slot)];
       try {
         SimulatedSessionResult r = run_participant(opt, base, baseline, i);
-        rows[static_cast<std::size_t>(i)] = r.row;
-        diagnostics[static_cast<std::size_t>(i)] = std::move(r.report.diagnostics);
+        rows[static_cast<std::size_t>(slot)] = r.row;
+        diagnostics[static_cast<std::size_t>(slot)] = std::move(r.report.diagnostics);
       } catch (...) {
         std::lock_guard<std::mutex> lock(report);
         if (!error) error = std::current_exception();
-        next = opt.participants;
+        next = count;
         break;
       }
       if (progress) {
-        const ParticipantRow& r = rows[static_cast<std::size_t>(i)];
+        const ParticipantRow& r = rows[static_cast<std::size_t>(slot)];
         std::lock_guard<std::mutex> lock(report);
         progress(participant_name(i) + ": " + std::to_string(r.n_rules) + " rules, " + std::to_string(r.iterations) +
                  " iterations, alpha_all " + fmt("%.2f", r.alpha_all) + ", task time ratio " +
@@ -473,7 +509,7 @@ StudyResult run_study(const StudyOptions& opt, const std::function<void(const st
     }
   };
   std::vector<std::thread> threads;
-  for (int t = 1; t < std::min(opt.jobs, opt.participants); ++t) {
+  for (int t = 1; t < std::min(opt.jobs, count); ++t) {
     threads.emplace_back([&] {
       work();
       release_thread_lp_memory();
@@ -483,17 +519,21 @@ StudyResult run_study(const StudyOptions& opt, const std::function<void(const st
   for (std::thread& t : threads) t.join();
   if (error) std::rethrow_exception(error);
 
-  // the outputs
+  // the outputs; a shard writes its rows and its manifest, the merge the rest (learning/shards.h)
   StudyResult result;
   result.rows = rows;
+  result.diagnostics = diagnostics;
+  write_file(out / "participants.csv", participants_csv(rows));
+  if (!opt.shard.whole()) {
+    write_study_shard_manifest(opt, mine);
+    return result;
+  }
   const std::string title = "aplnav study: " + std::to_string(opt.participants) + " simulated participants (" +
                             opt.user + " users) on " + world.name + ", policy " + opt.session.policy.name +
                             ", " + std::to_string(opt.session.iterations) + " iterations, L' = " +
                             (opt.session.sample > 0 ? std::to_string(opt.session.sample) : std::string("all tasks")) +
                             ", seed " + std::to_string(opt.session.seed);
   result.table = results_table(rows, title);
-  write_file(out / "participants.csv", participants_csv(rows));
-  result.diagnostics = diagnostics;
   if (opt.session.diagnostics > 0) write_file(out / "long.csv", diagnostics_csv(rows, diagnostics));
   write_file(out / "results.txt", result.table);
   if (opt.plots) result.plotted = write_plots(rows, (out / "plots").string(), result.plot_note);

@@ -28,6 +28,21 @@
 
 namespace aplnav::learning {
 
+// A deterministic share of a study's or comparison's sessions (`--shard I/N`, 0 <= I < N): unit k of the
+// whole run (a participant of a study; a (seed, participant, arm) of a comparison, in their run order)
+// belongs to shard k mod N, so shards differ in size by at most one unit and interleave participants
+// and arms. A session's result depends on (seed, participant, arm) only, never on the shard.
+struct Shard {
+  int index = 0;
+  int count = 1;  // 1: the whole run
+  bool whole() const { return count == 1; }
+  bool has(std::size_t unit) const { return static_cast<int>(unit % static_cast<std::size_t>(count)) == index; }
+  std::string name() const { return std::to_string(index) + "/" + std::to_string(count); }
+};
+// "I/N" as `--shard` takes it.
+// @throws InputError naming `flag` unless 0 <= I < N.
+Shard parse_shard(const std::string& text, const std::string& flag);
+
 struct StudyOptions {
   std::string world_path;            // "" for the embedded facility
   planner::LatticeOptions lattice;
@@ -41,6 +56,11 @@ struct StudyOptions {
   std::string out_dir;               // required
   bool plots = true;
   bool global_metrics = true;        // the global time ratio (one search per vertex, the slow part)
+  // Sharding (learning/shards.h): a shard runs only its participants and writes their logs, rules and
+  // rows (participants.csv) and shard.json, no table or plots; `aplnav study merge` makes the whole.
+  Shard shard;
+  bool resume = false;      // continue the logs in out_dir; read ended ones instead of running them again
+  bool ended_only = false;  // (merge) every log must have ended: read them back, never run a session
 };
 
 // One participant's results (one CSV row).
@@ -84,6 +104,7 @@ struct SimulatedSessionOptions {
   std::string rules_label;       // what the log calls it
   std::string log_path;
   bool resume = false;           // continue a log there; read an ended one instead of running it again
+  bool ended_only = false;       // the log must have ended (it is read back); never run the session
 };
 
 struct SimulatedSessionResult {

@@ -19,6 +19,7 @@
 #include "learning/query_selection.h"
 #include "learning/random.h"
 #include "learning/session.h"
+#include "learning/shards.h"
 #include "learning/study.h"
 #include "learning/users.h"
 #include "planner/constraints.h"
@@ -317,5 +318,47 @@ void BM_DefaultCompare(benchmark::State& state) {
   if (!(keep && *keep)) std::filesystem::remove_all(out);
 }
 BENCHMARK(BM_DefaultCompare)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+// Merging the shards of a 1000-participant study (issue 13: <= 5 s): 4 shards of short sessions on the
+// tiny world (2 iterations each, made before the clock starts), then `aplnav study merge` into a fresh
+// folder: the manifests checked, 1000 logs and rule files copied and read back, the table, CSV and plots
+// written. APLNAV_BENCH_MERGE_DIR keeps the shards between runs (they are made once).
+void BM_MergeStudy1000(benchmark::State& state) {
+  const char* keep = std::getenv("APLNAV_BENCH_MERGE_DIR");
+  const std::filesystem::path dir =
+      keep && *keep ? std::filesystem::path(keep) : std::filesystem::temp_directory_path() / "aplnav_bench_merge";
+  StudyOptions o;
+  o.world_path = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny";
+  o.participants = 1000;
+  o.session.iterations = 2;
+  o.session.sample = 2;
+  o.jobs = 2;
+  o.plots = false;
+  std::vector<std::string> shards;
+  for (int i = 0; i < 4; ++i) {
+    const std::filesystem::path shard = dir / ("shard" + std::to_string(i));
+    shards.push_back(shard.string());
+    if (std::filesystem::exists(shard / "shard.json")) continue;
+    StudyOptions s = o;
+    s.out_dir = shard.string();
+    s.shard = Shard{i, 4};
+    run_study(s);
+  }
+  std::uintmax_t bytes = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir / "shard0")) {
+    if (e.is_regular_file()) bytes += e.file_size();
+  }
+  std::size_t rows = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    std::filesystem::remove_all(dir / "merged");
+    state.ResumeTiming();
+    rows = merge_study((dir / "merged").string(), shards, 2, true).rows.size();
+  }
+  state.counters["participants"] = static_cast<double>(rows);
+  state.counters["shard0_MB"] = static_cast<double>(bytes) / 1e6;
+  if (!(keep && *keep)) std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_MergeStudy1000)->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
 
 }  // namespace

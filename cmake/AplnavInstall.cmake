@@ -13,6 +13,11 @@
 set(CMAKE_SKIP_INSTALL_ALL_DEPENDENCY ON)
 
 install(TARGETS aplnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# studies and comparisons as Slurm job arrays: the submit script, its sbatch templates beside the data
+# (it looks for them in ../share/aplnav/slurm next to itself)
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/slurm/aplnav-slurm DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/scripts/slurm/shard.sbatch.in ${PROJECT_SOURCE_DIR}/scripts/slurm/merge.sbatch.in
+  DESTINATION ${APLNAV_INSTALL_DATADIR}/slurm)
 
 # data folders by the kinds of files they hold, so that a new rule set or mesh is installed without a
 # change here while editor and output files left in the tree are not

@@ -20,6 +20,7 @@ add_subdirectory(render)
 add_subdirectory(study)
 add_subdirectory(install)
 add_subdirectory(layering)
+add_subdirectory(slurm)
 
 # configuration stops with the Debian package to install when a dependency is missing
 add_test(NAME build/missing-dependency-names-its-debian-package

@@ -89,16 +89,24 @@ prefix_mode() {
     share/aplnav/worlds/tiny/layout.yaml share/aplnav/worlds/tiny/rules.yaml
     share/aplnav/models/diffdrive/package.xml share/aplnav/models/diffdrive/urdf/diffdrive.urdf
     share/aplnav/models/diffdrive/meshes/base.obj
-    share/aplnav/study/web/index.html share/aplnav/study/web/app.js share/aplnav/study/web/style.css)
+    share/aplnav/study/web/index.html share/aplnav/study/web/app.js share/aplnav/study/web/style.css
+    bin/aplnav-slurm share/aplnav/slurm/shard.sbatch.in share/aplnav/slurm/merge.sbatch.in)
   local f
   for f in "${expected[@]}"; do
     [[ -f $tmp/p1/$f ]] || fail "$tmp/p1/$f is not installed"
   done
   local stray
   stray=$(cd "$tmp/p1" && find . -type f | sed 's|^\./||' |
-          grep -Ev '^(bin/aplnav|share/aplnav/(worlds/(facility|tiny)|models/diffdrive|study/web)/.*)$')
+          grep -Ev '^(bin/aplnav|bin/aplnav-slurm|share/aplnav/(worlds/(facility|tiny)|models/diffdrive|study/web|slurm)/.*)$')
   [[ -z $stray ]] || fail "the prefix holds files that are not aplnav or its data:"$'\n'"$stray"
   [[ -x $tmp/p1/bin/aplnav ]] || fail "$tmp/p1/bin/aplnav is not executable"
+
+  begin "the installed aplnav-slurm finds its sbatch templates and writes the job scripts"
+  expect_ok "$tmp/p1/bin/aplnav-slurm" study --shards 2 --out "$tmp/slurm-dry" --aplnav "$tmp/p1/bin/aplnav" --dry-run \
+    -- --participants 2
+  expect_output "--array=0-1"
+  [[ -x $tmp/slurm-dry/slurm/shard.sbatch && -x $tmp/slurm-dry/slurm/merge.sbatch ]] ||
+    fail "aplnav-slurm --dry-run wrote no job scripts into $tmp/slurm-dry/slurm"
 
   begin "move the prefix"
   mv "$tmp/p1" "$tmp/p2" || fail "mv $tmp/p1 $tmp/p2 failed"

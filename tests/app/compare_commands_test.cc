@@ -81,3 +81,31 @@ TEST_CASE("compare command: flags that cannot work are errors naming the flag an
   CHECK(reference.exit_code == 2);
   CHECK_THAT(reference.output, Contains("x/y") && Contains("policy/learner"));
 }
+
+TEST_CASE("compare command: two shards and compare merge give the single run's table and CSVs") {
+  TempDir dir;
+  const std::string grid = "--policies minvertex,random --learners feasible --users sim";
+  REQUIRE(run(compare(dir, grid)).exit_code == 0);
+  for (int i = 0; i < 2; ++i) {
+    const auto r = run(aplnav_binary() + " compare --world " + APLNAV_SOURCE_DIR + "/worlds/tiny --participants 2 " +
+                       "--iterations 3 --sample 2 --no-plots " + grid + " --shard " + std::to_string(i) + "/2 --out " +
+                       dir.file("shard" + std::to_string(i)));
+    REQUIRE(r.exit_code == 0);
+    CHECK_THAT(r.output, Contains("shard " + std::to_string(i) + "/2: 2 sessions") && Contains("compare merge"));
+  }
+  const auto merged = run(aplnav_binary() + " compare merge " + dir.file("merged") + " " + dir.file("shard0") + " " +
+                          dir.file("shard1") + " --no-plots");
+  REQUIRE(merged.exit_code == 0);
+  CHECK_THAT(merged.output, Contains("merged 2 shard(s), 4 sessions"));
+  for (const char* f : {"table.txt", "long.csv", "arms.csv", "logs/s1/p02/random-feasible-sim.jsonl"}) {
+    INFO(f);
+    CHECK(read_file(dir.file(std::string("merged/") + f)) == read_file(dir.file(std::string("cmp/") + f)));
+  }
+  const auto missing = run(aplnav_binary() + " compare merge " + dir.file("m2") + " " + dir.file("shard0"));
+  CHECK(missing.exit_code == 2);
+  CHECK_THAT(missing.output, Contains("aplnav: error:") && Contains("in no shard given") && Contains("1/2"));
+  const auto bad = run(aplnav_binary() + " compare --world " + APLNAV_SOURCE_DIR + "/worlds/tiny --shard 2/2 --out " +
+                       dir.file("x"));
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.output, Contains("--shard 2/2"));
+}

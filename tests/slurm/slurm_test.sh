@@ -29,8 +29,9 @@ trap 'exit 1' INT TERM
 bash "$src/tests/slurm/cluster.sh" start "$cluster" || { echo "FAILED: the cluster did not start" >&2; exit 1; }
 export SLURM_CONF=$cluster/slurm.conf
 
-# a study whose tasks take a few seconds each: the facility, 8 participants, 2 per shard
-flags=(--participants 8 --iterations 12 --no-global --no-plots --seed 3)
+# a study whose tasks take a few seconds each (the global time ratio is the slow part), so that a task
+# is caught mid-way: the facility, 8 participants, 2 per shard
+flags=(--participants 8 --iterations 12 --no-plots --seed 3)
 "$aplnav" study "${flags[@]}" --jobs 2 --out "$tmp/local" >/dev/null || fail "the local study failed"
 
 bash "$src/scripts/slurm/aplnav-slurm" study --shards 4 --out "$tmp/run" --aplnav "$aplnav" -- "${flags[@]}" \

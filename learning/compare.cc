@@ -101,6 +101,12 @@ std::vector<Diagnostics> with_start(const SessionReport& r) {
 // `fig9_time_ratio_<user>.png`.
 bool write_plots(const CompareResult& r, int iterations, const fs::path& dir, std::string& note) {
   fs::create_directories(dir);
+  // the plots of an earlier run in this folder (e.g. with other arms) would be mistaken for this one's
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string ext = e.path().extension().string();
+    if (e.is_regular_file() && (ext == ".png" || ext == ".gp" || ext == ".dat")) fs::remove(e.path(), ec);
+  }
   struct Panel {
     const char* file;
     const char* label;

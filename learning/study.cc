@@ -351,28 +351,34 @@ std::string results_table(const std::vector<ParticipantRow>& rows, const std::st
   s += baseline_line("entropy ratio", col(&ParticipantRow::entropy_ratio_initial),
                      col(&ParticipantRow::entropy_ratio_no_learning), col(&ParticipantRow::entropy_ratio_final),
                      col(&ParticipantRow::entropy_ratio_w_star), false);
-  std::vector<double> zeros;
-  for (const ParticipantRow& r : rows) zeros.push_back(std::isfinite(r.hidden_cost_excess_final) ? 0.0 : std::nan(""));
-  s += baseline_line("hidden-cost excess", col(&ParticipantRow::hidden_cost_excess_initial),
-                     col(&ParticipantRow::hidden_cost_excess_no_learning), col(&ParticipantRow::hidden_cost_excess_final),
-                     zeros, true);
+  // against the hidden weights: simulated participants only (a person's rows have none)
+  bool any_hidden = false;
+  for (const ParticipantRow& r : rows) any_hidden = any_hidden || std::isfinite(r.hidden_cost_excess_initial);
+  if (any_hidden) {
+    std::vector<double> zeros;
+    for (const ParticipantRow& r : rows) zeros.push_back(std::isfinite(r.hidden_cost_excess_final) ? 0.0 : std::nan(""));
+    s += baseline_line("hidden-cost excess", col(&ParticipantRow::hidden_cost_excess_initial),
+                       col(&ParticipantRow::hidden_cost_excess_no_learning), col(&ParticipantRow::hidden_cost_excess_final),
+                       zeros, true);
+  }
   s += "  (no-learning: the final rule, argmax 1.w, applied with zero answers; w*-optimal: the participant's own\n"
        "   weights; learning gain tested two-sided, paired, zeros dropped)\n\n";
 
-  // against the hidden weights
-  const Summary hi = summarize(column(rows, [](const ParticipantRow& r) { return r.hidden_cost_excess_initial; }));
-  const Summary hf = summarize(column(rows, [](const ParticipantRow& r) { return r.hidden_cost_excess_final; }));
-  s += "hidden-cost excess over the participants' own best paths (their own cost): initial " +
-       fmt("%.1f%%", 100 * hi.mean) + ", final " + fmt("%.1f%%", 100 * hf.mean) + "\n";
-  // hidden weights the learner's bounds cannot express (possible for the rule-level models)
-  int outside_people = 0, outside_weights = 0, weights = 0;
-  for (const ParticipantRow& r : rows) {
-    outside_people += r.w_star_outside_bounds > 0;
-    outside_weights += r.w_star_outside_bounds;
-    weights += r.n_constraints;
+  if (any_hidden) {
+    const Summary hi = summarize(column(rows, [](const ParticipantRow& r) { return r.hidden_cost_excess_initial; }));
+    const Summary hf = summarize(column(rows, [](const ParticipantRow& r) { return r.hidden_cost_excess_final; }));
+    s += "hidden-cost excess over the participants' own best paths (their own cost): initial " +
+         fmt("%.1f%%", 100 * hi.mean) + ", final " + fmt("%.1f%%", 100 * hf.mean) + "\n";
+    // hidden weights the learner's bounds cannot express (possible for the rule-level models)
+    int outside_people = 0, outside_weights = 0, weights = 0;
+    for (const ParticipantRow& r : rows) {
+      outside_people += r.w_star_outside_bounds > 0;
+      outside_weights += r.w_star_outside_bounds;
+      weights += r.n_constraints;
+    }
+    s += "hidden weights outside the learner's bounds: " + std::to_string(outside_people) + " of " + std::to_string(n) +
+         " participants, " + std::to_string(outside_weights) + " of " + std::to_string(weights) + " weights\n";
   }
-  s += "hidden weights outside the learner's bounds: " + std::to_string(outside_people) + " of " + std::to_string(n) +
-       " participants, " + std::to_string(outside_weights) + " of " + std::to_string(weights) + " weights\n";
   s += "inconsistent feedback: " + std::to_string(inconsistent_people) + " of " + std::to_string(n) +
        " participants, " + std::to_string(inconsistent_answers) + " answers set aside\n";
   return s;

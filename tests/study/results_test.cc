@@ -69,7 +69,11 @@ TEST_CASE("study results: a finished participant's row counts their rules, answe
   REQUIRE(r.left_out.size() == 2);
   CHECK_THAT(r.left_out[0], Catch::Contains("P2: still in the interaction phase"));
   // the synthetic study's table reads these rows
-  CHECK_THAT(learning::results_table(r.rows, "t"), Catch::Contains("alpha_all"));
+  const std::string table = learning::results_table(r.rows, "t");
+  CHECK_THAT(table, Catch::Contains("alpha_all") && Catch::Contains("no-learning"));
+  // people have no hidden weights: no hidden-cost lines, and no "nan" anywhere
+  CHECK(table.find("hidden") == std::string::npos);
+  CHECK(table.find("nan") == std::string::npos);
 }
 
 TEST_CASE("study results: participants of another world are refused naming the world") {

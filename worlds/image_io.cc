@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cctype>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <memory>
@@ -47,7 +48,7 @@ class PgmReader {
     image.height = static_cast<int>(height);
     image.channels = 1;
     const std::size_t count = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-    image.pixels.resize(count);
+    // the file must hold the raster before memory is taken for it: a header may declare any size
     if (magic == "P5") {
       // exactly one whitespace byte separates the header from the raster
       ++pos_;
@@ -59,6 +60,7 @@ class PgmReader {
                          std::to_string(height) + " needs " + std::to_string(needed) +
                          " bytes of pixel data, the file has " + std::to_string(have));
       }
+      image.pixels.resize(count);
       for (std::size_t i = 0; i < count; ++i) {
         long v = bytes_per == 1 ? bytes_[pos_ + i]
                                 : (static_cast<long>(bytes_[pos_ + 2 * i]) << 8) | bytes_[pos_ + 2 * i + 1];
@@ -66,6 +68,14 @@ class PgmReader {
         image.pixels[i] = static_cast<std::uint8_t>(maxval == 255 ? v : v * 255 / maxval);
       }
     } else {
+      // a plain (P2) value takes at least one byte
+      const std::size_t have = pos_ <= bytes_.size() ? bytes_.size() - pos_ : 0;
+      if (have < count) {
+        throw InputError(path_ + ": PGM is truncated: " + std::to_string(width) + " x " + std::to_string(height) +
+                         " needs " + std::to_string(count) + " pixel values, the file has only " +
+                         std::to_string(have) + " bytes after its header");
+      }
+      image.pixels.resize(count);
       for (std::size_t i = 0; i < count; ++i) {
         skip_space();
         if (pos_ >= bytes_.size()) {
@@ -147,7 +157,24 @@ Image read_png(const std::string& path) {
     throw InputError(path + ": cannot read PNG (truncated or corrupt): " + std::string(png_message));
   }
   png_init_io(png, file.get());
+  png_set_user_limits(png, 100000, 100000);  // as the PGM reader's limit
   png_read_info(png, info);
+  {
+    // Deflate packs at most 1032 raw bytes into one byte, so a file of n bytes decodes to at most about
+    // 1032 n bytes of raster (one filter byte per row included): a header that declares more is
+    // refused before memory is taken for it (a 100000 x 100000 header with 10 bytes of data would
+    // otherwise allocate 10 GB before libpng found the data missing).
+    const std::size_t w = png_get_image_width(png, info), h = png_get_image_height(png, info);
+    const std::size_t raw = h * (png_get_rowbytes(png, info) + 1);
+    std::error_code ec;
+    const std::uintmax_t size = std::filesystem::file_size(path, ec);
+    if (!ec && raw > 1032 * static_cast<std::size_t>(size) + 65536) {
+      png_destroy_read_struct(&png, &info, nullptr);
+      throw InputError(path + ": PNG is truncated or corrupt: its header declares " + std::to_string(w) + " x " +
+                       std::to_string(h) + " pixels (" + std::to_string(raw) + " bytes of raster), more than a " +
+                       std::to_string(size) + "-byte file can hold");
+    }
+  }
   // present the samples as map_server's image loader (SDL_image) sees them, without gamma processing:
   // palette images keep their palette indices, grey+alpha becomes RGBA, tRNS adds no alpha channel,
   // 16-bit samples are reduced to 8; grey below 8 bits is scaled to 0..255 (map_server would see the

@@ -1,6 +1,13 @@
 #include "worlds/image_io.h"
 
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdint>
+#include <fstream>
+#include <iterator>
 
 #include <catch2/catch.hpp>
 #include <png.h>
@@ -131,4 +138,68 @@ TEST_CASE("png: samples as map_server sees them (palette indices, grey+alpha as 
   write_raw_png(dir.file("bw.png"), 8, PNG_COLOR_TYPE_GRAY, 1, {}, {0b10100000});
   const auto bw = read_image(dir.file("bw.png"));
   CHECK(bw.pixels == std::vector<std::uint8_t>{255, 0, 255, 0, 0, 0, 0, 0});
+}
+
+namespace {
+
+// CRC-32 of PNG chunks (ISO 3309), bit by bit: enough for a test's few bytes.
+std::uint32_t crc32(const std::string& bytes) {
+  std::uint32_t c = 0xffffffffu;
+  for (const unsigned char b : bytes) {
+    c ^= b;
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+  }
+  return c ^ 0xffffffffu;
+}
+
+void put32(std::string& s, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) s[at + static_cast<std::size_t>(i)] = static_cast<char>((v >> (24 - 8 * i)) & 0xff);
+}
+
+// Reads `path` in a child process whose address space is capped at 1 GiB; returns 0 if the reader
+// refused it with an InputError that says "truncated", 1 for any other outcome (e.g. out of memory).
+int read_under_memory_cap(const std::string& path) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    rlimit cap{1u << 30, 1u << 30};
+    setrlimit(RLIMIT_AS, &cap);
+    try {
+      read_image(path);
+    } catch (const InputError& e) {
+      _exit(std::string(e.what()).find("truncated") != std::string::npos ? 0 : 1);
+    } catch (...) {
+      _exit(1);
+    }
+    _exit(1);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 2;
+}
+
+}  // namespace
+
+TEST_CASE("image: a header that declares far more pixels than the file holds is refused before memory is taken") {
+  TempDir dir;
+  // PGM, raw and plain: 100000 x 100000 declared, 10 bytes given (10 GB if allocated first)
+  const auto p5 = dir.write("huge5.pgm", "P5\n100000 100000\n255\n" + std::string(10, 'x'));
+  CHECK(read_under_memory_cap(p5) == 0);
+  CHECK_THROWS_WITH(read_image(p5), Catch::Contains("huge5.pgm") && Catch::Contains("truncated"));
+  const auto p2 = dir.write("huge2.pgm", "P2\n100000 100000\n255\n1 2 3 4 5\n");
+  CHECK(read_under_memory_cap(p2) == 0);
+  // PNG: a real 1 x 1 image whose IHDR is rewritten to 100000 x 100000 (with its CRC)
+  const std::string small = dir.file("one.png");
+  aplnav::write_png(small, 1, 1, 1, {128});
+  std::ifstream in(small, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  REQUIRE(bytes.substr(12, 4) == "IHDR");
+  put32(bytes, 16, 100000);
+  put32(bytes, 20, 100000);
+  put32(bytes, 29, crc32(bytes.substr(12, 17)));
+  const auto png = dir.write("huge.png", bytes);
+  CHECK(read_under_memory_cap(png) == 0);
+  CHECK_THROWS_WITH(read_image(png), Catch::Contains("huge.png") && Catch::Contains("more than a"));
+  // a real, highly compressible image of the same kind still reads
+  aplnav::write_png(dir.file("blank.png"), 2000, 2000, 1, std::vector<std::uint8_t>(2000 * 2000, 254));
+  CHECK(read_image(dir.file("blank.png")).width == 2000);
 }

@@ -178,6 +178,15 @@ int run_learn(const LearnFlags& f, const CLI::App& cmd) {
   return 0;
 }
 
+// What a whole study wrote (a run or a merge).
+void print_study_files(const StudyResult& r, const std::string& out, bool plots) {
+  std::printf("wrote %s/participants.csv, %s/results.txt, %s/logs/, %s/rules/\n", out.c_str(), out.c_str(),
+              out.c_str(), out.c_str());
+  if (!plots) return;
+  if (r.plotted) std::printf("plots: %s/plots/fig7_time_ratio.png, %s/plots/fig8_time_entropy.png\n", out.c_str(), out.c_str());
+  else std::printf("plots: not drawn: %s\n", r.plot_note.c_str());
+}
+
 int run_study_command(const StudyFlags& f) {
   if (f.out.empty()) throw InputError("aplnav study: --out DIR is required (the folder for the study's files)");
   StudyOptions o;
@@ -206,24 +215,14 @@ int run_study_command(const StudyFlags& f) {
     return 0;
   }
   std::printf("\n%s\n", r.table.c_str());
-  std::printf("wrote %s/participants.csv, %s/results.txt, %s/logs/, %s/rules/\n", f.out.c_str(), f.out.c_str(),
-              f.out.c_str(), f.out.c_str());
-  if (o.plots) {
-    if (r.plotted) std::printf("plots: %s/plots/fig7_time_ratio.png, %s/plots/fig8_time_entropy.png\n", f.out.c_str(), f.out.c_str());
-    else std::printf("plots: not drawn: %s\n", r.plot_note.c_str());
-  }
+  print_study_files(r, f.out, o.plots);
   return 0;
 }
 
 int run_study_merge(const StudyMergeFlags& f) {
   const StudyResult r = merge_study(f.out, f.shards, f.jobs, !f.no_plots);
   std::printf("merged %zu shard(s), %zu participants\n\n%s\n", f.shards.size(), r.rows.size(), r.table.c_str());
-  std::printf("wrote %s/participants.csv, %s/results.txt, %s/logs/, %s/rules/\n", f.out.c_str(), f.out.c_str(),
-              f.out.c_str(), f.out.c_str());
-  if (!f.no_plots) {
-    if (r.plotted) std::printf("plots: %s/plots/fig7_time_ratio.png, %s/plots/fig8_time_entropy.png\n", f.out.c_str(), f.out.c_str());
-    else std::printf("plots: not drawn: %s\n", r.plot_note.c_str());
-  }
+  print_study_files(r, f.out, !f.no_plots);
   return 0;
 }
 

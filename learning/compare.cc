@@ -247,20 +247,12 @@ CompareResult run_compare(const CompareOptions& opt, const std::function<void(co
     result.reference = static_cast<std::size_t>(it - result.arms.begin());
   }
   const fs::path out(opt.out_dir);
-  std::error_code ec;
-  for (const char* sub : {"logs", "rules", "plots"}) {
-    if (std::string(sub) == "plots" && (!opt.plots || !opt.shard.whole())) continue;
-    fs::create_directories(out / sub, ec);
-    if (ec) throw InputError("compare: cannot create " + (out / sub).string() + ": " + ec.message());
-  }
+  std::vector<std::string> subs{"logs", "rules"};
+  if (opt.plots && opt.shard.whole()) subs.push_back("plots");
+  create_output_folders(opt.out_dir, subs, "compare");
 
   // the world, its graph and the unconstrained baseline, shared by every session
-  planner::ScenarioOptions so;
-  so.world = fs::absolute(opt.world_path.empty() ? default_world_dir() : opt.world_path).lexically_normal().string();
-  so.rules_path = "none";
-  so.lattice = opt.lattice;
-  so.eps = opt.eps;
-  const planner::Scenario base = planner::Scenario::load(so);
+  const planner::Scenario base = load_base_scenario(opt.world_path, opt.lattice, opt.eps);
   planner::MetricsOptions mopt;
   mopt.threads = opt.jobs;
   mopt.global = opt.global_metrics;

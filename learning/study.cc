@@ -39,6 +39,24 @@ namespace {
 
 }  // namespace
 
+planner::Scenario load_base_scenario(const std::string& world_path, const planner::LatticeOptions& lattice,
+                                     double eps) {
+  planner::ScenarioOptions so;
+  so.world = fs::absolute(world_path.empty() ? default_world_dir() : world_path).lexically_normal().string();
+  so.rules_path = "none";
+  so.lattice = lattice;
+  so.eps = eps;
+  return planner::Scenario::load(so);
+}
+
+void create_output_folders(const std::string& out_dir, const std::vector<std::string>& subs, const std::string& what) {
+  for (const std::string& sub : subs) {
+    std::error_code ec;
+    fs::create_directories(fs::path(out_dir) / sub, ec);
+    if (ec) throw InputError(what + ": cannot create " + (fs::path(out_dir) / sub).string() + ": " + ec.message());
+  }
+}
+
 Shard parse_shard(const std::string& text, const std::string& flag) {
   const std::size_t slash = text.find('/');
   Shard s;
@@ -459,20 +477,12 @@ StudyResult run_study(const StudyOptions& opt, const std::function<void(const st
   checked_policy_name(opt.session.policy.name);
   if (opt.out_dir.empty()) throw InputError("study: --out DIR is required");
   const fs::path out(opt.out_dir);
-  std::error_code ec;
-  for (const char* sub : {"rules", "logs", "plots"}) {
-    if (std::string(sub) == "plots" && (!opt.plots || !opt.shard.whole())) continue;
-    fs::create_directories(out / sub, ec);
-    if (ec) throw InputError("study: cannot create " + (out / sub).string() + ": " + ec.message());
-  }
+  std::vector<std::string> subs{"rules", "logs"};
+  if (opt.plots && opt.shard.whole()) subs.push_back("plots");
+  create_output_folders(opt.out_dir, subs, "study");
 
   // the world, its graph and the unconstrained baseline, shared by every participant
-  planner::ScenarioOptions so;
-  so.world = fs::absolute(opt.world_path.empty() ? default_world_dir() : opt.world_path).lexically_normal().string();
-  so.rules_path = "none";
-  so.lattice = opt.lattice;
-  so.eps = opt.eps;
-  const planner::Scenario base = planner::Scenario::load(so);
+  const planner::Scenario base = load_base_scenario(opt.world_path, opt.lattice, opt.eps);
   const World& world = base.world();
   planner::MetricsOptions mopt;
   mopt.threads = opt.jobs;

@@ -117,6 +117,15 @@ struct SimulatedSessionResult {
 SimulatedSessionResult run_simulated_session(const planner::Scenario& base, const planner::MetricsBaseline& baseline,
                                              const SimulatedSessionOptions& options);
 
+// The world of a study or comparison with no rules (every participant draws their own), its graph
+// built once: `world_path` ("" for the embedded facility) made absolute.
+// @throws InputError for a world that does not load.
+planner::Scenario load_base_scenario(const std::string& world_path, const planner::LatticeOptions& lattice, double eps);
+
+// Creates out_dir/sub for each of `subs`.
+// @throws InputError naming `what` (the command) and the folder if one cannot be created.
+void create_output_folders(const std::string& out_dir, const std::vector<std::string>& subs, const std::string& what);
+
 // "p01", "p02", ... for participant index 0, 1, ...
 std::string participant_name(int index);
 

@@ -28,7 +28,7 @@ void add_scenario_flags(CLI::App* cmd, ScenarioFlags& f, const ScenarioFlagSet& 
   cmd->add_option("--lattice", f.lattice_m, "Lattice spacing [m]")->capture_default_str();
   if (set.robot) {
     if (set.shape) {
-      cmd->add_option("--radius", f.radius_m, "Planner clearance [m] (default: the robot's footprint radius + 0.02)");
+      cmd->add_option("--radius", f.radius_m, "Planner clearance [m] (default: sim: the robot's footprint radius + the tracker's cross-track bound; teleop: the footprint radius + 0.02)");
     }
     cmd->add_option("--v-max", f.v_max_mps, "Planned full speed [m/s] (default: min(1.0, 80% of the robot's top speed))");
   } else {

@@ -12,6 +12,7 @@
 #include "app/commands.h"
 #include "app/flags.h"
 #include "models/robot_model.h"
+#include "planner/lattice_graph.h"
 #include "planner/scenario.h"
 #include "planner/search.h"
 #include "sim/batch.h"
@@ -77,9 +78,21 @@ std::unique_ptr<Setup> load_setup(const SimFlags& f, const CLI::App& cmd) {
     if (cmd.count("--weights") > 0) throw InputError("--session gives the final weights w_final; drop --weights");
     s->weights = "final:" + sf.session;
   }
+  // the clearance: the robot's chassis plus the tracker's cross-track bound, unless --radius or a
+  // session's lattice says otherwise (then a smaller one is worth a warning)
+  const double clearance = sim::planning_clearance_m(s->robot);
+  if (sf.session.empty() && sf.radius_m <= 0) sf.radius_m = clearance;
   std::optional<SessionInput> session;
   s->scenario = load_scenario(sf, cmd, &session, s->robot.footprint_radius_m, s->robot.max_speed_mps());
   const Scenario& sc = *s->scenario;
+  if (sc.lattice().robot_radius_m < clearance - 1e-9) {
+    std::fprintf(stderr,
+                 "aplnav: warning: the lattice keeps %.3f m from obstacles, less than robot %s needs (%.3f m: "
+                 "footprint radius %.3f m + the tracker's cross-track bound %.3f m); the robot may touch obstacles "
+                 "(give --radius %.3f or more)\n",
+                 sc.lattice().robot_radius_m, s->robot.name.c_str(), clearance, s->robot.footprint_radius_m,
+                 clearance - s->robot.footprint_radius_m, clearance);
+  }
   if (sc.lattice().v_max_mps > s->robot.max_speed_mps()) {
     throw InputError("--v-max " + std::to_string(sc.lattice().v_max_mps) + " m/s exceeds the robot's top speed of " +
                      std::to_string(s->robot.max_speed_mps()) + " m/s (wheel limit x radius)");
@@ -102,6 +115,36 @@ sim::PlannedPath plan(const Setup& s, int source, int target, SearchWorkspace& w
     if (i + 1 < wps.size()) p.segment_speed_mps.push_back(wps[i].speed_mps);
   }
   return p;
+}
+
+// The planned path with legs from the requested start to its vertex and from the goal's vertex to the
+// requested goal, so that the robot drives to (and is judged at) the point asked for. Each leg runs at
+// the speed of the path's first or last edge and must keep the lattice's clearance.
+// @throws InputError naming the flag when a leg would come closer to an obstacle than the clearance.
+sim::PlannedPath with_legs(const Scenario& sc, sim::PlannedPath path, const Scenario::Endpoint& from,
+                           const Scenario::Endpoint& to) {
+  const double clearance = sc.lattice().robot_radius_m;
+  auto check = [&](const Scenario::Endpoint& e, const char* flag, const Vec2& a, const Vec2& b) {
+    if (segment_clear(sc.world(), a, b, clearance)) return;
+    char text[512];
+    std::snprintf(text, sizeof text,
+                  "%s: the robot cannot drive between the point (%.3f, %.3f) and its lattice vertex (%.3f, %.3f), "
+                  "%.3f m away, keeping %.3f m (its clearance) from obstacles; move the point into open space",
+                  flag, e.requested.x(), e.requested.y(), e.snapped.x(), e.snapped.y(), e.snap_m, clearance);
+    throw InputError(e.area.empty() ? text : std::string(text) + " (area '" + e.area + "', its point of interest)");
+  };
+  if (from.snap_m > 1e-9) {
+    check(from, "--from", from.requested, from.snapped);
+    path.points.insert(path.points.begin(), from.requested);
+    path.segment_speed_mps.insert(path.segment_speed_mps.begin(),
+                                  path.segment_speed_mps.empty() ? sc.lattice().v_max_mps : path.segment_speed_mps.front());
+  }
+  if (to.snap_m > 1e-9) {
+    check(to, "--to", to.snapped, to.requested);
+    path.segment_speed_mps.push_back(path.segment_speed_mps.empty() ? sc.lattice().v_max_mps : path.segment_speed_mps.back());
+    path.points.push_back(to.requested);
+  }
+  return path;
 }
 
 nlohmann::ordered_json summary_json(const sim::RunSummary& r) {
@@ -141,7 +184,10 @@ int run_sim(const RunFlags& f, const CLI::App& cmd) {
     SearchWorkspace ws;
     from = sc.endpoint(f.from, "--from");
     to = sc.endpoint(f.to, "--to");
-    path = plan(*s, from->vertex, to->vertex, ws);
+    if (from->vertex == to->vertex && (from->requested - to->requested).norm() < 1e-9) {
+      throw InputError("--from and --to name the same point; give two different endpoints");
+    }
+    path = with_legs(sc, plan(*s, from->vertex, to->vertex, ws), *from, *to);
   }
 
   // execute
@@ -156,11 +202,8 @@ int run_sim(const RunFlags& f, const CLI::App& cmd) {
   sim::half_speed_times(path, r.summary, sc.lattice().v_max_mps, half_exec, half_plan);
   const auto& sum = r.summary;
   const bool ok = sum.outcome == sim::Outcome::kReached && sum.collisions == 0;
-  // the goal error above is measured to the path's end (the snapped vertex); this one to the goal asked for
-  double requested_error = -1.0;
-  if (to && !r.trajectory.empty()) {
-    requested_error = (Vec2(r.trajectory.back().x_m, r.trajectory.back().y_m) - to->requested).norm();
-  }
+  // a planned task's path ends at the goal asked for, so the goal error is measured to it
+  const double tolerance = sim::default_tracker_params(s->robot).goal_tolerance_m;
 
   if (f.common.json) {
     nlohmann::ordered_json j;
@@ -179,9 +222,12 @@ int run_sim(const RunFlags& f, const CLI::App& cmd) {
       };
       j["from_snap"] = snap(*from);
       j["to_snap"] = snap(*to);
-      j["goal_error_requested_m"] = requested_error;
+      j["goal_error_requested_m"] = sum.goal_error_m;
     }
     j["summary"] = summary_json(sum);
+    j["goal_tolerance_m"] = tolerance;
+    j["clearance_m"] = sc.lattice().robot_radius_m;
+    j["obstacle_boxes"] = s->scene.obstacle_boxes;
     j["half_speed_executed_s"] = half_exec;
     j["half_speed_planned_s"] = half_plan;
     j["real_time_factor"] = sum.executed_time_s / wall;
@@ -193,24 +239,25 @@ int run_sim(const RunFlags& f, const CLI::App& cmd) {
   const std::string task = f.path_csv.empty() ? f.from + " -> " + f.to : "path " + f.path_csv;
   std::printf("sim %s on %s (%s, weights %s), robot %s\n", task.c_str(), sc.world().name.c_str(),
               rules_label(sc).c_str(), s->weights.c_str(), s->robot.name.c_str());
-  std::printf("  scene      %s: %d obstacle boxes, %d static geoms\n", s->scene.xml_path.c_str(), s->scene.obstacle_boxes,
-              s->scene.static_geoms);
+  std::printf("  scene      %s: %d obstacle boxes (%d cells the chassis cannot touch filled in), %d static geoms\n",
+              s->scene.xml_path.c_str(), s->scene.obstacle_boxes, s->scene.filled_cells, s->scene.static_geoms);
   std::printf("  path       %zu segments, %.2f m\n", path.segment_speed_mps.size(), sum.path_length_m);
   std::printf("  time       executed %.2f s, planned %.2f s (ratio %.3f)\n", sum.executed_time_s, sum.planned_time_s,
               sum.executed_time_s / sum.planned_time_s);
   if (half_plan > 0) {
     std::printf("  half speed executed %.2f s, planned %.2f s (ratio %.3f)\n", half_exec, half_plan, half_exec / half_plan);
   }
-  std::printf("  cross-track max %.3f m, mean %.3f m (robot radius %.3f m)\n", sum.cross_track_max_m,
-              sum.cross_track_mean_m, s->robot.footprint_radius_m);
+  std::printf("  cross-track max %.3f m, mean %.3f m (robot radius %.3f m, bound %.3f m, clearance %.3f m)\n",
+              sum.cross_track_max_m, sum.cross_track_mean_m, s->robot.footprint_radius_m,
+              sim::default_tracker_params(s->robot).cross_track_bound_m, sc.lattice().robot_radius_m);
   std::printf("  collisions %d (%.2f s in contact)\n", sum.collisions, sum.collision_time_s);
   if (from && to) {
     std::printf("  endpoints  from (%.3f, %.3f) snapped %.3f m to vertex %d, to (%.3f, %.3f) snapped %.3f m to vertex %d\n",
                 from->requested.x(), from->requested.y(), from->snap_m, from->vertex, to->requested.x(),
                 to->requested.y(), to->snap_m, to->vertex);
-    std::printf("  goal error %.3f m to the path's end, %.3f m to the goal asked for\n", sum.goal_error_m, requested_error);
+    std::printf("  goal error %.3f m to the goal asked for (tolerance %.3f m)\n", sum.goal_error_m, tolerance);
   } else {
-    std::printf("  goal error %.3f m\n", sum.goal_error_m);
+    std::printf("  goal error %.3f m to the path's end (tolerance %.3f m)\n", sum.goal_error_m, tolerance);
   }
   std::printf("  simulated  %ld steps in %.3f s wall clock (%.0fx real time)\n", sum.steps, wall,
               sum.executed_time_s / wall);

@@ -389,6 +389,12 @@ LatticeGraph make_graph(std::vector<Vec2> positions, const std::vector<Edge>& ed
   return g;
 }
 
+bool segment_clear(const World& world, const Vec2& a, const Vec2& b, double radius_m) {
+  const ClearanceMap clearance(world);
+  const MapRect rect = world.grid.rect();
+  return clearance.segment_clear(rect.to_grid(a), rect.to_grid(b), radius_m);
+}
+
 int resolve_endpoint(const LatticeGraph& graph, const std::string& spec, const std::string& flag,
                      const std::string& world_name) {
   // a point x,y: the nearest vertex, if it is near

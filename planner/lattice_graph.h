@@ -155,6 +155,12 @@ LatticeGraph build_lattice_graph(const World& world, const LatticeOptions& optio
 int resolve_endpoint(const LatticeGraph& graph, const std::string& spec, const std::string& flag,
                      const std::string& world_name);
 
+// True if a disc of `radius_m` swept along the segment from a to b (map frame [m]) stays on the map and
+// touches no cell the lattice avoids (obstacle, unknown as obstacle, impassable), tested as the
+// lattice's moves are (every half map cell): for legs off the lattice, e.g. from a requested goal to
+// its vertex.
+bool segment_clear(const World& world, const Vec2& a, const Vec2& b, double radius_m);
+
 // Builds a graph from explicit vertices and edges, for tests and tools: `edges` lists full-speed and
 // half-speed edges in any order; they are paired into moves by (from, to) and must come in pairs
 // (one kFull and one kHalf per ordered vertex pair). No connectivity is enforced, no tasks or areas.

@@ -1,8 +1,12 @@
 // A pure-pursuit path-tracking controller for a differential-drive robot: follows a planned polyline,
 // drives each segment at its planned speed (slowing ahead of slower segments, in turns where the wheel
 // speed limit binds, and towards the goal), respects wheel speed and acceleration limits, stops within
-// a tolerance of the goal and notices when it makes no progress. Pure computation: it knows nothing of
-// MuJoCo, so it runs on any plant.
+// a tolerance of the goal and notices when it makes no progress. It does not cut corners by more than
+// a bound: near a corner the lookahead shrinks so that the chord it steers along stays within
+// `corner_cut_m` of the corner, and a corner too sharp for that is taken by stopping on it and turning
+// on the spot. So the robot stays within `cross_track_bound_m` of the path, and a planner that keeps
+// planning_clearance_m() free keeps the robot's chassis off every obstacle. Pure computation: it knows
+// nothing of MuJoCo, so it runs on any plant.
 #pragma once
 
 #include <string>
@@ -36,15 +40,31 @@ PlannedPath load_planned_path_csv(const std::string& path);
 struct TrackerParams {
   double lookahead_min_m = 0.35;      // pure-pursuit lookahead at standstill [m]
   double lookahead_time_s = 0.35;     // added lookahead per m/s of speed [s]
-  double goal_tolerance_m = 0.10;     // reached when this close to the last point [m]
+  double goal_tolerance_m = 0.10;     // reached when standing still this close to the last point [m]
   double rotate_in_place_rad = 1.2;   // heading error above which the robot turns on the spot
   double turn_rate_radps = 1.5;       // on-the-spot turn rate (capped by the wheel limit)
   double stuck_time_s = 5.0;          // no progress for this long means stuck
   double stuck_progress_m = 0.05;     // progress along the path that counts [m]
+  // The cross-track error the tracker is built to stay within [m]: what a planner adds to the
+  // footprint radius (planning_clearance_m). Corners take half of it (corner_cut_m), the robot's lag
+  // and wheel limits the rest; above half of it the robot slows down.
+  double cross_track_bound_m = 0.05;
+  double corner_cut_m = 0.025;        // largest distance from a corner to the chord steered along [m]
+  double lookahead_floor_m = 0.1;     // corners needing a shorter lookahead are stop-and-turn corners [m]
+  double corner_tolerance_m = 0.01;   // a stop-and-turn corner is reached this close to it [m]
+  double heading_tolerance_rad = 0.05;  // the turn on a corner ends within this of the next segment
 };
 
-// Parameters scaled to a robot: the lookahead grows with its size.
+// Parameters scaled to a robot: the lookahead grows with its size, the cross-track bound is
+// 20% of its footprint radius, at least 2.5 cm and at most 6 cm.
 TrackerParams default_tracker_params(const models::DiffDriveRobot& robot);
+
+// The clearance [m] a planner must keep between the path and every obstacle for this robot driven by
+// a tracker with `params`: the chassis' circumscribed radius about B (footprint_radius_m, which the
+// scene's chassis cylinder has) plus the tracker's cross-track bound.
+double planning_clearance_m(const models::DiffDriveRobot& robot, const TrackerParams& params);
+// The same with default_tracker_params(robot): the default clearance of `aplnav sim` and `teleop`.
+double planning_clearance_m(const models::DiffDriveRobot& robot);
 
 // The measured state of frame B.
 struct RobotPose {
@@ -60,6 +80,8 @@ struct TrackerCommand {
   int nearest_segment = 0;                 // segment of the path nearest to the robot
   double cross_track_m = 0;                // distance from the robot to the path [m]
   double progress_m = 0;                   // arc length of the nearest path point [m]
+  double goal_distance_m = 0;              // distance from the robot to the path's last point [m]
+  bool turning = false;                    // turning on the spot at a stop-and-turn corner
   TrackerStatus status = TrackerStatus::kTracking;
 };
 
@@ -73,6 +95,10 @@ class PathTracker {
 
   const PlannedPath& path() const { return path_; }
   const std::vector<double>& arc_length() const { return s_; }  // at each point [m]
+  const TrackerParams& params() const { return params_; }
+  // Per point: the heading change there [rad] (0 at both ends), and whether it is a stop-and-turn corner.
+  const std::vector<double>& turn_rad() const { return turn_; }
+  const std::vector<char>& stop_corner() const { return stop_; }
 
   // Nearest point of the path to p, searching segments [first, last]; returns the segment, sets the
   // distance and arc length.
@@ -80,11 +106,22 @@ class PathTracker {
 
  private:
   double speed_limit_at(double arc, double v_cruise_max) const;
+  // the arc length of the lookahead point for lookahead L from arc, shortened so that no corner lies
+  // farther than corner_cut_m from the chord, and clamped at the next stop-and-turn corner
+  double lookahead_arc(double arc, double lookahead) const;
+  Vec2 point_at(double arc) const;
 
   const models::DiffDriveRobot& robot_;
   PlannedPath path_;
   TrackerParams params_;
   std::vector<double> s_;      // cumulative arc length at each point
+  std::vector<double> turn_;   // heading change at each point [rad]
+  std::vector<char> stop_;     // stop-and-turn corner at each point
+  std::vector<double> corner_speed_;  // the speed a corner is taken at [m/s] (0: stop and turn)
+  int stopped_at_ = 0;         // the last stop-and-turn corner reached (point index; 0: none)
+  bool turning_ = false;       // turning on the spot there
+  double best_turn_error_ = 1e300;  // smallest heading error of the turn on the spot so far [rad]
+  bool aiming_ = false;        // turning on the spot towards the lookahead point
   int segment_ = 0;            // current nearest segment (non-decreasing)
   double progress_ = 0;        // arc length of the last nearest point
   double v_cmd_ = 0;           // last commanded linear speed

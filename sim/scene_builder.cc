@@ -220,9 +220,25 @@ Polygon arrow_outline(const Vec2& centre, const Vec2& dir, double length) {
   return p;
 }
 
-std::vector<CellRect> obstacle_rectangles(const World& world) {
-  return merge_cells(world.grid.width(), world.grid.height(),
-                     [&](int ix, int iy) { return world.obstacle(ix, iy); });
+std::vector<CellRect> obstacle_rectangles(const World& world, double fill_radius_m, int* filled_cells) {
+  const int w = world.grid.width(), h = world.grid.height();
+  std::vector<std::uint8_t> blocked(static_cast<std::size_t>(w) * h, 0);
+  for (int iy = 0; iy < h; ++iy) {
+    for (int ix = 0; ix < w; ++ix) blocked[static_cast<std::size_t>(iy) * w + ix] = world.obstacle(ix, iy) ? 1 : 0;
+  }
+  // free cells no disc of the radius can touch join the obstacles
+  int filled = 0;
+  if (fill_radius_m > 0.0) {
+    const std::vector<std::uint8_t> reachable = disc_reachable_cells(w, h, world.grid.resolution(), blocked, fill_radius_m);
+    for (std::size_t i = 0; i < blocked.size(); ++i) {
+      if (!blocked[i] && !reachable[i]) {
+        blocked[i] = 1;
+        ++filled;
+      }
+    }
+  }
+  if (filled_cells) *filled_cells = filled;
+  return merge_cells(w, h, [&](int ix, int iy) { return blocked[static_cast<std::size_t>(iy) * w + ix] != 0; });
 }
 
 TriangleMesh polygon_prism(const Polygon& polygon, double z0, double z1) {
@@ -308,7 +324,8 @@ std::string build_mjcf(const World& world, const DiffDriveRobot& robot, const Sc
   ++info.static_geoms;
 
   // obstacles and walls: merged cell rectangles extruded to the obstacle or (on the border) wall height
-  const auto rects = obstacle_rectangles(world);
+  const auto rects =
+      obstacle_rectangles(world, options.fill_unreachable ? robot.footprint_radius_m : 0.0, &info.filled_cells);
   for (std::size_t i = 0; i < rects.size(); ++i) {
     const CellRect& r = rects[i];
     const bool wall = r.ix0 == 0 || r.iy0 == 0 || r.ix1 == g.width() - 1 || r.iy1 == g.height() - 1;

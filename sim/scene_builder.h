@@ -53,6 +53,11 @@ struct SceneOptions {
   // allow, without the all-geom broad phase: about 1.5x faster steps on the facility. Off: every geom
   // pair the bits allow is tested (geoms added to the scene by hand then collide too).
   bool predefined_pairs = true;
+  // Free cells that the robot's chassis (a cylinder of its footprint radius) cannot touch without
+  // touching an obstacle join the obstacles before the merge (sim/rectangles.h disc_reachable_cells):
+  // where the chassis fits is unchanged, and speckle near walls and ragged scanned walls cost far fewer
+  // boxes. Off: exactly the grid's obstacle cells.
+  bool fill_unreachable = true;
   models::PackagePath packages = models::PackagePath::with_defaults();
 };
 
@@ -60,6 +65,7 @@ struct SceneInfo {
   std::string xml_path;      // the written scene.xml
   std::string mesh_dir;      // its meshes/
   int obstacle_boxes = 0;    // boxes from the grid (merged rectangles)
+  int filled_cells = 0;      // free cells the chassis cannot touch, added to the obstacles
   int area_geoms = 0;
   int overlay_geoms = 0;
   int prop_geoms = 0;
@@ -77,8 +83,10 @@ std::string build_mjcf(const World& world, const models::DiffDriveRobot& robot, 
 SceneInfo write_scene(const World& world, const models::DiffDriveRobot& robot, const SceneOptions& options,
                       const std::string& out_dir);
 
-// The obstacle rectangles of a world's grid (obstacle or unknown-as-obstacle cells).
-std::vector<CellRect> obstacle_rectangles(const World& world);
+// The obstacle rectangles of a world's grid (obstacle or unknown-as-obstacle cells), with
+// `fill_radius_m` > 0 also the free cells a disc of that radius cannot touch without touching an
+// obstacle (their number in *filled_cells).
+std::vector<CellRect> obstacle_rectangles(const World& world, double fill_radius_m = 0.0, int* filled_cells = nullptr);
 
 // A closed prism over a simple polygon between heights z0 < z1 (ear-clipping triangulation), for
 // drawing polygons as meshes.

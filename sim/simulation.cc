@@ -117,6 +117,8 @@ RunResult Simulation::run(const PlannedPath& path, const RunOptions& options) {
   RunResult result;
   RunSummary& sum = result.summary;
   sum.planned_time_s = p.planned_time_s();
+  sum.goal_tolerance_m = params.goal_tolerance_m;
+  sum.cross_track_bound_m = params.cross_track_bound_m;
   sum.path_length_m = p.length_m();
   sum.segment_time_s.assign(p.segment_speed_mps.size(), 0.0);
   const double dt = model_->opt.timestep;
@@ -149,7 +151,8 @@ RunResult Simulation::run(const PlannedPath& path, const RunOptions& options) {
 
     // outcome checks: at the goal and standing still, collision, stuck, out of time
     const double v = std::hypot(d.qvel[root_dof_], d.qvel[root_dof_ + 1]);
-    if (cmd.status == TrackerStatus::kReached && v < 0.01 && std::abs(cmd.left_radps) + std::abs(cmd.right_radps) < 1e-9) {
+    if (cmd.status == TrackerStatus::kReached && cmd.goal_distance_m <= params.goal_tolerance_m && v < 0.01 &&
+        std::abs(cmd.left_radps) + std::abs(cmd.right_radps) < 1e-9) {
       sum.outcome = Outcome::kReached;
       done = true;
     } else if (hit && options.stop_on_collision) {

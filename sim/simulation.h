@@ -47,7 +47,9 @@ struct RunSummary {
   double cross_track_mean_m = 0;  // time average over the run
   int collisions = 0;             // separate episodes of chassis-obstacle contact
   double collision_time_s = 0;
-  double goal_error_m = 0;        // distance from the final pose to the goal
+  double goal_error_m = 0;        // distance from the final pose to the path's last point
+  double goal_tolerance_m = 0;    // the tracker's: reached only within it, standing still
+  double cross_track_bound_m = 0; // the tracker's bound (planning_clearance_m - footprint radius)
   long steps = 0;
   std::vector<double> segment_time_s;  // time spent with each segment nearest
   std::vector<std::string> mujoco_warnings;  // what MuJoCo counted in mjData

@@ -178,6 +178,7 @@ int run_sim(const RunFlags& f, const CLI::App& cmd) {
   const Scenario& sc = *s->scenario;
   sim::PlannedPath path;
   std::optional<Scenario::Endpoint> from, to;  // planned tasks: where the endpoints snapped
+  double lattice_time_s = 0;                   // planned tasks: the lattice path's time, without the legs
   if (!f.path_csv.empty()) {
     path = sim::load_planned_path_csv(f.path_csv);
   } else {
@@ -187,7 +188,9 @@ int run_sim(const RunFlags& f, const CLI::App& cmd) {
     if (from->vertex == to->vertex && (from->requested - to->requested).norm() < 1e-9) {
       throw InputError("--from and --to name the same point; give two different endpoints");
     }
-    path = with_legs(sc, plan(*s, from->vertex, to->vertex, ws), *from, *to);
+    sim::PlannedPath lattice_path = plan(*s, from->vertex, to->vertex, ws);
+    lattice_time_s = lattice_path.planned_time_s();
+    path = with_legs(sc, std::move(lattice_path), *from, *to);
   }
 
   // execute
@@ -223,6 +226,7 @@ int run_sim(const RunFlags& f, const CLI::App& cmd) {
       j["from_snap"] = snap(*from);
       j["to_snap"] = snap(*to);
       j["goal_error_requested_m"] = sum.goal_error_m;
+      j["lattice_planned_time_s"] = lattice_time_s;  // summary.planned_time_s adds the legs
     }
     j["summary"] = summary_json(sum);
     j["goal_tolerance_m"] = tolerance;

@@ -298,6 +298,10 @@ TrackerCommand PathTracker::update(const RobotPose& pose, double t_s, double dt_
       (path_.points[next_stop] - p).norm() <= 0.5 * params_.cross_track_bound_m) {
     stopped_at_ = next_stop;
     turning_ = true;
+    // from here on the robot is on the segment after the corner (which may run back along the one
+    // before it: a goal behind its vertex)
+    segment_ = std::max(segment_, stopped_at_);
+    progress_ = std::max(progress_, s_[stopped_at_]);
     best_turn_error_ = 1e300;
   }
 

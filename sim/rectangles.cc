@@ -22,7 +22,8 @@ std::vector<CellRect> merge_cells(int width, int height, const std::function<boo
   for (int iy = 0; iy < height; ++iy) {
     for (int ix = 0; ix < width; ++ix) {
       if (!open(ix, iy)) continue;
-      // grow along x, then along y while the whole span is open
+      // grow along x, then along y while the whole span is open; and the other way round (up, then
+      // right while the whole column is open): the larger of the two
       CellRect r{ix, iy, ix, iy};
       while (r.ix1 + 1 < width && open(r.ix1 + 1, iy)) ++r.ix1;
       for (;;) {
@@ -32,6 +33,16 @@ std::vector<CellRect> merge_cells(int width, int height, const std::function<boo
         if (!full) break;
         ++r.iy1;
       }
+      CellRect c{ix, iy, ix, iy};
+      while (c.iy1 + 1 < height && open(ix, c.iy1 + 1)) ++c.iy1;
+      for (;;) {
+        if (c.ix1 + 1 >= width) break;
+        bool full = true;
+        for (int y = c.iy0; y <= c.iy1 && full; ++y) full = open(c.ix1 + 1, y);
+        if (!full) break;
+        ++c.ix1;
+      }
+      if (c.cells() > r.cells()) r = c;
       // mark covered
       for (int y = r.iy0; y <= r.iy1; ++y) {
         for (int x = r.ix0; x <= r.ix1; ++x) todo[static_cast<std::size_t>(y) * width + x] = 0;

@@ -20,7 +20,8 @@ struct CellRect {
 
 // Covers exactly the cells where `occupied(ix, iy)` holds with disjoint rectangles: scanning rows from
 // the bottom, each uncovered occupied cell starts a rectangle grown first along x as far as cells are
-// occupied and uncovered, then along y while whole rows of that span are. Deterministic.
+// occupied and uncovered, then along y while whole rows of that span are, or first along y and then
+// along x, whichever covers more cells (ties: x first). Deterministic.
 std::vector<CellRect> merge_cells(int width, int height, const std::function<bool(int, int)>& occupied);
 
 // The cells (row-major, 1 = can be touched) that a disc of `radius_m` can touch while it touches no

@@ -164,7 +164,7 @@ TEST_CASE("aplnav sim run --weights final:LOG drives the final specification of 
   const auto j = json_of(r.output);
   CHECK(j["world"] == "tiny");
   CHECK(j["summary"]["outcome"] == "reached");
-  CHECK(j["summary"]["planned_time_s"].get<double>() == Approx(planned["time_s"].get<double>()).epsilon(1e-9));
+  CHECK(j["lattice_planned_time_s"].get<double>() == Approx(planned["time_s"].get<double>()).epsilon(1e-9));
 
   // an unfinished session and another world are refused
   const std::string header_only = aplnav::test::read_file(dir.file("s.jsonl")).substr(0, aplnav::test::read_file(dir.file("s.jsonl")).find('\n') + 1);

@@ -74,14 +74,59 @@ Drive drive(const models::DiffDriveRobot& robot, const PlannedPath& path, bool f
 
 }  // namespace
 
-TEST_CASE("path tracker: an L-shaped path is followed to the goal on time and close to the line") {
+TEST_CASE("path tracker: an L-shaped path is followed to the goal within the cross-track bound, stopping at its corners") {
   const auto robot = test_robot();
   const Drive d = drive(robot, l_path());
+  const TrackerParams params = default_tracker_params(robot);
   CHECK(d.status == TrackerStatus::kReached);
-  CHECK(std::hypot(d.pose.x_m - 5, d.pose.y_m - 10) <= default_tracker_params(robot).goal_tolerance_m);
-  CHECK(d.max_cross_track < 0.3);
-  CHECK(d.time_s <= 1.15 * l_path().planned_time_s());
+  CHECK(std::hypot(d.pose.x_m - 5, d.pose.y_m - 10) <= 0.5 * params.goal_tolerance_m + 1e-3);
+  CHECK(d.max_cross_track <= params.cross_track_bound_m);
+  // a right angle is a stop-and-turn corner: each costs braking, a quarter turn and speeding up again
+  // (about 3.5 s here), on top of the 20 s planned
+  INFO("time " << d.time_s << " s");
+  CHECK(d.time_s <= l_path().planned_time_s() + 2 * 4.0);
   CHECK(d.speed_mid_half == Approx(0.5).margin(0.01));
+  PathTracker tracker(robot, l_path(), params);
+  CHECK(tracker.stop_corner() == std::vector<char>{0, 1, 0, 0});
+}
+
+TEST_CASE("path tracker: the clearance a planner keeps is the footprint radius plus the cross-track bound") {
+  const auto robot = test_robot();
+  const TrackerParams params = default_tracker_params(robot);
+  CHECK(params.cross_track_bound_m == Approx(0.06));  // 20% of 0.3 m
+  CHECK(params.corner_cut_m == Approx(0.03));
+  CHECK(planning_clearance_m(robot) == Approx(0.36));
+  auto small = robot;
+  small.footprint_radius_m = 0.1;
+  CHECK(default_tracker_params(small).cross_track_bound_m == Approx(0.025));  // at least 2.5 cm
+}
+
+TEST_CASE("path tracker: a 16-connected lattice path with jogs and 45-degree turns stays within the cross-track bound") {
+  // the turns a 16-connected lattice makes: 26.6 degrees out and back, 26.6 + 18.4 = 45 within a
+  // step, 45 and 63.4 degrees, at 0.1 m spacing and full speed
+  const auto robot = test_robot();
+  PlannedPath p;
+  p.points = {{0, 0}, {1.5, 0}, {1.7, 0.1}, {2.5, 0.1}, {2.7, 0.2}, {2.8, 0.3}, {3.6, 1.1}, {3.7, 1.3}, {3.7, 2.5}, {3.6, 2.7}, {3.6, 3.5}};
+  p.segment_speed_mps.assign(p.points.size() - 1, 1.0);
+  const Drive d = drive(robot, p);
+  CHECK(d.status == TrackerStatus::kReached);
+  CHECK(d.max_cross_track <= default_tracker_params(robot).cross_track_bound_m);
+}
+
+TEST_CASE("path tracker: reached only within the goal tolerance; a robot pushed off its goal drives back") {
+  const auto robot = test_robot();
+  PlannedPath p;
+  p.points = {{0, 0}, {2, 0}};
+  p.segment_speed_mps = {1.0};
+  PathTracker tracker(robot, p, default_tracker_params(robot));
+  const double tol = default_tracker_params(robot).goal_tolerance_m;
+  // standing 0.3 tolerances short of the goal: reached; pushed 1.5 tolerances away: tracking again
+  RobotPose at{2 - 0.3 * tol, 0, 0};
+  CHECK(tracker.update(at, 0.0, 0.005).status == TrackerStatus::kReached);
+  RobotPose pushed{2 - 1.5 * tol, 0, 0};
+  const TrackerCommand c = tracker.update(pushed, 0.005, 0.005);
+  CHECK(c.status == TrackerStatus::kTracking);
+  CHECK(c.goal_distance_m == Approx(1.5 * tol));
 }
 
 TEST_CASE("path tracker: wheel speed and acceleration limits hold at every step") {

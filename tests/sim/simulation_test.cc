@@ -86,8 +86,11 @@ TEST_CASE("simulation: a facility path with a half-speed stretch runs on time, o
   const RunSummary& s = r.summary;
   CHECK(s.outcome == Outcome::kReached);
   CHECK(s.collisions == 0);
-  CHECK(s.executed_time_s <= 1.15 * s.planned_time_s);
-  CHECK(s.cross_track_max_m < f.robot.footprint_radius_m);
+  // its five right angles are stop-and-turn corners: braking, a quarter turn and speeding up again
+  // cost about 3.5 s each on top of the plan
+  CHECK(s.executed_time_s <= s.planned_time_s + 5 * 4.0);
+  CHECK(s.cross_track_max_m <= s.cross_track_bound_m);
+  CHECK(s.goal_error_m <= s.goal_tolerance_m);
   // half-speed segments 3 and 4: 12 m planned at 0.5 m/s
   const double half_time = s.segment_time_s[3] + s.segment_time_s[4];
   CHECK(half_time == Approx(24.0).epsilon(0.10));

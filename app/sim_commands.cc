@@ -88,7 +88,7 @@ std::unique_ptr<Setup> load_setup(const SimFlags& f, const CLI::App& cmd) {
   if (sc.lattice().robot_radius_m < clearance - 1e-9) {
     std::fprintf(stderr,
                  "aplnav: warning: the lattice keeps %.3f m from obstacles, less than robot %s needs (%.3f m: "
-                 "footprint radius %.3f m + the tracker's cross-track bound %.3f m); the robot may touch obstacles "
+                 "footprint radius %.3f m + the tracker's cross-track bound and slack %.3f m); the robot may touch obstacles "
                  "(give --radius %.3f or more)\n",
                  sc.lattice().robot_radius_m, s->robot.name.c_str(), clearance, s->robot.footprint_radius_m,
                  clearance - s->robot.footprint_radius_m, clearance);

@@ -88,7 +88,7 @@ TrackerParams default_tracker_params(const models::DiffDriveRobot& robot) {
 }
 
 double planning_clearance_m(const models::DiffDriveRobot& robot, const TrackerParams& params) {
-  return robot.footprint_radius_m + params.cross_track_bound_m;
+  return robot.footprint_radius_m + params.cross_track_bound_m + kClearanceSlackM;
 }
 
 double planning_clearance_m(const models::DiffDriveRobot& robot) {

@@ -59,9 +59,14 @@ struct TrackerParams {
 // 20% of its footprint radius, at least 2.5 cm and at most 6 cm.
 TrackerParams default_tracker_params(const models::DiffDriveRobot& robot);
 
+// What the clearance keeps beyond the chassis and the cross-track bound [m]: for what the bound's
+// design does not see (contact softness, the planner's clearance samples; once 0.6 mm over the bound
+// was measured on a SLAM map at a 0.25 m lattice).
+inline constexpr double kClearanceSlackM = 0.01;
+
 // The clearance [m] a planner must keep between the path and every obstacle for this robot driven by
 // a tracker with `params`: the chassis' circumscribed radius about B (footprint_radius_m, which the
-// scene's chassis cylinder has) plus the tracker's cross-track bound.
+// scene's chassis cylinder has) plus the tracker's cross-track bound plus kClearanceSlackM.
 double planning_clearance_m(const models::DiffDriveRobot& robot, const TrackerParams& params);
 // The same with default_tracker_params(robot): the default clearance of `aplnav sim` and `teleop`.
 double planning_clearance_m(const models::DiffDriveRobot& robot);

@@ -95,7 +95,7 @@ TEST_CASE("path tracker: the clearance a planner keeps is the footprint radius p
   const TrackerParams params = default_tracker_params(robot);
   CHECK(params.cross_track_bound_m == Approx(0.06));  // 20% of 0.3 m
   CHECK(params.corner_cut_m == Approx(0.03));
-  CHECK(planning_clearance_m(robot) == Approx(0.36));
+  CHECK(planning_clearance_m(robot) == Approx(0.37));  // + 1 cm slack
   auto small = robot;
   small.footprint_radius_m = 0.1;
   CHECK(default_tracker_params(small).cross_track_bound_m == Approx(0.025));  // at least 2.5 cm

@@ -37,6 +37,7 @@ struct ServeOptions {
   std::string learner = "feasible";
   std::string sample = "5";
   bool images = true;
+  int workers = 2;
   std::vector<std::string> allow_origins;
 };
 
@@ -65,6 +66,7 @@ int run_serve(const ServeOptions& opt) {
   learner.learner.model = learning::parse_learner_model(opt.learner, "--learner");
   learner.sample = parse_sample(opt.sample);
   learner.iterations = opt.iterations;
+  learner.workers = opt.workers;
   {
     // the same checks as for one session (e.g. volume and infogain need the bayes learner)
     learning::SessionOptions check;
@@ -112,6 +114,8 @@ void add_serve_commands(CLI::App& app, Action& action) {
   s->add_option("--allow-origin", serve->allow_origins,
                  "An origin besides the served address that participants' pages come from, e.g. "
                  "https://study.example.org (a reverse proxy's or a DNS name's); repeatable");
+  s->add_option("--workers", serve->workers, "Threads running participants' learning sessions in parallel "
+                                             "(default 2; each participant stays on one)");
   s->add_flag("!--no-images", serve->images, "Show no rendered query images (the page draws the paths itself)");
   s->callback([serve, &action] { action = [serve] { return run_serve(*serve); }; });
 

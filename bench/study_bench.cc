@@ -1,14 +1,25 @@
-// The study interface's next-query latency on the facility (issue: within 300 ms of an answer): over
-// loopback HTTP, the time from posting an answer until the response with the next query has arrived
-// and its image has been fetched, with the real learner (minVertex, |L'| = 5) and query renderer, for
-// participants with the facility's typical rule set (21 rules). Each benchmark iteration is one answer.
+// The study interface's next-query latency on the facility (issue 16, item 2): over loopback HTTP, the
+// time from posting an answer until the response with the next query has arrived and its image has
+// been fetched, with the real learner (minVertex, |L'| = 5, 20 iterations) and query renderer, for
+// participants with the facility's typical rule set (21 rules).
+//   BM_StudyNextQueryFacility  one participant after another; each benchmark iteration is one answer
+//   BM_StudyThinkTime/50       50 participants at once, each thinking 3-8 s (uniform) before every
+//                              answer, on the real clock (no compression: a study's 20 answers take
+//                              about 2 minutes); p50, p95 and max over every answer
+//   BM_StudyNoPause/20         20 participants at once answering as soon as the query is there
+// The first query of each participant (after the specification questionnaire) is not counted in the
+// answer figures; its own worst case is reported as first_max_ms.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <mutex>
+#include <random>
 #include <thread>
 
 #include "study/planner_preview.h"
@@ -24,6 +35,7 @@ namespace {
 
 using nlohmann::json;
 using namespace aplnav;
+using Clock = std::chrono::steady_clock;
 
 // The page's JSON for a rules.yaml file.
 json page_rules(const RuleSet& rules) {
@@ -42,91 +54,200 @@ json page_rules(const RuleSet& rules) {
   return json{{"rules", out}};
 }
 
-void BM_StudyNextQueryFacility(benchmark::State& state) {
-  // a server on the facility with the real engines and a fresh database
-  const planner::Scenario base = planner::Scenario::load([] {
-    planner::ScenarioOptions o;
-    o.rules_path = "none";
-    return o;
-  }());
-  const World& world = base.world();
-  char dir[] = "/tmp/aplnav-bench-XXXXXX";
-  if (!mkdtemp(dir)) {
-    state.SkipWithError("mkdtemp failed");
-    return;
-  }
-  study::StudyDb db(std::string(dir) + "/study.db");
-  study::PlannerPreview preview(base);
-  std::unique_ptr<study::OsmesaQueryRenderer> renderer = std::make_unique<study::OsmesaQueryRenderer>(world);
-  study::LearnerInteraction engine(base, study::LearnerSettings{}, renderer.get());
-  study::ServerOptions options;
-  options.web_dir = std::string(APLNAV_SOURCE_DIR) + "/study/web";
-  study::StudyServer server(world, db, &engine, &preview, options);
-  const int port = server.bind("127.0.0.1", 0);
-  std::thread serving([&] { server.run(); });
-  httplib::Client client("127.0.0.1", port);
-  client.set_read_timeout(60);
-  const json rules = page_rules(load_rules(std::string(APLNAV_SOURCE_DIR) + "/worlds/facility/rules/typical.yaml"));
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-  // a participant taken to their first query (not timed)
-  int participants = 0;
-  std::string token;
-  json query;
-  const auto post = [&](const std::string& path, const json& body) {
-    const auto r = client.Post(path.c_str(), {{"Authorization", "Bearer " + token}}, body.dump(), "application/json");
-    if (!r || r->status >= 400) throw std::runtime_error(path + ": " + (r ? r->body : std::string("no reply")));
-    return json::parse(r->body);
-  };
-  const auto new_participant = [&] {
-    token.clear();
-    token = post("/api/participants", {{"participant_id", "B" + std::to_string(++participants)}, {"consent", true}})["token"];
+// A study server on the facility with the real engines and a fresh database, serving on a thread.
+class FacilityServer {
+ public:
+  FacilityServer() {
+    if (!mkdtemp(dir_)) throw std::runtime_error("mkdtemp failed");
+    db_ = std::make_unique<study::StudyDb>(std::string(dir_) + "/study.db");
+    preview_ = std::make_unique<study::PlannerPreview>(base());
+    if (!std::getenv("APLNAV_BENCH_NO_IMAGES")) renderer_ = std::make_unique<study::OsmesaQueryRenderer>(base().world());
+    engine_ = std::make_unique<study::LearnerInteraction>(base(), study::LearnerSettings{}, renderer_.get());
+    study::ServerOptions options;
+    options.web_dir = std::string(APLNAV_SOURCE_DIR) + "/study/web";
+    server_ = std::make_unique<study::StudyServer>(base().world(), *db_, engine_.get(), preview_.get(), options);
+    port_ = server_->bind("127.0.0.1", 0);
+    serving_ = std::thread([this] { server_->run(); });
+  }
+  ~FacilityServer() {
+    server_->stop();
+    serving_.join();
+    server_.reset();
+    engine_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+  int port() const { return port_; }
+
+  static const planner::Scenario& base() {
+    static const planner::Scenario s = planner::Scenario::load([] {
+      planner::ScenarioOptions o;
+      o.rules_path = "none";
+      return o;
+    }());
+    return s;
+  }
+
+ private:
+  char dir_[32] = "/tmp/aplnav-bench-XXXXXX";
+  std::unique_ptr<study::StudyDb> db_;
+  std::unique_ptr<study::PlannerPreview> preview_;
+  std::unique_ptr<study::OsmesaQueryRenderer> renderer_;
+  std::unique_ptr<study::LearnerInteraction> engine_;
+  std::unique_ptr<study::StudyServer> server_;
+  int port_ = 0;
+  std::thread serving_;
+};
+
+// One simulated participant over HTTP: registered and taken to their first query by start(), then
+// answer() posts an answer and fetches the next query's image.
+class BenchParticipant {
+ public:
+  BenchParticipant(int port, std::string code) : client_("127.0.0.1", port), code_(std::move(code)) {
+    client_.set_read_timeout(120);
+    client_.set_keep_alive(true);
+  }
+
+  // Registers, answers the trust question, submits the typical rules and the specification
+  // questionnaire; returns the time until the first query (and its image) was there [ms].
+  double start() {
+    static const json rules =
+        page_rules(load_rules(std::string(APLNAV_SOURCE_DIR) + "/worlds/facility/rules/typical.yaml"));
+    token_ = post("/api/participants", {{"participant_id", code_}, {"consent", true}})["token"];
     post("/api/questionnaire/trust", {{"answers", {{"trust", 5}}}});
-    const auto r = client.Put("/api/rules", {{"Authorization", "Bearer " + token}}, rules.dump(), "application/json");
+    const auto r = client_.Put("/api/rules", {{"Authorization", "Bearer " + token_}}, rules.dump(), "application/json");
     if (!r || r->status != 200) throw std::runtime_error("rules refused: " + (r ? r->body : std::string()));
     post("/api/specification/submit", json::object());
-    query = post("/api/questionnaire/specification_assessment", {{"answers", {{"how_well", 5}, {"confidence", 5}}}})
-                .value("query", json());
-  };
+    const auto t0 = Clock::now();
+    query_ = post("/api/questionnaire/specification_assessment", {{"answers", {{"how_well", 5}, {"confidence", 5}}}})
+                 .value("query", json());
+    fetch_image();
+    return ms_since(t0);
+  }
 
+  bool done() const { return query_.is_null(); }
+
+  // Answers the open query (path A on odd iterations, B on even ones, a reason when asked) and
+  // waits for the next query and its image; returns that time [ms].
+  double answer() {
+    const auto t0 = Clock::now();
+    const int k = query_["iteration"];
+    json a = {{"iteration", k}, {"choice", k % 2 ? "A" : "B"}, {"rating_a", 3}, {"rating_b", 3}};
+    if (query_.value("reason_asked", false)) a["reason"] = "bench";
+    query_ = post("/api/answer", a).value("query", json());
+    fetch_image();
+    return ms_since(t0);
+  }
+
+ private:
+  json post(const std::string& path, const json& body) {
+    const auto r = client_.Post(path.c_str(), {{"Authorization", "Bearer " + token_}}, body.dump(), "application/json");
+    if (!r || r->status >= 400) throw std::runtime_error(path + ": " + (r ? r->body : std::string("no reply")));
+    return json::parse(r->body);
+  }
+  void fetch_image() {
+    if (query_.is_null() || !query_.value("image", false)) return;
+    const auto img = client_.Get(("/api/query/" + std::to_string(query_["iteration"].get<int>()) + "/image").c_str(),
+                                 {{"Authorization", "Bearer " + token_}});
+    if (!img || img->status != 200) throw std::runtime_error("image missing");
+    benchmark::DoNotOptimize(img->body.size());
+  }
+
+  httplib::Client client_;
+  std::string code_;
+  std::string token_;
+  json query_;
+};
+
+// The p-quantile (0..1) of sorted values, by the nearest rank.
+double quantile(const std::vector<double>& sorted, double p) {
+  if (sorted.empty()) return 0.0;
+  const auto k = static_cast<std::size_t>(std::ceil(p * static_cast<double>(sorted.size())));
+  return sorted[std::min(sorted.size() - 1, k == 0 ? 0 : k - 1)];
+}
+
+void BM_StudyNextQueryFacility(benchmark::State& state) {
   try {
-    new_participant();
-    int answered = 0;
+    FacilityServer server;
+    int participants = 0;
+    auto participant = std::make_unique<BenchParticipant>(server.port(), "B" + std::to_string(++participants));
+    participant->start();
     std::vector<double> times_ms;  // per answer, for the median and the worst case
     for (auto _ : state) {
-      if (query.is_null()) {
+      if (participant->done()) {
         state.PauseTiming();
-        new_participant();
+        participant = std::make_unique<BenchParticipant>(server.port(), "B" + std::to_string(++participants));
+        participant->start();
         state.ResumeTiming();
       }
-      const auto t0 = std::chrono::steady_clock::now();
-      // answer: the alternative every other time, a reason when asked
-      const int k = query["iteration"];
-      json a = {{"iteration", k}, {"choice", k % 2 ? query["alternative"] : (query["alternative"] == "A" ? "B" : "A")},
-                {"rating_a", 3}, {"rating_b", 3}};
-      if (query.value("reason_asked", false)) a["reason"] = "bench";
-      const json next = post("/api/answer", a);
-      query = next.value("query", json());
-      if (!query.is_null() && query.value("image", false)) {
-        const auto img = client.Get(("/api/query/" + std::to_string(query["iteration"].get<int>()) + "/image").c_str(),
-                                    {{"Authorization", "Bearer " + token}});
-        if (!img || img->status != 200) throw std::runtime_error("image missing");
-        benchmark::DoNotOptimize(img->body.size());
-      }
-      ++answered;
-      times_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      times_ms.push_back(participant->answer());
     }
     std::sort(times_ms.begin(), times_ms.end());
-    state.counters["median_ms"] = times_ms[times_ms.size() / 2];
+    state.counters["median_ms"] = quantile(times_ms, 0.5);
     state.counters["max_ms"] = times_ms.back();
     state.counters["participants"] = participants;
-    state.counters["answers"] = answered;
+    state.counters["answers"] = static_cast<double>(times_ms.size());
   } catch (const std::exception& e) {
     state.SkipWithError(e.what());
   }
-  server.stop();
-  serving.join();
-  std::filesystem::remove_all(dir);
 }
 BENCHMARK(BM_StudyNextQueryFacility)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(40);
+
+// `n` participants at once, each on its own connection and thread, arriving over the first 5 s and
+// thinking uniformly 3-8 s before each answer when `think` (else not at all), until their sessions end.
+void run_concurrent(benchmark::State& state, bool think) {
+  const int n = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    try {
+      FacilityServer server;
+      std::mutex mutex;
+      std::vector<double> answers_ms, first_ms;
+      std::string error;
+      std::vector<std::thread> threads;
+      for (int i = 0; i < n; ++i) {
+        threads.emplace_back([&, i] {
+          try {
+            std::mt19937_64 rng(1000 + static_cast<std::uint64_t>(i));
+            std::uniform_real_distribution<double> arrival(0.0, 5.0), pause(3.0, 8.0);
+            std::this_thread::sleep_for(std::chrono::duration<double>(arrival(rng)));
+            BenchParticipant p(server.port(), "C" + std::to_string(i + 1));
+            const double first = p.start();
+            {
+              std::lock_guard lock(mutex);
+              first_ms.push_back(first);
+            }
+            while (!p.done()) {
+              if (think) std::this_thread::sleep_for(std::chrono::duration<double>(pause(rng)));
+              const double t = p.answer();
+              std::lock_guard lock(mutex);
+              answers_ms.push_back(t);
+            }
+          } catch (const std::exception& e) {
+            std::lock_guard lock(mutex);
+            error = e.what();
+          }
+        });
+      }
+      for (std::thread& t : threads) t.join();
+      if (!error.empty()) throw std::runtime_error(error);
+      std::sort(answers_ms.begin(), answers_ms.end());
+      std::sort(first_ms.begin(), first_ms.end());
+      state.counters["p50_ms"] = quantile(answers_ms, 0.5);
+      state.counters["p95_ms"] = quantile(answers_ms, 0.95);
+      state.counters["max_ms"] = answers_ms.empty() ? 0.0 : answers_ms.back();
+      state.counters["first_max_ms"] = first_ms.empty() ? 0.0 : first_ms.back();
+      state.counters["answers"] = static_cast<double>(answers_ms.size());
+    } catch (const std::exception& e) {
+      state.SkipWithError(e.what());
+      break;
+    }
+  }
+}
+
+void BM_StudyThinkTime(benchmark::State& state) { run_concurrent(state, true); }
+void BM_StudyNoPause(benchmark::State& state) { run_concurrent(state, false); }
+BENCHMARK(BM_StudyThinkTime)->Arg(50)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_StudyNoPause)->Arg(20)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 }  // namespace

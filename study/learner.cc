@@ -106,55 +106,40 @@ std::unique_ptr<ReplayedSession> replay_session(const planner::Scenario& base,
   return s;
 }
 
-LearnerInteraction::LearnerInteraction(planner::Scenario base, LearnerSettings settings, QueryImageRenderer* renderer)
-    : base_(std::move(base)), settings_(std::move(settings)), renderer_(renderer) {
-  planner::MetricsOptions metrics;
-  metrics.global = false;
-  baseline_ = planner::compute_baseline(base_.graph(), metrics);
-  worker_ = std::thread([this] { work(); });
-  // the renderer's context belongs to the worker thread, and its start-up is not a participant's wait
-  if (renderer_) {
-    try {
-      run([this] { renderer_->prepare(); });
-    } catch (...) {
-      stop_worker();
-      throw;
-    }
-  }
-}
+LearnerInteraction::Worker::Worker() : thread_([this] { work(); }) {}
 
-void LearnerInteraction::stop_worker() {
+LearnerInteraction::Worker::~Worker() {
   {
-    std::lock_guard lock(queue_mutex_);
+    std::lock_guard lock(mutex_);
     stopping_ = true;
   }
-  queue_cv_.notify_one();
-  worker_.join();
+  cv_.notify_one();
+  thread_.join();
 }
 
-LearnerInteraction::~LearnerInteraction() {
-  // the sessions' GLPK problems are freed on the thread that made them
-  run([this] { sessions_.clear(); });
-  stop_worker();
-}
-
-void LearnerInteraction::run(const std::function<void()>& job) {
+void LearnerInteraction::Worker::run(const std::function<void()>& job) {
   std::packaged_task<void()> task(job);
   auto done = task.get_future();
+  ++load_;
   {
-    std::lock_guard lock(queue_mutex_);
+    std::lock_guard lock(mutex_);
     queue_.push_back(std::move(task));
   }
-  queue_cv_.notify_one();
+  cv_.notify_one();
+  // the load counts the job until it has run, whatever it threw
+  struct Unload {
+    std::atomic<int>& load;
+    ~Unload() { --load; }
+  } unload{load_};
   done.get();  // rethrows what the job threw
 }
 
-void LearnerInteraction::work() {
+void LearnerInteraction::Worker::work() {
   for (;;) {
     std::packaged_task<void()> task;
     {
-      std::unique_lock lock(queue_mutex_);
-      queue_cv_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      std::unique_lock lock(mutex_);
+      cv_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
       if (queue_.empty()) break;
       task = std::move(queue_.front());
       queue_.pop_front();
@@ -164,13 +149,71 @@ void LearnerInteraction::work() {
   learning::release_thread_lp_memory();
 }
 
+LearnerInteraction::LearnerInteraction(planner::Scenario base, LearnerSettings settings, QueryImageRenderer* renderer)
+    : base_(std::move(base)), settings_(std::move(settings)), renderer_(renderer) {
+  if (settings_.workers < 1) {
+    throw InputError("the learner needs at least one worker thread, not " + std::to_string(settings_.workers));
+  }
+  planner::MetricsOptions metrics;
+  metrics.global = false;
+  baseline_ = planner::compute_baseline(base_.graph(), metrics);
+  for (int i = 0; i < settings_.workers; ++i) workers_.push_back(std::make_unique<Worker>());
+  // the renderer's context belongs to its thread, and its start-up is not a participant's wait
+  if (renderer_) {
+    render_worker_ = std::make_unique<Worker>();
+    render_worker_->run([this] { renderer_->prepare(); });
+  }
+}
+
+LearnerInteraction::~LearnerInteraction() {
+  // the sessions' GLPK problems are freed on the threads that made them
+  for (auto& [id, slot] : slots_) {
+    if (slot.worker >= 0 && slot.session) {
+      workers_[static_cast<std::size_t>(slot.worker)]->run([&slot] { slot.session.reset(); });
+    }
+  }
+}
+
+LearnerInteraction::Slot& LearnerInteraction::slot_for(std::int64_t participant_id, int& worker) {
+  std::lock_guard lock(slots_mutex_);
+  Slot& slot = slots_[participant_id];  // std::map: the reference stays valid as others are added
+  if (slot.worker < 0) {
+    // the worker with the least work queued, the lowest index on a tie
+    int best = 0;
+    for (int i = 1; i < static_cast<int>(workers_.size()); ++i) {
+      if (workers_[static_cast<std::size_t>(i)]->load() < workers_[static_cast<std::size_t>(best)]->load()) best = i;
+    }
+    slot.worker = best;
+  }
+  worker = slot.worker;
+  return slot;
+}
+
+void LearnerInteraction::forget(std::int64_t participant_id) {
+  int worker = -1;
+  Slot* slot = nullptr;
+  {
+    std::lock_guard lock(slots_mutex_);
+    const auto it = slots_.find(participant_id);
+    if (it == slots_.end()) return;
+    slot = &it->second;
+    worker = slot->worker;
+  }
+  if (worker >= 0) workers_[static_cast<std::size_t>(worker)]->run([slot] { slot->session.reset(); });
+  std::lock_guard lock(slots_mutex_);
+  slots_.erase(participant_id);
+}
+
 std::optional<PreparedQuery> LearnerInteraction::next_query(const ParticipantRecord& p, const std::string& rules_yaml,
                                                             const std::vector<QueryRecord>& queries,
                                                             const std::vector<AnswerRecord>& answers) {
   std::optional<PreparedQuery> out;
-  run([&] {
+  std::shared_ptr<const RuleSet> rules;  // the participant's rules, for the image
+  int worker = -1;
+  Slot& slot_ref = slot_for(p.id, worker);
+  workers_[static_cast<std::size_t>(worker)]->run([&] {
     // the participant's session, rebuilt from the database when it is not in memory (a restart)
-    auto& slot = sessions_[p.id];
+    auto& slot = slot_ref.session;
     const bool fits = slot && slot->rules_yaml == rules_yaml && !slot->pending &&
                       slot->answered == static_cast<int>(answers.size());
     bool pending_fits = false;
@@ -185,6 +228,7 @@ std::optional<PreparedQuery> LearnerInteraction::next_query(const ParticipantRec
       pending_fits = true;
     }
     if (!fits && !pending_fits) {
+      slot.reset();  // the old session's memory first, on this thread
       slot = replay_session(base_, baseline_, settings_, p, rules_yaml, queries, answers);
     }
     ReplayedSession& s = *slot;
@@ -210,10 +254,6 @@ std::optional<PreparedQuery> LearnerInteraction::next_query(const ParticipantRec
                      {"paths", {{"A", path_json(*s.problem, graph, path_a)}, {"B", path_json(*s.problem, graph, path_b)}}},
                      {"time_saving_s", q->time_saving_s},
                      {"image", renderer_ != nullptr}};
-    if (renderer_) {
-      prepared.image_png = renderer_->render_png(s.scenario->rules(), prepared.info,
-                                                 "query " + std::to_string(iteration) + ": " + task.name);
-    }
     if (iteration == 1) prepared.session_records.push_back(session_header_record(settings_, p.seed, world.name));
     prepared.session_records.push_back(json{{"type", "query"},
                                             {"iteration", iteration},
@@ -223,8 +263,15 @@ std::optional<PreparedQuery> LearnerInteraction::next_query(const ParticipantRec
                                             {"alternative_hash", std::to_string(q->alternative.hash)},
                                             {"evaluated", q->evaluated}}
                                            .dump());
+    if (renderer_) rules = std::make_shared<const RuleSet>(s.scenario->rules());
     out = std::move(prepared);
   });
+
+  // the image on the render thread, while the worker goes on with other participants
+  if (out && renderer_) {
+    const std::string subtitle = "query " + std::to_string(answers.size() + 1) + ": " + out->task;
+    render_worker_->run([&] { out->image_png = renderer_->render_png(*rules, out->info, subtitle); });
+  }
   return out;
 }
 

@@ -4,6 +4,7 @@
 // and answers), and the query image drawn by a QueryImageRenderer. No HTTP here.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -43,7 +44,8 @@ struct LearnerSettings {
   learning::LearnerOptions learner;  // the paper's feasible space by default; bayes for volume, infogain
   int sample = 5;                  // |L'| of Algorithm 3 (<= 0: all tasks)
   int iterations = 20;             // the query budget
-  int jobs = 2;                    // threads for Algorithm 3
+  int jobs = 2;                    // threads for Algorithm 3 within one query
+  int workers = 2;                 // threads that run sessions (LearnerInteraction), >= 1
 };
 
 // One participant's learning session, as far as their stored answers go.
@@ -79,12 +81,18 @@ LearnerSettings settings_from_header(const std::string& record, const std::strin
 std::string alternative_label(std::uint64_t participant_seed, int iteration);
 
 // Threads. GLPK keeps a feasible space's memory with the thread that made it, and the HTTP server
-// answers on a pool of threads; so every session lives and runs on one worker thread of this object
-// (Algorithm 3 still uses `jobs` threads inside), and calls from the server wait for it.
+// answers on a pool of threads; so every session lives and runs on one of `settings.workers` worker
+// threads of this object (Algorithm 3 still uses `jobs` threads inside), and calls from the server
+// wait for it. A participant's session is placed on the worker with the least work queued when it
+// is first made and stays there, so the learners of different participants run in parallel
+// while one participant's steps run in order (the server also calls for one participant at a time).
+// The query images are drawn on one more thread of their own (the renderer's OpenGL context belongs
+// to it), after the worker has let the session go, so a worker is not held by a picture.
 class LearnerInteraction : public InteractionEngine {
  public:
   // `base` is the study's scenario (world and graph); `renderer` (may be null: queries then carry no
   // image and say so) must outlive it.
+  // @throws InputError if settings.workers < 1.
   LearnerInteraction(planner::Scenario base, LearnerSettings settings, QueryImageRenderer* renderer);
   ~LearnerInteraction() override;
   LearnerInteraction(const LearnerInteraction&) = delete;
@@ -94,22 +102,46 @@ class LearnerInteraction : public InteractionEngine {
                                           const std::vector<QueryRecord>& queries,
                                           const std::vector<AnswerRecord>& answers) override;
 
+  // Forgets a participant's session (a withdrawal): the memory is freed on its worker.
+  void forget(std::int64_t participant_id);
+
  private:
+  // One thread and its queue of jobs.
+  class Worker {
+   public:
+    Worker();
+    ~Worker();
+    // Runs `job` on this worker's thread and waits for it, rethrowing what it threw.
+    void run(const std::function<void()>& job);
+    // Jobs queued or running.
+    int load() const { return load_.load(); }
+
+   private:
+    void work();
+    std::mutex mutex_;
+    std::condition_variable cv_;
+    std::deque<std::packaged_task<void()>> queue_;
+    bool stopping_ = false;
+    std::atomic<int> load_{0};
+    std::thread thread_;
+  };
+
+  // A participant's session and the worker it lives on. The session is touched by that worker only.
+  struct Slot {
+    int worker = -1;
+    std::unique_ptr<ReplayedSession> session;
+  };
+  // The participant's slot, placed on the least loaded worker if new.
+  Slot& slot_for(std::int64_t participant_id, int& worker);
+
   planner::Scenario base_;
   LearnerSettings settings_;
   QueryImageRenderer* renderer_;
   planner::MetricsBaseline baseline_;
-  std::map<std::int64_t, std::unique_ptr<ReplayedSession>> sessions_;  // touched by the worker only
-
-  // runs `job` on the worker thread and waits for it, rethrowing what it threw
-  void run(const std::function<void()>& job);
-  void work();
-  void stop_worker();
-  std::thread worker_;
-  std::mutex queue_mutex_;
-  std::condition_variable queue_cv_;
-  std::deque<std::packaged_task<void()>> queue_;
-  bool stopping_ = false;
+  std::mutex slots_mutex_;  // guards the map and each slot's worker, not the sessions
+  std::map<std::int64_t, Slot> slots_;
+  std::vector<std::unique_ptr<Worker>> workers_;
+  std::unique_ptr<Worker> render_worker_;  // null without a renderer
 };
 
 }  // namespace aplnav::study

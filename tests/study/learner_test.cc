@@ -2,7 +2,10 @@
 // side, sessions rebuilt from stored answers after a restart, a database that does not fit refused.
 #include <catch2/catch.hpp>
 
+#include <atomic>
+#include <chrono>
 #include <fstream>
+#include <thread>
 
 #include "study/planner_preview.h"
 #include "tests/study/tiny_study.h"
@@ -143,4 +146,70 @@ TEST_CASE("study learner: the bayes learner with volume is recorded in the heade
     CHECK(q2[k].task == q1[k].task);
     CHECK(json::parse(q2[k].query_json)["paths"] == json::parse(q1[k].query_json)["paths"]);
   }
+}
+
+// A renderer that counts its images and checks it is only ever called from one thread at a time.
+class CountingRenderer : public QueryImageRenderer {
+ public:
+  std::vector<std::uint8_t> render_png(const RuleSet& rules, const json& info, const std::string&) override {
+    CHECK(busy_.exchange(true) == false);
+    CHECK(!rules.rules.empty());
+    CHECK(info.contains("paths"));
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    ++images;
+    busy_ = false;
+    return {0x89, 'P', 'N', 'G'};
+  }
+  std::atomic<int> images{0};
+
+ private:
+  std::atomic<bool> busy_{false};
+};
+
+TEST_CASE("study learner: participants run in parallel on several workers and get what one worker gives them") {
+  LearnerSettings settings;
+  settings.iterations = 4;
+  settings.jobs = 1;
+  // the reference: one worker, participants one after another
+  std::vector<std::vector<QueryRecord>> ref_q(4);
+  std::vector<std::vector<AnswerRecord>> ref_a(4);
+  {
+    LearnerSettings one = settings;
+    one.workers = 1;
+    LearnerInteraction engine(testing::tiny_base(), one, nullptr);
+    for (int i = 0; i < 4; ++i) run(engine, participant(i + 1, 10 + i), 4, ref_q[i], ref_a[i]);
+  }
+  // three workers, four participants at once from four threads, with images
+  settings.workers = 3;
+  CountingRenderer renderer;
+  std::vector<std::vector<QueryRecord>> q(4);
+  std::vector<std::vector<AnswerRecord>> a(4);
+  {
+    LearnerInteraction engine(testing::tiny_base(), settings, &renderer);
+    std::vector<std::thread> threads;
+    for (int i = 0; i < 4; ++i) {
+      threads.emplace_back([&, i] { run(engine, participant(i + 1, 10 + i), 4, q[i], a[i]); });
+    }
+    for (std::thread& t : threads) t.join();
+    // a withdrawn participant's session is forgotten; asking again rebuilds it from the answers
+    engine.forget(2);
+    std::vector<QueryRecord> q2(q[1].begin(), q[1].begin() + 2);
+    std::vector<AnswerRecord> a2(a[1].begin(), a[1].begin() + 2);
+    run(engine, participant(2, 11), 4, q2, a2);
+    CHECK(q2.back().task == q[1].back().task);
+  }
+  CHECK(renderer.images == 4 * 4 + 2);
+  for (int i = 0; i < 4; ++i) {
+    REQUIRE(q[i].size() == 4);
+    for (std::size_t k = 0; k < 4; ++k) {
+      CHECK(q[i][k].task == ref_q[i][k].task);
+      CHECK(json::parse(q[i][k].query_json)["paths"] == json::parse(ref_q[i][k].query_json)["paths"]);
+    }
+  }
+}
+
+TEST_CASE("study learner: no worker threads is refused") {
+  LearnerSettings settings;
+  settings.workers = 0;
+  CHECK_THROWS_WITH(LearnerInteraction(testing::tiny_base(), settings, nullptr), Catch::Contains("worker"));
 }

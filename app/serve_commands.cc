@@ -75,6 +75,10 @@ int run_serve(const ServeOptions& opt) {
     learning::check_session_options(check);
   }
   study::LearnerInteraction interaction(base, learner, renderer.get());
+  // finished participants measured for the export in the background, at the lowest priority
+  study::BackgroundMeasurer measurer(db, base);
+  sopt.on_interaction_end = [&measurer](std::int64_t id) { measurer.add(id); };
+  for (const study::ParticipantRecord& p : db.participants()) measurer.add(p.id);
   study::StudyServer server(world, db, &interaction, &preview, sopt);
   const int port = server.bind(opt.host, opt.port);
   std::printf("aplnav serve: world %s, database %s, %zu participant(s) so far\n", world.name.c_str(),

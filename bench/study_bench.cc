@@ -22,6 +22,8 @@
 #include <random>
 #include <thread>
 
+#include "study/export.h"
+#include "study/results.h"
 #include "study/planner_preview.h"
 #include "study/learner.h"
 #include "study/query_renderer.h"
@@ -249,5 +251,106 @@ void BM_StudyThinkTime(benchmark::State& state) { run_concurrent(state, true); }
 void BM_StudyNoPause(benchmark::State& state) { run_concurrent(state, false); }
 BENCHMARK(BM_StudyThinkTime)->Arg(50)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 BENCHMARK(BM_StudyNoPause)->Arg(20)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+}  // namespace
+
+namespace {
+
+// A study database of `n` participants through the API (no HTTP, no images) who all finished the
+// interaction phase on the facility with the typical rules (20 iterations), answering A and B by turns.
+void fill_finished_study(study::StudyDb& db, int n) {
+  const planner::Scenario& base = FacilityServer::base();
+  study::LearnerInteraction engine(base, study::LearnerSettings{}, nullptr);
+  study::StudyApi api(base.world(), db, &engine, nullptr, study::ApiOptions{});
+  const json rules = page_rules(load_rules(std::string(APLNAV_SOURCE_DIR) + "/worlds/facility/rules/typical.yaml"));
+  std::vector<std::thread> threads;
+  std::mutex mutex;
+  std::string error;
+  for (int w = 0; w < 2; ++w) {
+    threads.emplace_back([&, w] {
+      try {
+        for (int i = w; i < n; i += 2) {
+          const auto ok = [](const study::ApiReply& r) {
+            if (r.status >= 400) throw std::runtime_error(r.body);
+            return r.json();
+          };
+          study::ApiRequest r;
+          r.body = json{{"participant_id", "E" + std::to_string(i + 1)}, {"consent", true}}.dump();
+          r.token = ok(api.join(r))["token"];
+          r.body = json{{"answers", {{"trust", 5}}}}.dump();
+          ok(api.questionnaire(r, "trust"));
+          r.body = rules.dump();
+          ok(api.save_rules(r));
+          r.body = "";
+          ok(api.submit_specification(r));
+          r.body = json{{"answers", {{"how_well", 5}, {"confidence", 5}}}}.dump();
+          json s = ok(api.questionnaire(r, "specification_assessment"));
+          while (s.contains("query")) {
+            const int k = s["query"]["iteration"];
+            json a = {{"iteration", k}, {"choice", (k + i) % 2 ? "A" : "B"}, {"rating_a", 3}, {"rating_b", 3}};
+            if (s["query"].value("reason_asked", false)) a["reason"] = "=1+1";
+            r.body = a.dump();
+            s = ok(api.answer(r));
+          }
+          for (const char* q : {"interaction_assessment"}) {
+            r.body = json{{"answers", {{"how_well", 4}, {"confidence", 4}}}}.dump();
+            ok(api.questionnaire(r, q));
+          }
+        }
+      } catch (const std::exception& e) {
+        std::lock_guard lock(mutex);
+        error = e.what();
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  if (!error.empty()) throw std::runtime_error(error);
+}
+
+// A study of 31 finished participants on the facility, made once per process (not timed).
+struct FinishedStudy {
+  char dir[32] = "/tmp/aplnav-bench-XXXXXX";
+  std::unique_ptr<study::StudyDb> db;
+  double fill_s = 0.0;
+  FinishedStudy() {
+    if (!mkdtemp(dir)) throw std::runtime_error("mkdtemp failed");
+    db = std::make_unique<study::StudyDb>(std::string(dir) + "/study.db");
+    const auto t0 = Clock::now();
+    fill_finished_study(*db, 31);
+    fill_s = ms_since(t0) / 1000.0;
+  }
+  ~FinishedStudy() {
+    db.reset();
+    std::filesystem::remove_all(dir);
+  }
+};
+
+// `aplnav study export` of a study of 31 participants on the facility who all finished (issue 16,
+// item 6: within 10 s): arg 0 without the global time ratio (--no-global), measuring every session;
+// arg 1 with it (the command's default), the sessions measured beforehand by the server's background
+// measurer (BackgroundMeasurer at nice 19, as `aplnav serve` runs it; its time is background_s).
+void BM_StudyExport(benchmark::State& state) {
+  try {
+    static FinishedStudy study;
+    study::StudyResultsOptions options;
+    options.global_metrics = state.range(0) != 0;
+    if (options.global_metrics) {
+      const auto t0 = Clock::now();
+      study::BackgroundMeasurer measurer(*study.db, FacilityServer::base(), options);
+      for (const study::ParticipantRecord& p : study.db->participants()) measurer.add(p.id);
+      measurer.wait_idle();
+      state.counters["background_s"] = ms_since(t0) / 1000.0;
+    }
+    for (auto _ : state) {
+      const study::ExportSummary s =
+          study::export_study(*study.db, FacilityServer::base(), std::string(study.dir) + "/out", options);
+      if (s.participants != 31 || !s.left_out.empty()) throw std::runtime_error("participants left out");
+    }
+    state.counters["fill_s"] = study.fill_s;
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+  }
+}
+BENCHMARK(BM_StudyExport)->ArgName("global")->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 }  // namespace

@@ -367,10 +367,18 @@ std::optional<QueryRecord> StudyApi::current_query(ParticipantRecord& p) {
   const auto answers = db_.answers(p.id);
   if (queries.size() > answers.size()) return queries.back();
 
-  // the end of the phase at the budget
+  // the end of the phase at the budget, with the engine's last records (its final state)
+  const auto rules = db_.submitted_rules(p.id);
+  APLNAV_DEMAND(rules.has_value());
   const auto end_phase = [&] {
+    std::vector<std::string> records;
+    if (interaction_) records = interaction_->finish(p, rules->rules_yaml, queries, answers);
+    StudyDb::Transaction tx(db_);
+    for (const std::string& r : records) db_.append_session_record(p.id, r);
     p.phase = to_string(Phase::kInteractionAssessment);
     db_.set_phase(p.id, p.phase);
+    tx.commit();
+    if (options_.on_interaction_end) options_.on_interaction_end(p.id);
   };
   if (static_cast<int>(answers.size()) >= options_.iterations) {
     end_phase();
@@ -382,8 +390,6 @@ std::optional<QueryRecord> StudyApi::current_query(ParticipantRecord& p) {
     throw ApiError{503, "this aplnav has no learning session and query renderer wired in, so the interaction "
                         "phase cannot run"};
   }
-  const auto rules = db_.submitted_rules(p.id);
-  APLNAV_DEMAND(rules.has_value());
   const auto t0 = std::chrono::steady_clock::now();
   auto next = interaction_->next_query(p, rules->rules_yaml, queries, answers);
   if (!next) {

@@ -36,6 +36,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <initializer_list>
 #include <map>
 #include <memory>
@@ -55,6 +56,9 @@ struct ApiOptions {
   int iterations = 20;                      // iteration budget of the interaction phase (1..20)
   std::uint64_t seed = 1;                   // study seed: participant k's session seed derives from it
   std::size_t max_body_bytes = 256 * 1024;  // larger requests get 400 (at least 1024)
+  // called (with the participant's row id) after a participant's interaction phase has ended and
+  // been committed, e.g. BackgroundMeasurer::add (study/results.h); must not block
+  std::function<void(std::int64_t)> on_interaction_end;
 };
 
 // What a route is given: the participant's bearer token ("" when none was sent) and the request

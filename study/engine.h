@@ -42,6 +42,16 @@ class InteractionEngine {
                                                   const std::string& rules_yaml,
                                                   const std::vector<QueryRecord>& queries,
                                                   const std::vector<AnswerRecord>& answers) = 0;
+  // Called once when the participant's interaction phase ends (the budget spent, or next_query gave
+  // nullopt), with every query and answer: session records to store with the end of the phase (the
+  // learner's: its final state, so that an export need not replay the session). None by default.
+  // @throws InputError as next_query.
+  virtual std::vector<std::string> finish(const ParticipantRecord& participant, const std::string& rules_yaml,
+                                          const std::vector<QueryRecord>& queries,
+                                          const std::vector<AnswerRecord>& answers) {
+    (void)participant, (void)rules_yaml, (void)queries, (void)answers;
+    return {};
+  }
 };
 
 // Draws a query's image. Implemented on the OSMesa renderer (study/query_renderer.h).

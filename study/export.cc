@@ -43,6 +43,23 @@ std::ofstream open_out(const std::filesystem::path& path, std::vector<std::strin
   return out;
 }
 
+// The synthetic study's participants.csv with each row's participant number (its place among the
+// database's participants, 1-based, as study_results() numbers them) replaced by the participant id.
+std::string with_participant_ids(const std::string& csv, const std::vector<learning::ParticipantRow>& rows,
+                                 const std::vector<ParticipantRecord>& participants) {
+  std::istringstream in(csv);
+  std::string line, out;
+  std::getline(in, line);
+  out += line + "\n";  // the header: the column keeps its name, "participant"
+  for (const learning::ParticipantRow& row : rows) {
+    APLNAV_DEMAND(std::getline(in, line));
+    const std::size_t index = static_cast<std::size_t>(row.participant);
+    APLNAV_DEMAND(index >= 1 && index <= participants.size());
+    out += csv_field(participants[index - 1].code) + line.substr(line.find(',')) + "\n";
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string csv_field(const std::string& s) {
@@ -193,7 +210,8 @@ ExportSummary export_study(StudyDb& db, const planner::Scenario& base, const std
     if (!out) throw InputError(path + ": cannot write; give --out a writable folder");
     summary.files.push_back(path);
   };
-  write((dir / "participants.csv").string(), learning::participants_csv(results.rows));
+  write((dir / "participants.csv").string(), with_participant_ids(learning::participants_csv(results.rows), results.rows,
+                                                                 db.participants()));
   write((dir / "results.txt").string(),
         learning::results_table(results.rows, "Study interface: " + std::to_string(results.rows.size()) +
                                                   " participant(s) on " + base.world().name));

@@ -60,9 +60,33 @@ LearnerSettings settings_from_header(const std::string& record, const std::strin
   }
 }
 
+std::string final_record(learning::Session& session, int answered) {
+  const planner::Weights w = session.final_weights();
+  return json{{"type", "final"},
+              {"answered", answered},
+              {"converged", session.converged()},
+              {"accepted", session.accepted()},
+              {"inconsistent", session.inconsistent()},
+              {"alpha_all", session.alpha_all()},
+              {"alpha_tasks", session.alpha_tasks()},
+              {"w_final", std::vector<double>(w.data(), w.data() + w.size())}}
+      .dump();
+}
+
 std::string alternative_label(std::uint64_t participant_seed, int iteration) {
   std::mt19937_64 rng(participant_seed ^ (0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(iteration)));
   return (rng() & 1) ? "A" : "B";
+}
+
+learning::SessionOptions session_options(const LearnerSettings& settings, std::uint64_t seed) {
+  learning::SessionOptions options;
+  options.policy = settings.policy;
+  options.learner = settings.learner;
+  options.iterations = settings.iterations;
+  options.sample = settings.sample;
+  options.seed = seed;
+  options.jobs = settings.jobs;
+  return options;
 }
 
 std::unique_ptr<ReplayedSession> replay_session(const planner::Scenario& base,
@@ -77,14 +101,7 @@ std::unique_ptr<ReplayedSession> replay_session(const planner::Scenario& base,
   planner::MetricsOptions metrics;
   metrics.global = false;
   s->problem = std::make_unique<learning::PlannerProblem>(*s->scenario, baseline, metrics);
-  learning::SessionOptions options;
-  options.policy = settings.policy;
-  options.learner = settings.learner;
-  options.iterations = settings.iterations;
-  options.sample = settings.sample;
-  options.seed = p.seed;
-  options.jobs = settings.jobs;
-  s->session = std::make_unique<learning::Session>(*s->problem, options);
+  s->session = std::make_unique<learning::Session>(*s->problem, session_options(settings, p.seed));
 
   // apply the stored answers in order, each to the query the learner asks again
   for (const AnswerRecord& a : answers) {
@@ -204,6 +221,46 @@ void LearnerInteraction::forget(std::int64_t participant_id) {
   slots_.erase(participant_id);
 }
 
+ReplayedSession& LearnerInteraction::up_to_date(Slot& slot_ref, const ParticipantRecord& p,
+                                                const std::string& rules_yaml, const std::vector<QueryRecord>& queries,
+                                                const std::vector<AnswerRecord>& answers) {
+  // the participant's session, rebuilt from the database when it is not in memory (a restart)
+  auto& slot = slot_ref.session;
+  const bool fits = slot && slot->rules_yaml == rules_yaml && !slot->pending &&
+                    slot->answered == static_cast<int>(answers.size());
+  bool pending_fits = false;
+  if (slot && slot->pending && slot->rules_yaml == rules_yaml &&
+      slot->answered + 1 == static_cast<int>(answers.size())) {
+    // the usual step: the open query was answered
+    const std::string alternative = json::parse(queries.at(answers.size() - 1).query_json).value("alternative", "");
+    slot->session->answer(answers.back().choice == alternative ? learning::Choice::kAlternative
+                                                               : learning::Choice::kBest);
+    slot->pending.reset();
+    ++slot->answered;
+    pending_fits = true;
+  }
+  if (!fits && !pending_fits) {
+    slot.reset();  // the old session's memory first, on this thread
+    slot = replay_session(base_, baseline_, settings_, p, rules_yaml, queries, answers);
+  }
+  return *slot;
+}
+
+std::vector<std::string> LearnerInteraction::finish(const ParticipantRecord& p, const std::string& rules_yaml,
+                                                    const std::vector<QueryRecord>& queries,
+                                                    const std::vector<AnswerRecord>& answers) {
+  std::vector<std::string> out;
+  int worker = -1;
+  Slot& slot = slot_for(p.id, worker);
+  workers_[static_cast<std::size_t>(worker)]->run([&] {
+    ReplayedSession& s = up_to_date(slot, p, rules_yaml, queries, answers);
+    out.push_back(final_record(*s.session, s.answered));
+    // the session is over: its memory goes now
+    slot.session.reset();
+  });
+  return out;
+}
+
 std::optional<PreparedQuery> LearnerInteraction::next_query(const ParticipantRecord& p, const std::string& rules_yaml,
                                                             const std::vector<QueryRecord>& queries,
                                                             const std::vector<AnswerRecord>& answers) {
@@ -212,26 +269,7 @@ std::optional<PreparedQuery> LearnerInteraction::next_query(const ParticipantRec
   int worker = -1;
   Slot& slot_ref = slot_for(p.id, worker);
   workers_[static_cast<std::size_t>(worker)]->run([&] {
-    // the participant's session, rebuilt from the database when it is not in memory (a restart)
-    auto& slot = slot_ref.session;
-    const bool fits = slot && slot->rules_yaml == rules_yaml && !slot->pending &&
-                      slot->answered == static_cast<int>(answers.size());
-    bool pending_fits = false;
-    if (slot && slot->pending && slot->rules_yaml == rules_yaml &&
-        slot->answered + 1 == static_cast<int>(answers.size())) {
-      // the usual step: the open query was answered
-      const std::string alternative = json::parse(queries.at(answers.size() - 1).query_json).value("alternative", "");
-      slot->session->answer(answers.back().choice == alternative ? learning::Choice::kAlternative
-                                                                 : learning::Choice::kBest);
-      slot->pending.reset();
-      ++slot->answered;
-      pending_fits = true;
-    }
-    if (!fits && !pending_fits) {
-      slot.reset();  // the old session's memory first, on this thread
-      slot = replay_session(base_, baseline_, settings_, p, rules_yaml, queries, answers);
-    }
-    ReplayedSession& s = *slot;
+    ReplayedSession& s = up_to_date(slot_ref, p, rules_yaml, queries, answers);
 
     // the next query, unless the budget is spent or nothing is left to ask
     if (s.session->done()) return;

@@ -48,6 +48,9 @@ struct LearnerSettings {
   int workers = 2;                 // threads that run sessions (LearnerInteraction), >= 1
 };
 
+// The learning session's options for these settings and a participant's seed.
+learning::SessionOptions session_options(const LearnerSettings& settings, std::uint64_t seed);
+
 // One participant's learning session, as far as their stored answers go.
 struct ReplayedSession {
   std::string rules_yaml;
@@ -76,6 +79,13 @@ std::string session_header_record(const LearnerSettings& settings, std::uint64_t
 // @throws InputError naming the participant if the record is malformed.
 LearnerSettings settings_from_header(const std::string& record, const std::string& participant);
 
+// The record the engine stores when a participant's interaction phase ends: what the export needs of
+// the finished session (answers applied, w_final, accepted, inconsistent, alpha_all, alpha_tasks), so
+// that it measures the session without replaying it:
+//   {"type": "final", "answered", "converged", "accepted", "inconsistent", "alpha_all", "alpha_tasks",
+//    "w_final": [...]}
+std::string final_record(learning::Session& session, int answered);
+
 // Whether the alternative of iteration `iteration` (1-based) is shown as path A or B: balanced at
 // random from the participant's seed, so that position does not favour either path.
 std::string alternative_label(std::uint64_t participant_seed, int iteration);
@@ -101,6 +111,11 @@ class LearnerInteraction : public InteractionEngine {
   std::optional<PreparedQuery> next_query(const ParticipantRecord& participant, const std::string& rules_yaml,
                                           const std::vector<QueryRecord>& queries,
                                           const std::vector<AnswerRecord>& answers) override;
+
+  // The "final" record of the session (final_record()), after applying the last answer.
+  std::vector<std::string> finish(const ParticipantRecord& participant, const std::string& rules_yaml,
+                                  const std::vector<QueryRecord>& queries,
+                                  const std::vector<AnswerRecord>& answers) override;
 
   // Forgets a participant's session (a withdrawal): the memory is freed on its worker.
   void forget(std::int64_t participant_id);
@@ -131,6 +146,10 @@ class LearnerInteraction : public InteractionEngine {
     int worker = -1;
     std::unique_ptr<ReplayedSession> session;
   };
+  // The participant's session brought up to `answers` (the pending query answered, or rebuilt from
+  // the database). Call on the slot's worker.
+  ReplayedSession& up_to_date(Slot& slot, const ParticipantRecord& p, const std::string& rules_yaml,
+                              const std::vector<QueryRecord>& queries, const std::vector<AnswerRecord>& answers);
   // The participant's slot, placed on the least loaded worker if new.
   Slot& slot_for(std::int64_t participant_id, int& worker);
 

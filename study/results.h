@@ -4,7 +4,12 @@
 // synthetic study measures its simulated participants. No HTTP here.
 #pragma once
 
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "study/db.h"
@@ -29,6 +34,48 @@ struct StudyResults {
 // hidden-weight costs) are NaN / false.
 // @throws InputError if a participant's stored session does not fit the learner, or belongs to
 //   another world.
+// Participants measured by store_measured_session() (a "measured" record for their answers, with the
+// global ratio if asked for) are read, not measured again.
 StudyResults study_results(StudyDb& db, const planner::Scenario& base, const StudyResultsOptions& options = {});
+
+// Measures a finished participant's session as study_results() does (the slow part of an export: the
+// metrics of w^0, the final and the no-learning specification, with the global ratio if
+// options.global_metrics) and stores it as a "measured" session record, which study_results() then
+// reads instead; nothing if the participant has no row yet, is of another world or is measured
+// already. `baseline` is compute_baseline() of the study's graph with the options' metrics.
+// @throws InputError as study_results().
+void store_measured_session(StudyDb& db, const planner::Scenario& base, const planner::MetricsBaseline& baseline,
+                            std::int64_t participant_id, const StudyResultsOptions& options);
+
+// A thread at the lowest CPU priority (nice 19) that measures participants as their interaction
+// phase ends (store_measured_session), so that an export of a running study finds them measured and
+// live participants' queries are not slowed by it. The database and scenario must outlive it.
+class BackgroundMeasurer {
+ public:
+  BackgroundMeasurer(StudyDb& db, const planner::Scenario& base, StudyResultsOptions options = {});
+  ~BackgroundMeasurer();  // stops after the participant being measured
+  BackgroundMeasurer(const BackgroundMeasurer&) = delete;
+  BackgroundMeasurer& operator=(const BackgroundMeasurer&) = delete;
+
+  // Queues a participant (by row id); one not finished or measured already is skipped.
+  void add(std::int64_t participant_id);
+  // Waits until the queue is empty and nothing is being measured.
+  void wait_idle();
+  // What failed so far (the export measures those participants itself and reports it).
+  std::vector<std::string> errors();
+
+ private:
+  void work();
+  StudyDb& db_;
+  const planner::Scenario& base_;
+  StudyResultsOptions options_;
+  std::mutex mutex_;
+  std::condition_variable cv_, idle_cv_;
+  std::deque<std::int64_t> queue_;
+  bool stopping_ = false;
+  bool busy_ = true;  // until the thread first waits
+  std::vector<std::string> errors_;
+  std::thread thread_;
+};
 
 }  // namespace aplnav::study

@@ -386,3 +386,42 @@ TEST_CASE("study api: the page's query says nothing of which path is the alterna
   CHECK(json::parse(queries[0].query_json)["alternative"] == "A");
   CHECK(json::parse(queries[0].query_json)["time_saving_s"] == 1.5);
 }
+
+namespace {
+
+// CountingEngine with a final record at the end of the phase.
+class FinishingEngine : public CountingEngine {
+ public:
+  std::vector<std::string> finish(const ParticipantRecord&, const std::string&, const std::vector<QueryRecord>& queries,
+                                  const std::vector<AnswerRecord>& answers) override {
+    ++finished;
+    CHECK(queries.size() == answers.size());
+    return {"final after " + std::to_string(answers.size())};
+  }
+  int finished = 0;
+};
+
+}  // namespace
+
+TEST_CASE("study api: the end of the interaction phase stores the engine's last records and says so once") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  FinishingEngine engine;
+  ApiOptions options;
+  options.iterations = 2;
+  std::vector<std::int64_t> ended;
+  options.on_interaction_end = [&ended](std::int64_t id) { ended.push_back(id); };
+  StudyApi api(tiny(), db, &engine, nullptr, options);
+  const std::string t = to_interaction(api, "P1");
+  REQUIRE(api.answer(with(t, answer(1))).status == 200);
+  const ApiReply r = api.answer(with(t, answer(2)));
+  REQUIRE(r.status == 200);
+  CHECK(r.json()["phase"] == "interaction_assessment");
+  CHECK(api.state(with(t)).status == 200);  // a later read does not end it again
+  CHECK(engine.finished == 1);
+  REQUIRE(ended.size() == 1);
+  CHECK(ended[0] == db.participant_by_code("P1")->id);
+  const auto records = db.session_records(ended[0]);
+  REQUIRE(!records.empty());
+  CHECK(records.back() == "final after 2");
+}

@@ -1,7 +1,11 @@
 // `aplnav study export`: the CSV files and rules.yaml files written from a study database.
 #include <catch2/catch.hpp>
 
+#include <fstream>
+
 #include "study/export.h"
+#include "study/learner.h"
+#include "tests/study/tiny_study.h"
 #include "tests/test_util.h"
 
 using namespace aplnav::study;
@@ -105,4 +109,38 @@ TEST_CASE("export: an unwritable folder is an input error naming it") {
   StudyDb db(dir.file("s.db"));
   dir.write("file", "x");
   CHECK_THROWS_WITH(export_study(db, dir.file("file/out")), Catch::Contains("file/out"));
+}
+
+TEST_CASE("export: participants.csv names each participant by id, not by row number") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  std::ifstream in(std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny/rules.yaml");
+  const std::string rules((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  db.create_participant("first", "t1", "tiny", 10, "trust");  // left out: still in the trust phase
+  {
+    LearnerSettings settings;
+    settings.iterations = 2;
+    LearnerInteraction engine(aplnav::study::testing::tiny_base(), settings, nullptr);
+    for (const char* code : {"P-07", "=cmd"}) {
+      auto p = *db.create_participant(code, std::string("token-") + code, "tiny", 11, "interaction");
+      db.save_rules(p.id, rules, "{\"rules\":[]}", true);
+      for (int k = 1; k <= 2; ++k) {
+        const auto q = engine.next_query(p, rules, db.queries(p.id), db.answers(p.id));
+        REQUIRE(q);
+        for (const std::string& r : q->session_records) db.append_session_record(p.id, r);
+        REQUIRE(db.save_query({p.id, k, q->task, q->info.dump(), {}, 1.0, ""}));
+        REQUIRE(db.save_answer({p.id, k, "A", 3, 3, "", ""}));
+      }
+      db.set_phase(p.id, "interaction_assessment");
+    }
+  }
+  StudyResultsOptions options;
+  options.global_metrics = false;
+  const auto summary = export_study(db, aplnav::study::testing::tiny_base(), dir.file("out"), options);
+  REQUIRE(summary.left_out.size() == 1);
+  const std::string csv = read_file(dir.file("out/participants.csv"));
+  CHECK_THAT(csv, Catch::StartsWith("participant,seed,"));
+  CHECK_THAT(csv, Catch::Contains("\nP-07,11,"));
+  CHECK_THAT(csv, Catch::Contains("\n'=cmd,11,"));  // neutralised like every exported text field
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == 3);
 }

@@ -252,6 +252,19 @@ json ApiReply::json() const {
   return nlohmann::json::parse(body, nullptr, false);
 }
 
+std::string normalised_participant_id(const std::string& id) {
+  // without the spaces, tabs and line breaks around it, letters in upper case
+  const auto space = [](char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; };
+  std::size_t b = 0, e = id.size();
+  while (b < e && space(id[b])) ++b;
+  while (e > b && space(id[e - 1])) --e;
+  std::string out = id.substr(b, e - b);
+  for (char& c : out) {
+    if (c >= 'a' && c <= 'z') c = static_cast<char>(c - 'a' + 'A');
+  }
+  return out;
+}
+
 json rule_kinds_json() {
   json out = json::array();
   for (const RuleKind& k : rule_kinds()) {
@@ -472,7 +485,7 @@ ApiReply StudyApi::join(const ApiRequest& request) {
     const json body = parse_body(request, {"participant_id", "consent"});
     static const std::regex code_pattern("[A-Za-z0-9_-]{1,32}");
     if (!body.contains("participant_id") || !body["participant_id"].is_string() ||
-        !std::regex_match(body["participant_id"].get<std::string>(), code_pattern)) {
+        !std::regex_match(normalised_participant_id(body["participant_id"].get<std::string>()), code_pattern)) {
       throw ApiError{400, "participant_id must be 1 to 32 letters, digits, '_' or '-'"};
     }
     if (!body.contains("consent") || body["consent"] != true) {
@@ -480,7 +493,7 @@ ApiReply StudyApi::join(const ApiRequest& request) {
     }
 
     // the participant, once per id
-    const std::string code = body["participant_id"];
+    const std::string code = normalised_participant_id(body["participant_id"]);
     auto p = db_.create_participant(code, new_token(), world_.name, participant_seed(options_.seed, code),
                                     to_string(Phase::kTrust));
     if (!p) {

@@ -140,6 +140,10 @@ class StudyApi {
   std::map<std::int64_t, std::shared_ptr<std::mutex>> locks_;
 };
 
+// A participant id as registered: without the white space around it, ASCII letters in upper case
+// (" p001 " and "P001" are one participant).
+std::string normalised_participant_id(const std::string& id);
+
 // The rule kinds of worlds/rules.h as the page reads them ("rule_kinds" of world(), above).
 nlohmann::json rule_kinds_json();
 

@@ -425,3 +425,20 @@ TEST_CASE("study api: the end of the interaction phase stores the engine's last 
   REQUIRE(!records.empty());
   CHECK(records.back() == "final after 2");
 }
+
+TEST_CASE("study api: participant ids are registered without surrounding white space and in upper case") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  StudyApi api(tiny(), db, nullptr, nullptr, ApiOptions{});
+  CHECK(normalised_participant_id("  p001\t") == "P001");
+  CHECK(normalised_participant_id("ab-c_9") == "AB-C_9");
+  const ApiReply r = api.join(with("", {{"participant_id", " p001 "}, {"consent", true}}));
+  REQUIRE(r.status == 201);
+  CHECK(r.json()["state"]["participant_id"] == "P001");
+  const ApiReply again = api.join(with("", {{"participant_id", "P001"}, {"consent", true}}));
+  CHECK(again.status == 409);
+  CHECK_THAT(error_of(again), Catch::Contains("P001"));
+  // white space inside an id is still refused
+  CHECK(api.join(with("", {{"participant_id", "p 001"}, {"consent", true}})).status == 400);
+  CHECK(api.join(with("", {{"participant_id", "   "}, {"consent", true}})).status == 400);
+}

@@ -252,6 +252,19 @@ json ApiReply::json() const {
   return nlohmann::json::parse(body, nullptr, false);
 }
 
+std::string normalised_participant_id(const std::string& id) {
+  // without the spaces, tabs and line breaks around it, letters in upper case
+  const auto space = [](char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; };
+  std::size_t b = 0, e = id.size();
+  while (b < e && space(id[b])) ++b;
+  while (e > b && space(id[e - 1])) --e;
+  std::string out = id.substr(b, e - b);
+  for (char& c : out) {
+    if (c >= 'a' && c <= 'z') c = static_cast<char>(c - 'a' + 'A');
+  }
+  return out;
+}
+
 json rule_kinds_json() {
   json out = json::array();
   for (const RuleKind& k : rule_kinds()) {
@@ -367,10 +380,18 @@ std::optional<QueryRecord> StudyApi::current_query(ParticipantRecord& p) {
   const auto answers = db_.answers(p.id);
   if (queries.size() > answers.size()) return queries.back();
 
-  // the end of the phase at the budget
+  // the end of the phase at the budget, with the engine's last records (its final state)
+  const auto rules = db_.submitted_rules(p.id);
+  APLNAV_DEMAND(rules.has_value());
   const auto end_phase = [&] {
+    std::vector<std::string> records;
+    if (interaction_) records = interaction_->finish(p, rules->rules_yaml, queries, answers);
+    StudyDb::Transaction tx(db_);
+    for (const std::string& r : records) db_.append_session_record(p.id, r);
     p.phase = to_string(Phase::kInteractionAssessment);
     db_.set_phase(p.id, p.phase);
+    tx.commit();
+    if (options_.on_interaction_end) options_.on_interaction_end(p.id);
   };
   if (static_cast<int>(answers.size()) >= options_.iterations) {
     end_phase();
@@ -382,8 +403,6 @@ std::optional<QueryRecord> StudyApi::current_query(ParticipantRecord& p) {
     throw ApiError{503, "this aplnav has no learning session and query renderer wired in, so the interaction "
                         "phase cannot run"};
   }
-  const auto rules = db_.submitted_rules(p.id);
-  APLNAV_DEMAND(rules.has_value());
   const auto t0 = std::chrono::steady_clock::now();
   auto next = interaction_->next_query(p, rules->rules_yaml, queries, answers);
   if (!next) {
@@ -466,7 +485,7 @@ ApiReply StudyApi::join(const ApiRequest& request) {
     const json body = parse_body(request, {"participant_id", "consent"});
     static const std::regex code_pattern("[A-Za-z0-9_-]{1,32}");
     if (!body.contains("participant_id") || !body["participant_id"].is_string() ||
-        !std::regex_match(body["participant_id"].get<std::string>(), code_pattern)) {
+        !std::regex_match(normalised_participant_id(body["participant_id"].get<std::string>()), code_pattern)) {
       throw ApiError{400, "participant_id must be 1 to 32 letters, digits, '_' or '-'"};
     }
     if (!body.contains("consent") || body["consent"] != true) {
@@ -474,7 +493,7 @@ ApiReply StudyApi::join(const ApiRequest& request) {
     }
 
     // the participant, once per id
-    const std::string code = body["participant_id"];
+    const std::string code = normalised_participant_id(body["participant_id"]);
     auto p = db_.create_participant(code, new_token(), world_.name, participant_seed(options_.seed, code),
                                     to_string(Phase::kTrust));
     if (!p) {

@@ -36,6 +36,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <initializer_list>
 #include <map>
 #include <memory>
@@ -55,6 +56,9 @@ struct ApiOptions {
   int iterations = 20;                      // iteration budget of the interaction phase (1..20)
   std::uint64_t seed = 1;                   // study seed: participant k's session seed derives from it
   std::size_t max_body_bytes = 256 * 1024;  // larger requests get 400 (at least 1024)
+  // called (with the participant's row id) after a participant's interaction phase has ended and
+  // been committed, e.g. BackgroundMeasurer::add (study/results.h); must not block
+  std::function<void(std::int64_t)> on_interaction_end;
 };
 
 // What a route is given: the participant's bearer token ("" when none was sent) and the request
@@ -135,6 +139,10 @@ class StudyApi {
   std::mutex locks_mutex_;
   std::map<std::int64_t, std::shared_ptr<std::mutex>> locks_;
 };
+
+// A participant id as registered: without the white space around it, ASCII letters in upper case
+// (" p001 " and "P001" are one participant).
+std::string normalised_participant_id(const std::string& id);
 
 // The rule kinds of worlds/rules.h as the page reads them ("rule_kinds" of world(), above).
 nlohmann::json rule_kinds_json();

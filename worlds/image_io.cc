@@ -1,6 +1,8 @@
 // Implementation of the PGM and PNG readers and writers.
 #include "worlds/image_io.h"
 
+#include <algorithm>
+#include <cerrno>
 #include <csetjmp>
 #include <cstdio>
 #include <cctype>
@@ -23,13 +25,56 @@ struct FileCloser {
 };
 using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
 
-// PGM header tokens are separated by whitespace, and '#' starts a comment to the end of the line.
+// Where an image's bytes come from: a file read in pieces, or bytes in memory. size() is known up front
+// so that a header can be checked against what the source can hold before memory is taken for it.
+class ByteSource {
+ public:
+  virtual ~ByteSource() = default;
+  // Up to n bytes into out; fewer only at the end.
+  virtual std::size_t read(std::uint8_t* out, std::size_t n) = 0;
+  virtual std::uint64_t size() const = 0;
+};
+
+class FileSource : public ByteSource {
+ public:
+  explicit FileSource(const std::string& path) : file_(std::fopen(path.c_str(), "rb")) {
+    if (!file_) throw InputError(path + ": cannot open image file (missing or unreadable)");
+    std::error_code ec;
+    const std::uintmax_t n = std::filesystem::file_size(path, ec);
+    size_ = ec ? 0 : n;
+  }
+  std::size_t read(std::uint8_t* out, std::size_t n) override { return std::fread(out, 1, n, file_.get()); }
+  std::uint64_t size() const override { return size_; }
+
+ private:
+  FilePtr file_;
+  std::uint64_t size_ = 0;
+};
+
+class MemorySource : public ByteSource {
+ public:
+  MemorySource(const std::uint8_t* data, std::size_t size) : data_(data), size_(size) {}
+  std::size_t read(std::uint8_t* out, std::size_t n) override {
+    const std::size_t k = std::min(n, size_ - pos_);
+    if (k) std::memcpy(out, data_ + pos_, k);
+    pos_ += k;
+    return k;
+  }
+  std::uint64_t size() const override { return size_; }
+
+ private:
+  const std::uint8_t* data_;
+  std::size_t size_;
+  std::size_t pos_ = 0;
+};
+
+// PGM header tokens are separated by whitespace, and '#' starts a comment to the end of the line. The
+// raster is read a row at a time through a small buffer, so that a load holds no copy of the file.
 class PgmReader {
  public:
-  PgmReader(const std::string& path, std::vector<unsigned char> bytes)
-      : path_(path), bytes_(std::move(bytes)) {}
+  PgmReader(const std::string& path, ByteSource& source) : path_(path), source_(source) {}
 
-  Image read() {
+  void read(const ImageStart& start, const ImageRow& emit) {
     const std::string magic = token("magic number");
     if (magic != "P2" && magic != "P5") {
       throw InputError(path_ + ": unsupported PGM variant '" + magic + "'; expected P2 or P5");
@@ -49,64 +94,102 @@ class PgmReader {
     if (maxval <= 0 || maxval > 65535) {
       throw InputError(path_ + ": PGM maxval " + std::to_string(maxval) + " is outside 1..65535");
     }
-    Image image;
-    image.width = static_cast<int>(width);
-    image.height = static_cast<int>(height);
-    image.channels = 1;
-    const std::size_t count = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+    const std::size_t w = static_cast<std::size_t>(width);
+    const std::size_t count = w * static_cast<std::size_t>(height);
     // the file must hold the raster before memory is taken for it: a header may declare any size
     if (magic == "P5") {
       // exactly one whitespace byte separates the header from the raster
-      ++pos_;
+      get();
       const std::size_t bytes_per = maxval > 255 ? 2 : 1;
       const std::size_t needed = count * bytes_per;
-      const std::size_t have = pos_ <= bytes_.size() ? bytes_.size() - pos_ : 0;
+      const std::uint64_t have = remaining();
       if (have < needed) {
         throw InputError(path_ + ": PGM is truncated: " + std::to_string(width) + " x " +
                          std::to_string(height) + " needs " + std::to_string(needed) +
                          " bytes of pixel data, the file has " + std::to_string(have));
       }
-      image.pixels.resize(count);
-      for (std::size_t i = 0; i < count; ++i) {
-        long v = bytes_per == 1 ? bytes_[pos_ + i]
-                                : (static_cast<long>(bytes_[pos_ + 2 * i]) << 8) | bytes_[pos_ + 2 * i + 1];
-        if (v > maxval) v = maxval;
-        image.pixels[i] = static_cast<std::uint8_t>(maxval == 255 ? v : v * 255 / maxval);
+      start(ImageHeader{static_cast<int>(width), static_cast<int>(height), 1, false});
+      std::vector<std::uint8_t> raw(w * bytes_per), row(w);
+      for (long y = 0; y < height; ++y) {
+        if (read_bytes(raw.data(), raw.size()) != raw.size()) {
+          throw InputError(path_ + ": PGM is truncated: it ends in row " + std::to_string(y + 1) + " of " +
+                           std::to_string(height));
+        }
+        for (std::size_t i = 0; i < w; ++i) {
+          long v = bytes_per == 1 ? raw[i] : (static_cast<long>(raw[2 * i]) << 8) | raw[2 * i + 1];
+          if (v > maxval) v = maxval;
+          row[i] = static_cast<std::uint8_t>(maxval == 255 ? v : v * 255 / maxval);
+        }
+        emit(static_cast<int>(y), row.data());
       }
     } else {
       // a plain (P2) value takes at least one byte
-      const std::size_t have = pos_ <= bytes_.size() ? bytes_.size() - pos_ : 0;
+      const std::uint64_t have = remaining();
       if (have < count) {
         throw InputError(path_ + ": PGM is truncated: " + std::to_string(width) + " x " + std::to_string(height) +
                          " needs " + std::to_string(count) + " pixel values, the file has only " +
                          std::to_string(have) + " bytes after its header");
       }
-      image.pixels.resize(count);
-      for (std::size_t i = 0; i < count; ++i) {
-        skip_space();
-        if (pos_ >= bytes_.size()) {
-          throw InputError(path_ + ": PGM is truncated: expected " + std::to_string(count) +
-                           " pixel values, found " + std::to_string(i));
+      start(ImageHeader{static_cast<int>(width), static_cast<int>(height), 1, false});
+      std::vector<std::uint8_t> row(w);
+      std::size_t i = 0;
+      for (long y = 0; y < height; ++y) {
+        for (std::size_t x = 0; x < w; ++x, ++i) {
+          skip_space();
+          if (peek() < 0) {
+            throw InputError(path_ + ": PGM is truncated: expected " + std::to_string(count) +
+                             " pixel values, found " + std::to_string(i));
+          }
+          const long v = number("pixel value");
+          if (v > maxval) {
+            throw InputError(path_ + ": PGM pixel " + std::to_string(i + 1) + " has value " +
+                             std::to_string(v) + " above maxval " + std::to_string(maxval));
+          }
+          row[x] = static_cast<std::uint8_t>(maxval == 255 ? v : v * 255 / maxval);
         }
-        const long v = number("pixel value");
-        if (v > maxval) {
-          throw InputError(path_ + ": PGM pixel " + std::to_string(i + 1) + " has value " +
-                           std::to_string(v) + " above maxval " + std::to_string(maxval));
-        }
-        image.pixels[i] = static_cast<std::uint8_t>(maxval == 255 ? v : v * 255 / maxval);
+        emit(static_cast<int>(y), row.data());
       }
     }
-    return image;
   }
 
  private:
+  // the next byte, or -1 at the end
+  int peek() {
+    if (next_ == end_) {
+      end_ = source_.read(buffer_, sizeof buffer_);
+      next_ = 0;
+      if (end_ == 0) return -1;
+    }
+    return buffer_[next_];
+  }
+  int get() {
+    const int c = peek();
+    if (c >= 0) {
+      ++next_;
+      ++consumed_;
+    }
+    return c;
+  }
+  std::uint64_t remaining() const { return source_.size() > consumed_ ? source_.size() - consumed_ : 0; }
+  std::size_t read_bytes(std::uint8_t* out, std::size_t n) {
+    std::size_t got = 0;
+    while (got < n) {
+      if (next_ == end_ && peek() < 0) break;
+      const std::size_t k = std::min(n - got, end_ - next_);
+      std::memcpy(out + got, buffer_ + next_, k);
+      next_ += k;
+      consumed_ += k;
+      got += k;
+    }
+    return got;
+  }
+
   void skip_space() {
-    while (pos_ < bytes_.size()) {
-      const unsigned char c = bytes_[pos_];
+    for (int c = peek(); c >= 0; c = peek()) {
       if (c == '#') {
-        while (pos_ < bytes_.size() && bytes_[pos_] != '\n') ++pos_;
+        while (peek() >= 0 && peek() != '\n') get();
       } else if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f') {
-        ++pos_;
+        get();
       } else {
         break;
       }
@@ -116,8 +199,9 @@ class PgmReader {
   std::string token(const char* what) {
     skip_space();
     std::string out;
-    while (pos_ < bytes_.size() && !std::isspace(bytes_[pos_]) && bytes_[pos_] != '#') {
-      out.push_back(static_cast<char>(bytes_[pos_++]));
+    // no number of ours has 20 digits: a longer token is cut there and refused as it is
+    for (int c = peek(); c >= 0 && !std::isspace(c) && c != '#' && out.size() < 24; c = peek()) {
+      out.push_back(static_cast<char>(get()));
     }
     if (out.empty()) throw InputError(path_ + ": PGM header is truncated before its " + std::string(what));
     return out;
@@ -126,27 +210,35 @@ class PgmReader {
   long number(const char* what) {
     const std::string t = token(what);
     char* end = nullptr;
+    errno = 0;
     const long v = std::strtol(t.c_str(), &end, 10);
-    if (*end != '\0' || v < 0) {
+    if (*end != '\0' || v < 0 || errno == ERANGE) {
       throw InputError(path_ + ": PGM " + std::string(what) + " '" + t + "' is not a non-negative integer");
     }
     return v;
   }
 
   std::string path_;
-  std::vector<unsigned char> bytes_;
-  std::size_t pos_ = 0;
+  ByteSource& source_;
+  std::uint8_t buffer_[65536];
+  std::size_t next_ = 0, end_ = 0;
+  std::uint64_t consumed_ = 0;
 };
 
-Image read_png(const std::string& path, MapConvention convention) {
-  FilePtr file(std::fopen(path.c_str(), "rb"));
-  if (!file) throw InputError(path + ": cannot open image file (missing or unreadable)");
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (!png || !info) {
-    png_destroy_read_struct(&png, &info, nullptr);
-    throw InputError(path + ": cannot initialise the PNG reader");
-  }
+struct PngRead {
+  png_structp png = nullptr;
+  png_infop info = nullptr;
+  ~PngRead() { png_destroy_read_struct(&png, &info, nullptr); }
+};
+
+void read_png(const std::string& path, ByteSource& source, MapConvention convention, const ImageStart& start,
+              const ImageRow& emit) {
+  PngRead r;
+  r.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  r.info = r.png ? png_create_info_struct(r.png) : nullptr;
+  if (!r.png || !r.info) throw InputError(path + ": cannot initialise the PNG reader");
+  png_structp png = r.png;
+  png_infop info = r.info;
   // libpng reports errors by longjmp; the message is kept by a custom error handler
   static thread_local char png_message[256];
   png_message[0] = '\0';
@@ -156,13 +248,16 @@ Image read_png(const std::string& path, MapConvention convention) {
                      png_longjmp(p, 1);
                    },
                    [](png_structp, png_const_charp) {});
-  Image image;
+  // every object a longjmp may leave is made before setjmp, so that it is destroyed on the way out
+  std::vector<std::uint8_t> pixels;
   std::vector<png_bytep> rows;
+  ImageHeader header;
   if (setjmp(png_jmpbuf(png))) {
-    png_destroy_read_struct(&png, &info, nullptr);
     throw InputError(path + ": cannot read PNG (truncated or corrupt): " + std::string(png_message));
   }
-  png_init_io(png, file.get());
+  png_set_read_fn(png, &source, [](png_structp p, png_bytep out, png_size_t n) {
+    if (static_cast<ByteSource*>(png_get_io_ptr(p))->read(out, n) != n) png_error(p, "the file ends early");
+  });
   png_set_user_limits(png, 100000, 100000);  // as the PGM reader's limit
   png_read_info(png, info);
   {
@@ -172,15 +267,12 @@ Image read_png(const std::string& path, MapConvention convention) {
     // otherwise allocate 10 GB before libpng found the data missing).
     const std::size_t w = png_get_image_width(png, info), h = png_get_image_height(png, info);
     const std::size_t raw = h * (png_get_rowbytes(png, info) + 1);
-    std::error_code ec;
-    const std::uintmax_t size = std::filesystem::file_size(path, ec);
+    const std::uint64_t size = source.size();
     if (static_cast<long long>(w) * static_cast<long long>(h) > kMaxImagePixels) {
-      png_destroy_read_struct(&png, &info, nullptr);
       throw InputError(path + ": PNG of " + std::to_string(w) + " x " + std::to_string(h) + " pixels exceeds the " +
                        std::to_string(kMaxImagePixels / 1000000) + " million pixels a map image may have");
     }
-    if (!ec && raw > 1032 * static_cast<std::size_t>(size) + 65536) {
-      png_destroy_read_struct(&png, &info, nullptr);
+    if (raw > 1032 * size + 65536) {
       throw InputError(path + ": PNG is truncated or corrupt: its header declares " + std::to_string(w) + " x " +
                        std::to_string(h) + " pixels (" + std::to_string(raw) + " bytes of raster), more than a " +
                        std::to_string(size) + "-byte file can hold");
@@ -205,43 +297,108 @@ Image read_png(const std::string& path, MapConvention convention) {
     if (color_type == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_gray_to_rgb(png);
   }
   if (bit_depth == 16) png_set_strip_16(png);
-  png_set_interlace_handling(png);
+  const int passes = png_set_interlace_handling(png);
   png_read_update_info(png, info);
-  image.width = static_cast<int>(png_get_image_width(png, info));
-  image.height = static_cast<int>(png_get_image_height(png, info));
-  image.channels = png_get_channels(png, info);
-  image.has_alpha = image.channels == 2 || image.channels == 4;
-  image.pixels.resize(static_cast<std::size_t>(image.width) * image.height * image.channels);
-  rows.resize(image.height);
-  for (int y = 0; y < image.height; ++y) {
-    rows[y] = image.pixels.data() + static_cast<std::size_t>(y) * image.width * image.channels;
+  header.width = static_cast<int>(png_get_image_width(png, info));
+  header.height = static_cast<int>(png_get_image_height(png, info));
+  header.channels = png_get_channels(png, info);
+  header.has_alpha = header.channels == 2 || header.channels == 4;
+  const std::size_t row_bytes = static_cast<std::size_t>(header.width) * header.channels;
+  start(header);
+  if (passes == 1) {
+    // one row at a time
+    pixels.resize(row_bytes);
+    for (int y = 0; y < header.height; ++y) {
+      png_read_row(png, pixels.data(), nullptr);
+      emit(y, pixels.data());
+    }
+  } else {
+    // an interlaced image is complete only after its last pass: decoded whole
+    pixels.resize(row_bytes * header.height);
+    rows.resize(header.height);
+    for (int y = 0; y < header.height; ++y) rows[y] = pixels.data() + static_cast<std::size_t>(y) * row_bytes;
+    png_read_image(png, rows.data());
+    for (int y = 0; y < header.height; ++y) emit(y, rows[y]);
   }
-  png_read_image(png, rows.data());
   png_read_end(png, nullptr);
-  png_destroy_read_struct(&png, &info, nullptr);
-  return image;
+}
+
+// An Image collecting the rows of a reader.
+struct ImageCollector {
+  Image image;
+  ImageStart start() {
+    return [this](const ImageHeader& h) {
+      image.width = h.width;
+      image.height = h.height;
+      image.channels = h.channels;
+      image.has_alpha = h.has_alpha;
+      image.pixels.resize(static_cast<std::size_t>(h.width) * h.height * h.channels);
+    };
+  }
+  ImageRow row() {
+    return [this](int y, const std::uint8_t* p) {
+      const std::size_t n = static_cast<std::size_t>(image.width) * image.channels;
+      std::memcpy(image.pixels.data() + static_cast<std::size_t>(y) * n, p, n);
+    };
+  }
+};
+
+bool is_png(const std::uint8_t* magic, std::size_t got) { return got >= 8 && png_sig_cmp(magic, 0, 8) == 0; }
+bool is_pgm(const std::uint8_t* magic, std::size_t got) {
+  return got >= 2 && magic[0] == 'P' && (magic[1] == '2' || magic[1] == '5');
 }
 
 }  // namespace
 
-Image read_image(const std::string& path, MapConvention convention) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open image file (missing or unreadable)");
-  unsigned char magic[8] = {0};
-  in.read(reinterpret_cast<char*>(magic), 8);
-  const std::streamsize got = in.gcount();
-  if (got >= 8 && png_sig_cmp(magic, 0, 8) == 0) {
-    in.close();
-    return read_png(path, convention);
+void read_image_rows(const std::string& path, MapConvention convention, const ImageStart& start,
+                     const ImageRow& row) {
+  std::uint8_t magic[8] = {0};
+  std::size_t got = 0;
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path + ": cannot open image file (missing or unreadable)");
+    in.read(reinterpret_cast<char*>(magic), 8);
+    got = static_cast<std::size_t>(in.gcount());
   }
-  if (got >= 2 && magic[0] == 'P' && (magic[1] == '2' || magic[1] == '5')) {
-    in.seekg(0);
-    std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    return PgmReader(path, std::move(bytes)).read();
+  if (is_png(magic, got) || is_pgm(magic, got)) {
+    FileSource source(path);
+    if (is_png(magic, got)) {
+      read_png(path, source, convention, start, row);
+    } else {
+      PgmReader(path, source).read(start, row);
+    }
+    return;
   }
   if (got == 0) throw InputError(path + ": image file is empty");
-  in.close();
-  return read_image_magick(path);
+  const Image image = read_image_magick(path);
+  start(ImageHeader{image.width, image.height, image.channels, image.has_alpha});
+  for (int y = 0; y < image.height; ++y) row(y, image.pixel(0, y));
+}
+
+Image read_image(const std::string& path, MapConvention convention) {
+  ImageCollector c;
+  read_image_rows(path, convention, c.start(), c.row());
+  return std::move(c.image);
+}
+
+void decode_image_rows(const std::uint8_t* data, std::size_t size, const std::string& name, MapConvention convention,
+                       const ImageStart& start, const ImageRow& row) {
+  MemorySource source(data, size);
+  if (is_png(data, size)) {
+    read_png(name, source, convention, start, row);
+  } else if (is_pgm(data, size)) {
+    PgmReader(name, source).read(start, row);
+  } else if (size == 0) {
+    throw InputError(name + ": image file is empty");
+  } else {
+    throw InputError(name + ": not a PGM or PNG image (only those two are read from memory)");
+  }
+}
+
+Image decode_image(const std::uint8_t* data, std::size_t size, const std::string& name, MapConvention convention) {
+  ImageCollector c;
+  decode_image_rows(data, size, name, convention, c.start(), c.row());
+  return std::move(c.image);
 }
 
 void write_pgm(const std::string& path, int width, int height, const std::vector<std::uint8_t>& grey,

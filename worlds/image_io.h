@@ -2,7 +2,9 @@
 // and writing 8-bit grey images (PGM for generated maps, PNG for pictures).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -37,6 +39,31 @@ struct Image {
 // Sizes are checked before pixels are decoded: at most 100000 pixels a side and kMaxImagePixels in all.
 // @throws InputError naming the file if it is missing, of an unreadable format, too large, or truncated.
 Image read_image(const std::string& path, MapConvention convention = MapConvention::kRos1);
+
+// A map image's size and layout, as read_image_rows() gives it before the first row.
+struct ImageHeader {
+  int width = 0;
+  int height = 0;
+  int channels = 1;
+  bool has_alpha = false;
+};
+using ImageStart = std::function<void(const ImageHeader&)>;
+// Row y (0 is the top row) of width * channels bytes, valid only during the call.
+using ImageRow = std::function<void(int y, const std::uint8_t* pixels)>;
+
+// read_image() a row at a time: `start` once with the size, after the checks and before any row, then
+// `row` for each row from the top. PGM and non-interlaced PNG are decoded through a buffer of a row (and
+// 64 KiB), so that a map load holds the grid it builds and little else; an interlaced PNG and the
+// GraphicsMagick formats are decoded whole first. @throws InputError as read_image().
+void read_image_rows(const std::string& path, MapConvention convention, const ImageStart& start,
+                     const ImageRow& row);
+
+// read_image() and read_image_rows() from bytes in memory, PGM and PNG only; `name` stands for the file
+// in messages. @throws InputError as read_image(), or if the bytes are neither PGM nor PNG.
+Image decode_image(const std::uint8_t* data, std::size_t size, const std::string& name,
+                   MapConvention convention = MapConvention::kRos1);
+void decode_image_rows(const std::uint8_t* data, std::size_t size, const std::string& name,
+                       MapConvention convention, const ImageStart& start, const ImageRow& row);
 
 // The most pixels a map image may have (about 16000 x 16000: 800 m square at 5 cm cells).
 inline constexpr long long kMaxImagePixels = 256LL * 1000 * 1000;

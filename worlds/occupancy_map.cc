@@ -71,8 +71,10 @@ const char* to_string(MapMode mode) {
   return "?";
 }
 
-MapMetadata load_map_metadata(const std::string& yaml_path) {
-  const YamlDoc doc = load_yaml_file(yaml_path);
+namespace {
+
+MapMetadata map_metadata(const YamlDoc& doc) {
+  const std::string& yaml_path = doc.path;
   const YAML::Node& root = require_map(doc, doc.root, "the map description");
   MapMetadata meta;
   meta.yaml_path = yaml_path;
@@ -157,6 +159,14 @@ MapMetadata load_map_metadata(const std::string& yaml_path) {
   return meta;
 }
 
+}  // namespace
+
+MapMetadata load_map_metadata(const std::string& yaml_path) { return map_metadata(load_yaml_file(yaml_path)); }
+
+MapMetadata parse_map_metadata(const std::string& text, const std::string& yaml_path) {
+  return map_metadata(parse_yaml_text(text, yaml_path));
+}
+
 namespace {
 
 // One cell's value as ROS 1 map_server (map_server/src/image_loader.cpp) computes it.
@@ -211,22 +221,26 @@ std::int8_t nav2_cell(const std::uint8_t* p, int n_channels, bool has_alpha, con
   return -1;
 }
 
+// Image row j of `header` into grid row h - j - 1 of `data` (the grid starts at the bottom).
+void convert_row(const ImageHeader& header, int j, const std::uint8_t* row, const MapMetadata& meta,
+                 MapConvention convention, std::vector<std::int8_t>& data) {
+  const int w = header.width;
+  std::int8_t* out = data.data() + static_cast<std::size_t>(header.height - j - 1) * w;
+  for (int i = 0; i < w; ++i) {
+    const std::uint8_t* p = row + static_cast<std::size_t>(i) * header.channels;
+    out[i] = convention == MapConvention::kNav2 ? nav2_cell(p, header.channels, header.has_alpha, meta)
+                                                : ros1_cell(p, header.channels, header.has_alpha, meta);
+  }
+}
+
 }  // namespace
 
 OccupancyGrid image_to_grid(const Image& image, const MapMetadata& meta, MapConvention convention) {
-  const int w = image.width;
-  const int h = image.height;
-  std::vector<std::int8_t> data(static_cast<std::size_t>(w) * h);
-  for (int j = 0; j < h; ++j) {
-    for (int i = 0; i < w; ++i) {
-      const std::uint8_t* p = image.pixel(i, j);
-      // image row j is grid row h - j - 1: the grid starts at the bottom
-      data[static_cast<std::size_t>(h - j - 1) * w + i] = convention == MapConvention::kNav2
-                                                              ? nav2_cell(p, image.channels, image.has_alpha, meta)
-                                                              : ros1_cell(p, image.channels, image.has_alpha, meta);
-    }
-  }
-  return OccupancyGrid(w, h, meta.resolution_m, meta.origin_m, std::move(data), meta.origin_yaw_rad);
+  const ImageHeader header{image.width, image.height, image.channels, image.has_alpha};
+  std::vector<std::int8_t> data(static_cast<std::size_t>(image.width) * image.height);
+  for (int j = 0; j < image.height; ++j) convert_row(header, j, image.pixel(0, j), meta, convention, data);
+  return OccupancyGrid(image.width, image.height, meta.resolution_m, meta.origin_m, std::move(data),
+                       meta.origin_yaw_rad);
 }
 
 OccupancyGrid load_map(const std::string& yaml_path, MapMetadata* meta_out, MapConvention convention) {
@@ -234,9 +248,20 @@ OccupancyGrid load_map(const std::string& yaml_path, MapMetadata* meta_out, MapC
   if (!std::filesystem::exists(meta.image_path)) {
     throw InputError(yaml_path + ": image '" + meta.image_path + "' does not exist");
   }
-  const Image image = read_image(meta.image_path, convention);
+  // row by row into the grid, so that the load holds the grid and a few rows, not the decoded image
+  // as well (which has up to four bytes a cell)
+  ImageHeader header;
+  std::vector<std::int8_t> data;
+  read_image_rows(
+      meta.image_path, convention,
+      [&](const ImageHeader& h) {
+        header = h;
+        data.resize(static_cast<std::size_t>(h.width) * h.height);
+      },
+      [&](int j, const std::uint8_t* row) { convert_row(header, j, row, meta, convention, data); });
   if (meta_out) *meta_out = meta;
-  return image_to_grid(image, meta, convention);
+  return OccupancyGrid(header.width, header.height, meta.resolution_m, meta.origin_m, std::move(data),
+                       meta.origin_yaw_rad);
 }
 
 void write_grid_csv(const OccupancyGrid& grid, const std::string& path) {

@@ -78,6 +78,8 @@ class OccupancyGrid {
 //   or non-numeric field, resolution <= 0, thresholds outside [0, 1] or free_thresh >= occupied_thresh,
 //   an unknown mode or a non-finite origin.
 MapMetadata load_map_metadata(const std::string& yaml_path);
+// The same from the text of a map.yaml at `yaml_path` (which names it in messages and resolves the image).
+MapMetadata parse_map_metadata(const std::string& text, const std::string& yaml_path);
 
 // Converts an image to an occupancy grid exactly as the map server of `convention` does. The two
 // differ (MapConvention in worlds/image_io.h): in scale mode ROS 1 gives 1 + 98 ratio (truncated) and

@@ -1,0 +1,116 @@
+// The memory a map load takes (issue 15, item 1): at most twice the grid it builds, counted two ways that
+// do not depend on the clock: the peak of the bytes live through operator new (this executable replaces
+// it), and the peak resident set (VmHWM, reset through /proc/self/clear_refs) over the resident set before.
+// A PGM and a non-interlaced PNG with four channels are read a row at a time into the grid; the decoded
+// image (up to four bytes a cell) is never held whole.
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <cstdlib>
+#include <fstream>
+#include <new>
+#include <string>
+
+#include "tests/test_util.h"
+#include "worlds/image_io.h"
+#include "worlds/occupancy_map.h"
+
+namespace {
+
+std::atomic<long long> g_live{0};
+std::atomic<long long> g_peak{0};
+
+// each block carries its size in front, so that delete knows what it gives back
+void* counted_alloc(std::size_t n) {
+  void* p = std::malloc(n + 16);
+  if (!p) throw std::bad_alloc();
+  *static_cast<std::size_t*>(p) = n;
+  const long long live = g_live += static_cast<long long>(n);
+  long long peak = g_peak.load();
+  while (live > peak && !g_peak.compare_exchange_weak(peak, live)) {
+  }
+  return static_cast<char*>(p) + 16;
+}
+
+void counted_free(void* q) {
+  if (!q) return;
+  void* p = static_cast<char*>(q) - 16;
+  g_live -= static_cast<long long>(*static_cast<std::size_t*>(p));
+  std::free(p);
+}
+
+// KiB of a /proc/self/status line ("VmHWM:", "VmRSS:"), or -1
+long long status_kib(const std::string& key) {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind(key, 0) == 0) return std::atoll(line.c_str() + key.size());
+  }
+  return -1;
+}
+
+bool reset_peak_rss() {
+  std::ofstream out("/proc/self/clear_refs");
+  out << "5";
+  out.flush();
+  return static_cast<bool>(out);
+}
+
+std::string write_map(const aplnav::test::TempDir& dir, const std::string& image) {
+  return dir.write("map.yaml", "image: " + image +
+                                   "\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
+                                   "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
+}
+
+// Loads the map and checks both peaks against the grid's bytes.
+void check_load(const std::string& yaml, int width, int height) {
+  const long long grid_bytes = static_cast<long long>(width) * height;
+  const bool rss = reset_peak_rss();
+  const long long rss_before = status_kib("VmRSS:");
+  const long long live_before = g_live.load();
+  g_peak = live_before;
+  const aplnav::OccupancyGrid grid = aplnav::load_map(yaml);
+  const long long peak_bytes = g_peak.load() - live_before;
+  REQUIRE(grid.width() == width);
+  REQUIRE(grid.height() == height);
+  INFO("peak of live allocations " << peak_bytes << " bytes for a grid of " << grid_bytes);
+  CHECK(peak_bytes <= 2 * grid_bytes);
+  if (rss && rss_before > 0) {
+    const long long hwm = status_kib("VmHWM:");
+    INFO("peak resident set " << hwm << " KiB, " << rss_before << " KiB before the load");
+    CHECK((hwm - rss_before) * 1024 <= 2 * grid_bytes);
+  } else {
+    WARN("/proc/self/clear_refs cannot be written here: only the allocations are counted");
+  }
+}
+
+}  // namespace
+
+void* operator new(std::size_t n) { return counted_alloc(n); }
+void* operator new[](std::size_t n) { return counted_alloc(n); }
+void operator delete(void* p) noexcept { counted_free(p); }
+void operator delete[](void* p) noexcept { counted_free(p); }
+void operator delete(void* p, std::size_t) noexcept { counted_free(p); }
+void operator delete[](void* p, std::size_t) noexcept { counted_free(p); }
+
+TEST_CASE("a PGM map loads within twice its grid's memory") {
+  aplnav::test::TempDir dir;
+  const int w = 4000, h = 3000;
+  {
+    std::vector<std::uint8_t> grey(static_cast<std::size_t>(w) * h);
+    for (std::size_t i = 0; i < grey.size(); ++i) grey[i] = (i / 7919) % 3 == 0 ? 0 : 254;
+    aplnav::write_pgm(dir.file("map.pgm"), w, h, grey);
+  }
+  check_load(write_map(dir, "map.pgm"), w, h);
+}
+
+TEST_CASE("an RGBA PNG map loads within twice its grid's memory, not the four bytes a cell of its image") {
+  aplnav::test::TempDir dir;
+  const int w = 2000, h = 1500;
+  {
+    std::vector<std::uint8_t> rgba(static_cast<std::size_t>(w) * h * 4);
+    for (std::size_t i = 0; i < rgba.size(); ++i) rgba[i] = i % 4 == 3 ? 255 : ((i / 4) / 5003) % 2 ? 250 : 10;
+    aplnav::write_png(dir.file("map.png"), w, h, 4, rgba);
+  }
+  check_load(write_map(dir, "map.png"), w, h);
+}

@@ -137,14 +137,12 @@ void LogWriter::write(const json& record) {
   if (sync_) ::fsync(::fileno(file_));
 }
 
-std::vector<json> read_log(const std::string& path, bool repair) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("session log " + path + ": cannot be read (missing file?)");
-  std::stringstream buf;
-  buf << in.rdbuf();
-  const std::string text = buf.str();
-  in.close();
+namespace {
 
+// The complete records of a log's text; *cut is where a last line without its newline starts (the text's
+// size when there is none).
+std::vector<json> parse_log_records(const std::string& text, const std::string& path, std::size_t* cut) {
+  *cut = text.size();
   std::vector<json> records;
   std::size_t pos = 0;
   std::size_t line = 0;
@@ -152,7 +150,7 @@ std::vector<json> read_log(const std::string& path, bool repair) {
     const std::size_t end = text.find('\n', pos);
     if (end == std::string::npos) {
       // a record cut off by a crash
-      if (repair) std::filesystem::resize_file(path, pos);
+      *cut = pos;
       break;
     }
     const std::string_view content(text.data() + pos, end - pos);
@@ -166,14 +164,34 @@ std::vector<json> read_log(const std::string& path, bool repair) {
   return records;
 }
 
-json read_log_header(const std::string& path) {
-  const std::vector<json> records = read_log(path, false);
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("session log " + path + ": cannot be read (missing file?)");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  return buf.str();
+}
+
+// The first record of a log, checked to be a session header of this format.
+json log_header(const std::vector<json>& records, const std::string& path) {
   if (records.empty()) throw InputError("session log " + path + ": empty; it holds no session header");
   const json& h = records.front();
   if (h["type"] != "session" || h.value("format", "") != kLogFormat)
     throw InputError("session log " + line_of(path, 0) + ": not a session header of format " + kLogFormat);
   return h;
 }
+
+}  // namespace
+
+std::vector<json> read_log(const std::string& path, bool repair) {
+  const std::string text = read_text(path);
+  std::size_t cut = 0;
+  std::vector<json> records = parse_log_records(text, path, &cut);
+  if (repair && cut < text.size()) std::filesystem::resize_file(path, cut);
+  return records;
+}
+
+json read_log_header(const std::string& path) { return log_header(read_log(path, false), path); }
 
 json metrics_json(const SpecMetrics& m) {
   // undefined values (the global ratio when not computed) as null, which reads back as it was written
@@ -482,11 +500,14 @@ std::pair<const json*, std::size_t> SessionLog::query(int iteration) const {
                    (n == 0 ? std::string("no queries") : "queries 1.." + std::to_string(n)));
 }
 
-SessionLog read_session_log(const std::string& path) {
+SessionLog read_session_log(const std::string& path) { return parse_session_log(read_text(path), path); }
+
+SessionLog parse_session_log(const std::string& text, const std::string& path) {
   SessionLog log;
   log.path = path;
-  log.records = read_log(path, /*repair=*/false);
-  const json header = read_log_header(path);
+  std::size_t cut = 0;
+  log.records = parse_log_records(text, path, &cut);
+  const json header = log_header(log.records, path);
   const std::string where = "session log " + line_of(path, 0);
   log.options = options_from_header(header);
   log.user = header.value("user", json::object());

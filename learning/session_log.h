@@ -169,6 +169,8 @@ struct SessionLog {
 // @throws InputError naming the file (and line) for an unreadable log, a first record that is not a
 //   session header of this format, or a header whose options, constraints or context are malformed.
 SessionLog read_session_log(const std::string& path);
+// The same from a log's text; `path` names it in messages.
+SessionLog parse_session_log(const std::string& text, const std::string& path);
 
 // What rebuilds the session's scenario: its context's world, rules text, lattice and eps, the rules
 // named "<log> (rules of the session)" in messages.

@@ -344,6 +344,10 @@ World load_world(const std::string& path, const WorldOptions& options) {
   return load_world_yaml(doc, options);
 }
 
+World parse_world(const std::string& text, const std::string& path, const WorldOptions& options) {
+  return load_world_yaml(parse_yaml_text(text, path), options);
+}
+
 std::string default_world_dir() { return data_path("worlds/facility"); }
 
 }  // namespace aplnav

@@ -99,6 +99,10 @@ class World {
 // @throws InputError with file:line, field and the fix, for every invalid input listed in the README.
 World load_world(const std::string& path, const WorldOptions& options = {});
 
+// A world.yaml from its text; `path` names it in messages, and its folder is where the map is found.
+// @throws InputError as load_world().
+World parse_world(const std::string& text, const std::string& path, const WorldOptions& options = {});
+
 // The embedded default facility: `worlds/facility` of the data folder (see worlds/data_dir.h), e.g.
 // `/usr/share/aplnav/worlds/facility` when installed, `<source tree>/worlds/facility` in the build tree.
 // @throws InputError when the data folder is not found.

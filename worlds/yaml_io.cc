@@ -178,7 +178,12 @@ std::vector<Eigen::Vector2d> read_points(const YamlDoc& doc, const YAML::Node& n
 void reject_unknown_keys(const YamlDoc& doc, const YAML::Node& node,
                          const std::vector<std::string>& allowed, const std::string& context) {
   for (const auto& entry : node) {
-    const std::string key = entry.first.as<std::string>();
+    // a list or mapping as a key (`{polygon:, [[0, 0], ...]}`) names no field
+    if (!entry.first.IsScalar()) {
+      throw InputError(where(doc, entry.first) + ": " + context + " has " + describe(entry.first) +
+                       " as a field name; fields are written `name: value` (a comma too many after a name?)");
+    }
+    const std::string key = entry.first.Scalar();
     if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;

@@ -49,6 +49,11 @@ TEST_CASE("rules: a bare list and an empty list are accepted, an empty file is r
   REQUIRE(parse_rules("rules: []\n", "x").rules.empty());
 }
 
+TEST_CASE("rules: a list as a field name (a comma too many) is refused naming the place (found by fuzzing)") {
+  REQUIRE_THROWS_WITH(parse_rules("rules:\n  - {id: a, type: avoid, polygon:, [[0, 0], [1, 0], [1, 1]]}\n", "k.yaml"),
+                      Contains("k.yaml:2") && Contains("a list as a field name"));
+}
+
 TEST_CASE("rules: a heading beyond a full turn and YAML nested too deep are refused naming the place") {
   REQUIRE_THROWS_WITH(parse_rules("rules:\n  - {id: r, type: one_way_road, heading_deg: 1e300, polygon: [[0, 0], [4, 0], [4, 4]]}\n", "h.yaml"),
                       Contains("h.yaml:2") && Contains("heading_deg 1e+300 lies outside [-360, 360]"));

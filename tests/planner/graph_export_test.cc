@@ -41,5 +41,7 @@ TEST_CASE("graph export: vertices, edges with their constraints, constraints wit
   test::TempDir dir;
   write_graph_json(s, dir.file("g.json"));
   CHECK(nlohmann::ordered_json::parse(test::read_file(dir.file("g.json"))) == j);
+  // streamed as nlohmann would dump the tree, byte for byte
+  CHECK(test::read_file(dir.file("g.json")) == j.dump() + "\n");
   CHECK_THROWS_AS(write_graph_json(s, "/nonexistent/dir/g.json"), InputError);
 }

@@ -24,6 +24,26 @@ get_filename_component(APLNAV_SHARED_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../sha
 
 enable_testing()
 
+# `make test-asan`: the whole suite built with AddressSanitizer and UndefinedBehaviorSanitizer (any UB aborts)
+option(APLNAV_SANITIZE "Build everything with -fsanitize=address,undefined" OFF)
+if(APLNAV_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# `make fuzz`: the libFuzzer harnesses in fuzz/ (clang only), with every library instrumented for coverage;
+# with APLNAV_SANITIZE the same build dir serves `make test-asan` too (the suite runs with the coverage
+# hooks compiled in, which do nothing without libFuzzer)
+option(APLNAV_FUZZ "Build the libFuzzer harnesses in fuzz/ (needs clang)" OFF)
+if(APLNAV_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "aplnav: APLNAV_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  if(NOT APLNAV_SANITIZE)
+    message(FATAL_ERROR "aplnav: APLNAV_FUZZ needs APLNAV_SANITIZE=ON (the harnesses run under ASan+UBSan)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 # one library per top-level folder, linked in one direction:
 # worlds -> planner -> learning; planner -> deploy; worlds, models -> sim -> render -> study; everything -> app
 add_subdirectory(worlds)
@@ -37,6 +57,9 @@ add_subdirectory(study)
 add_subdirectory(app)
 add_subdirectory(tests)
 add_subdirectory(bench)
+if(APLNAV_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 # `cmake --install` and the Debian package (`cpack -G DEB`)
 include(AplnavInstall)

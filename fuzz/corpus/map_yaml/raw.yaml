@@ -1,0 +1,7 @@
+image: "m.pgm"
+resolution: 1e-2
+origin: [0, 0, 0]
+negate: false
+occupied_thresh: 0.65
+free_thresh: 0.196
+mode: raw

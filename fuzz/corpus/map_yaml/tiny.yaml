@@ -1,0 +1,7 @@
+# ROS map_server map of the tiny test world; map.pgm is generated from layout.yaml.
+image: map.pgm
+resolution: 0.1
+origin: [0.0, 0.0, 0.0]
+negate: 0
+occupied_thresh: 0.65
+free_thresh: 0.196

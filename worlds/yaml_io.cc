@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -77,6 +78,19 @@ YamlDoc parse_yaml_text(const std::string& text, const std::string& name) {
 }
 
 YamlDoc load_yaml_file(const std::string& path) {
+  // a device or a pipe (`map: /dev/zero`) would be read until memory runs out, and no YAML file of ours
+  // comes near 64 MiB
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    throw InputError(path + ": is not a regular file (a folder, a device or a pipe); give a YAML file");
+  }
+  constexpr std::uintmax_t kMaxYamlBytes = 64u << 20;
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxYamlBytes) {
+    throw InputError(path + ": a YAML file of " + std::to_string(size) + " bytes; aplnav's YAML files are at most " +
+                     std::to_string(kMaxYamlBytes) + " bytes");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open file (missing or unreadable)");
   std::stringstream buffer;

@@ -144,6 +144,14 @@ TEST_CASE("world: a bare ROS map.yaml is a world without areas") {
   CHECK(load_world(dir.path().string()).areas.empty());
 }
 
+TEST_CASE("world: a map that is a device or a folder is refused, not read until memory runs out") {
+  TempDir dir;
+  REQUIRE_THROWS_WITH(aplnav::parse_world("map: /dev/zero\n", dir.file("world.yaml")),
+                      Catch::Contains("/dev/zero: is not a regular file"));
+  std::filesystem::create_directories(dir.file("maps"));
+  REQUIRE_THROWS_WITH(aplnav::parse_world("map: maps\n", dir.file("world.yaml")), Catch::Contains("is not a regular file"));
+}
+
 TEST_CASE("world: validation errors name the file, line and what is wrong") {
   TempDir dir;
   SECTION("missing folder or files") {

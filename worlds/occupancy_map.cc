@@ -245,8 +245,10 @@ OccupancyGrid image_to_grid(const Image& image, const MapMetadata& meta, MapConv
 
 OccupancyGrid load_map(const std::string& yaml_path, MapMetadata* meta_out, MapConvention convention) {
   const MapMetadata meta = load_map_metadata(yaml_path);
-  if (!std::filesystem::exists(meta.image_path)) {
-    throw InputError(yaml_path + ": image '" + meta.image_path + "' does not exist");
+  std::error_code ec;  // a name the file system refuses (too long) is an input error too
+  if (!std::filesystem::exists(meta.image_path, ec)) {
+    throw InputError(yaml_path + ": image '" + meta.image_path + "' does not exist" +
+                     (ec ? " (" + ec.message() + ")" : ""));
   }
   // row by row into the grid, so that the load holds the grid and a few rows, not the decoded image
   // as well (which has up to four bytes a cell)

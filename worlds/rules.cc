@@ -285,7 +285,8 @@ std::string rules_yaml(const RuleSet& rules, const std::string& comment) {
 std::string default_rules_file(const std::string& world_dir) {
   for (const char* candidate : {"rules.yaml", "rules/typical.yaml"}) {
     const std::filesystem::path p = std::filesystem::path(world_dir) / candidate;
-    if (std::filesystem::exists(p)) return p.string();
+    std::error_code ec;
+    if (std::filesystem::exists(p, ec)) return p.string();
   }
   return "";
 }

@@ -119,9 +119,11 @@ World load_world_yaml(const YamlDoc& doc, const WorldOptions& options) {
   const YAML::Node map_node = require_field(doc, root, "map", "the world");
   fs::path map_path = read_string(doc, map_node, "map");
   if (map_path.is_relative()) map_path = fs::path(world.dir) / map_path;
-  if (!fs::exists(map_path)) {
-    throw InputError(where(doc, map_node) + ": map '" + map_path.string() +
-                     "' does not exist; 'map' names a ROS map_server map.yaml relative to the world folder");
+  std::error_code ec;  // a name the file system refuses (too long) is an input error too
+  if (!fs::exists(map_path, ec)) {
+    throw InputError(where(doc, map_node) + ": map '" + map_path.string() + "' does not exist" +
+                     (ec ? " (" + ec.message() + ")" : "") +
+                     "; 'map' names a ROS map_server map.yaml relative to the world folder");
   }
   world.grid = load_map(map_path.lexically_normal().string(), &world.map);
 
@@ -323,13 +325,15 @@ void World::finalize() {
 
 World load_world(const std::string& path, const WorldOptions& options) {
   fs::path p(path);
-  if (!fs::exists(p)) {
-    throw InputError(path + ": no such file or folder; a world is a folder with world.yaml, or a ROS map.yaml");
+  std::error_code ec;
+  if (!fs::exists(p, ec)) {
+    throw InputError(path + ": no such file or folder" + (ec ? " (" + ec.message() + ")" : "") +
+                     "; a world is a folder with world.yaml, or a ROS map.yaml");
   }
-  if (fs::is_directory(p)) {
-    if (fs::exists(p / "world.yaml")) {
+  if (fs::is_directory(p, ec)) {
+    if (fs::exists(p / "world.yaml", ec)) {
       p /= "world.yaml";
-    } else if (fs::exists(p / "map.yaml")) {
+    } else if (fs::exists(p / "map.yaml", ec)) {
       p /= "map.yaml";
     } else {
       throw InputError(path + ": folder has neither world.yaml nor map.yaml");

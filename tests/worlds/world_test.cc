@@ -6,6 +6,7 @@
 
 #include "tests/test_util.h"
 #include "worlds/image_io.h"
+#include "worlds/occupancy_map.h"
 #include "worlds/errors.h"
 
 using aplnav::AreaKind;
@@ -150,6 +151,17 @@ TEST_CASE("world: a map that is a device or a folder is refused, not read until 
                       Catch::Contains("/dev/zero: is not a regular file"));
   std::filesystem::create_directories(dir.file("maps"));
   REQUIRE_THROWS_WITH(aplnav::parse_world("map: maps\n", dir.file("world.yaml")), Catch::Contains("is not a regular file"));
+}
+
+TEST_CASE("world: a map or image name too long for the file system is an input error (found by fuzzing)") {
+  TempDir dir;
+  const std::string name(300, 'm');
+  REQUIRE_THROWS_WITH(aplnav::parse_world("map: " + name + "\n", dir.file("world.yaml")),
+                      Catch::Contains("does not exist (File name too long)"));
+  dir.write("map.yaml", "image: " + name + ".pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
+                        "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  REQUIRE_THROWS_WITH(aplnav::load_map(dir.file("map.yaml")), Catch::Contains("does not exist (File name too long)"));
+  REQUIRE_THROWS_AS(load_world(dir.file(name)), InputError);
 }
 
 TEST_CASE("world: validation errors name the file, line and what is wrong") {

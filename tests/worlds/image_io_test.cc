@@ -157,14 +157,30 @@ void put32(std::string& s, std::size_t at, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) s[at + static_cast<std::size_t>(i)] = static_cast<char>((v >> (24 - 8 * i)) & 0xff);
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
 // Reads `path` in a child process whose address space is capped at 1 GiB; returns 0 if the reader
 // refused it with an InputError that says "truncated" or "exceeds" (the size cap), 1 for any other
 // outcome (e.g. out of memory).
 int read_under_memory_cap(const std::string& path) {
   const pid_t pid = fork();
   if (pid == 0) {
-    rlimit cap{1u << 30, 1u << 30};
-    setrlimit(RLIMIT_AS, &cap);
+    // AddressSanitizer maps terabytes of shadow memory up front, so under `make test-asan` the address
+    // space is not capped (the refusal and its message are still checked)
+    if (!kAddressSanitizer) {
+      rlimit cap{1u << 30, 1u << 30};
+      setrlimit(RLIMIT_AS, &cap);
+    }
     try {
       read_image(path);
     } catch (const InputError& e) {

@@ -5,6 +5,8 @@
 // image (up to four bytes a cell) is never held whole.
 #include <catch2/catch.hpp>
 
+#include <malloc.h>
+
 #include <atomic>
 #include <cstdlib>
 #include <fstream>
@@ -15,27 +17,39 @@
 #include "worlds/image_io.h"
 #include "worlds/occupancy_map.h"
 
+// AddressSanitizer keeps its own operator new (its nothrow and aligned forms cannot be mixed with ours), so
+// under `make test-asan` only the resident set is checked
+#if defined(__SANITIZE_ADDRESS__)
+#define APLNAV_COUNT_ALLOCATIONS 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define APLNAV_COUNT_ALLOCATIONS 0
+#endif
+#endif
+#ifndef APLNAV_COUNT_ALLOCATIONS
+#define APLNAV_COUNT_ALLOCATIONS 1
+#endif
+
 namespace {
 
 std::atomic<long long> g_live{0};
 std::atomic<long long> g_peak{0};
 
-// each block carries its size in front, so that delete knows what it gives back
-void* counted_alloc(std::size_t n) {
-  void* p = std::malloc(n + 16);
+// counted by the block's usable size, so that delete needs no header (and a block from another
+// allocator, e.g. a sanitizer's nothrow new, is freed correctly)
+[[maybe_unused]] void* counted_alloc(std::size_t n) {
+  void* p = std::malloc(n ? n : 1);
   if (!p) throw std::bad_alloc();
-  *static_cast<std::size_t*>(p) = n;
-  const long long live = g_live += static_cast<long long>(n);
+  const long long live = g_live += static_cast<long long>(malloc_usable_size(p));
   long long peak = g_peak.load();
   while (live > peak && !g_peak.compare_exchange_weak(peak, live)) {
   }
-  return static_cast<char*>(p) + 16;
+  return p;
 }
 
-void counted_free(void* q) {
-  if (!q) return;
-  void* p = static_cast<char*>(q) - 16;
-  g_live -= static_cast<long long>(*static_cast<std::size_t*>(p));
+[[maybe_unused]] void counted_free(void* p) {
+  if (!p) return;
+  g_live -= static_cast<long long>(malloc_usable_size(p));
   std::free(p);
 }
 
@@ -74,7 +88,7 @@ void check_load(const std::string& yaml, int width, int height) {
   REQUIRE(grid.width() == width);
   REQUIRE(grid.height() == height);
   INFO("peak of live allocations " << peak_bytes << " bytes for a grid of " << grid_bytes);
-  CHECK(peak_bytes <= 2 * grid_bytes);
+  if (APLNAV_COUNT_ALLOCATIONS) CHECK(peak_bytes <= 2 * grid_bytes);
   if (rss && rss_before > 0) {
     const long long hwm = status_kib("VmHWM:");
     INFO("peak resident set " << hwm << " KiB, " << rss_before << " KiB before the load");
@@ -86,12 +100,14 @@ void check_load(const std::string& yaml, int width, int height) {
 
 }  // namespace
 
+#if APLNAV_COUNT_ALLOCATIONS
 void* operator new(std::size_t n) { return counted_alloc(n); }
 void* operator new[](std::size_t n) { return counted_alloc(n); }
 void operator delete(void* p) noexcept { counted_free(p); }
 void operator delete[](void* p) noexcept { counted_free(p); }
 void operator delete(void* p, std::size_t) noexcept { counted_free(p); }
 void operator delete[](void* p, std::size_t) noexcept { counted_free(p); }
+#endif
 
 TEST_CASE("a PGM map loads within twice its grid's memory") {
   aplnav::test::TempDir dir;

@@ -141,14 +141,18 @@ class LeastTimeSaving : public TaskChoice {
  public:
   std::string name() const override { return "leasttimesaving"; }
   std::optional<std::size_t> choose(const std::vector<TaskAlternative>& alternatives) const override {
+    // the candidates live only during the selection: their path times are kept, not the pointers
     seen = alternatives;
+    candidate_time_s.clear();
+    for (const TaskAlternative& a : alternatives) candidate_time_s.push_back(a.candidate->path.time_s);
     std::size_t least = 0;
     for (std::size_t i = 1; i < alternatives.size(); ++i) {
       if (alternatives[i].time_saving_s < alternatives[least].time_saving_s) least = i;
     }
     return least;
   }
-  mutable std::vector<TaskAlternative> seen;
+  mutable std::vector<TaskAlternative> seen;  // `candidate` dangles once select_query has returned
+  mutable std::vector<double> candidate_time_s;
 };
 
 // A choice that never asks, counting how often it was asked to choose.
@@ -235,7 +239,7 @@ TEST_CASE("task choice: a replacement is used, and sees every task's alternative
     const TaskAlternative& a = least->seen[i];
     if (i > 0) CHECK(a.task > least->seen[i - 1].task);
     REQUIRE(a.state == &states[static_cast<std::size_t>(a.task)]);
-    CHECK(a.time_saving_s == a.state->best.time_s - a.candidate->path.time_s);
+    CHECK(a.time_saving_s == a.state->best.time_s - least->candidate_time_s[i]);
     if (a.time_saving_s < least_saving) {
       least_saving = a.time_saving_s;
       least_task = a.task;

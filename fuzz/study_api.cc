@@ -47,8 +47,7 @@ void require(bool ok, const char* what) {
   if (!ok) fuzz::finding(std::string("setting up the study failed at ") + what);
 }
 
-// A study database in memory with a participant at each phase a route needs; renewed every few thousand
-// inputs and whenever a route moved its participant on.
+// A study database in memory, renewed every few thousand inputs, and the participants the routes need.
 struct Study {
   FixedEngine engine;
   EmptyPreview preview;
@@ -86,22 +85,39 @@ struct Study {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static std::unique_ptr<Study> study;
+  static std::string tokens[8];  // a participant per route, kept until a route moves them on
   static int runs = 0;
-  if (!study || ++runs % 2000 == 0) study = std::make_unique<Study>();
+  if (!study || ++runs % 5000 == 0) {
+    study = std::make_unique<Study>();
+    for (std::string& t : tokens) t.clear();
+  }
   if (size == 0) return 0;
   const std::string body = fuzz::text(data + 1, size - 1);
   Study& s = *study;
-  ApiReply r;
-  switch (data[0] % 8) {
-    case 0: r = s.api.join({"", body}); break;
-    case 1: r = s.api.questionnaire({s.at_trust(), body}, "trust"); break;
-    case 2: r = s.api.save_rules({s.at_specification(), body}); break;
-    case 3: r = s.api.preview({s.at_specification(), body}); break;
-    case 4: r = s.api.submit_specification({s.at_specification(), body}); break;
-    case 5: r = s.api.questionnaire({s.at_assessment(), body}, "specification_assessment"); break;
-    case 6: r = s.api.answer({s.at_interaction(), body}); break;
-    default: r = s.api.questionnaire({s.at_trust(), body}, std::string(body, 0, 40)); break;
+  const int route = data[0] % 8;
+  std::string& token = tokens[route];
+  if (token.empty()) {
+    switch (route) {
+      case 0: break;
+      case 2: case 3: case 4: token = s.at_specification(); break;
+      case 5: token = s.at_assessment(); break;
+      case 6: token = s.at_interaction(); break;
+      default: token = s.at_trust(); break;
+    }
   }
+  ApiReply r;
+  switch (route) {
+    case 0: r = s.api.join({"", body}); break;
+    case 1: r = s.api.questionnaire({token, body}, "trust"); break;
+    case 2: r = s.api.save_rules({token, body}); break;
+    case 3: r = s.api.preview({token, body}); break;
+    case 4: r = s.api.submit_specification({token, body}); break;
+    case 5: r = s.api.questionnaire({token, body}, "specification_assessment"); break;
+    case 6: r = s.api.answer({token, body}); break;
+    default: r = s.api.questionnaire({token, body}, std::string(body, 0, 40)); break;
+  }
+  // a step that went through moved the participant on (saving rules and previews do not)
+  if (r.status < 300 && route != 2 && route != 3) token.clear();
   if (r.status >= 500) fuzz::finding("a " + std::to_string(r.status) + " reply: " + r.body);
   if (r.status >= 400) {
     const json j = r.json();

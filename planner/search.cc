@@ -4,12 +4,58 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
 #include "worlds/errors.h"
 
 namespace aplnav::planner {
+
+std::string to_string_quanta(Quanta q) {
+  if (q == 0) return "0";
+  const bool negative = q < 0;
+  auto u = negative ? static_cast<UnsignedQuanta>(-(q + 1)) + 1 : static_cast<UnsignedQuanta>(q);
+  std::string digits;
+  while (u > 0) {
+    digits.push_back(static_cast<char>('0' + static_cast<int>(u % 10)));
+    u /= 10;
+  }
+  if (negative) digits.push_back('-');
+  std::reverse(digits.begin(), digits.end());
+  return digits;
+}
+
+Quanta to_quanta(double x, const char* what) {
+  // the double's fields: x = +-M * 2^(exponent - 1075) with M < 2^53
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &x, sizeof bits);
+  const int biased = static_cast<int>((bits >> 52) & 0x7ff);
+  if (biased >= 1023 + 62) {
+    APLNAV_FAIL(std::string("to_quanta: ") + what + " " + std::to_string(x) +
+                " is not finite or too large for the planner's fixed point (|x| < 2^62 s)");
+  }
+  const std::uint64_t fraction = bits & ((std::uint64_t{1} << 52) - 1);
+  const std::uint64_t mantissa = biased == 0 ? fraction : fraction | (std::uint64_t{1} << 52);
+  const int shift = (biased == 0 ? 1 : biased) - 1075 + kQuantumBits;
+
+  // in quanta: mantissa * 2^shift, exact for shift >= 0, else rounded to nearest, ties to even
+  UnsignedQuanta q = 0;
+  if (shift >= 0) {
+    q = static_cast<UnsignedQuanta>(mantissa) << shift;
+  } else if (shift > -64) {
+    const int s = -shift;
+    std::uint64_t whole = mantissa >> s;
+    const std::uint64_t rest = mantissa & ((std::uint64_t{1} << s) - 1);
+    const std::uint64_t half = std::uint64_t{1} << (s - 1);
+    if (rest > half || (rest == half && (whole & 1) != 0)) ++whole;
+    q = whole;
+  }
+  const auto signed_q = static_cast<Quanta>(q);
+  return (bits >> 63) != 0 ? -signed_q : signed_q;
+}
+
+double to_seconds(Quanta q) { return std::ldexp(static_cast<double>(q), -kQuantumBits); }
 
 EdgeCosts::EdgeCosts(const LatticeGraph& graph, const ConstraintSet& constraints, const Weights& w) {
   assign(graph, constraints, w);
@@ -26,14 +72,24 @@ void EdgeCosts::assign(const LatticeGraph& graph, const ConstraintSet& constrain
                                 std::to_string(graph.num_edges()));
   }
   w_ = w;
-  // c(e) = t(e) plus the weights of the constraints containing e, added in ascending constraint order
-  edge_cost_.assign(graph.edge_times().begin(), graph.edge_times().end());
-  double* const cost = edge_cost_.data();
+  edge_w_q_.clear();
+  // W_k, then c_q(e) = T(e) + the W_k of the constraints containing e
+  w_q_.resize(static_cast<std::size_t>(w.size()));
   for (int k = 0; k < constraints.size(); ++k) {
-    const double wk = w[k];
-    for (const int e : constraints[k].edges) cost[e] += wk;
+    const std::string what = "weight of constraint " + constraints[k].id;
+    w_q_[static_cast<std::size_t>(k)] = to_quanta(w[k], what.c_str());
   }
-  finish(graph);
+  const Quanta* const wq = w_q_.data();
+  const double* const times = graph.edge_times().data();
+  if (constraints.size() == 0) {
+    finish(graph, [times](int e) { return to_quanta(times[e], "edge time"); });
+  } else {
+    finish(graph, [&constraints, wq, times](int e) {
+      Quanta c = to_quanta(times[e], "edge time");
+      for (const int k : constraints.constraints_of_edge(e)) c += wq[k];
+      return c;
+    });
+  }
 }
 
 void EdgeCosts::assign_edge_weights(const LatticeGraph& graph, std::span<const double> edge_w) {
@@ -42,49 +98,39 @@ void EdgeCosts::assign_edge_weights(const LatticeGraph& graph, std::span<const d
                                 std::to_string(graph.num_edges()) + " edges");
   }
   w_.resize(0);
-  edge_cost_.resize(edge_w.size());
-  for (std::size_t e = 0; e < edge_w.size(); ++e) edge_cost_[e] = graph.edges()[e].time_s + edge_w[e];
-  finish(graph);
+  w_q_.clear();
+  edge_w_q_.resize(edge_w.size());
+  for (std::size_t e = 0; e < edge_w.size(); ++e) edge_w_q_[e] = to_quanta(edge_w[e], "edge weight");
+  const Quanta* const ewq = edge_w_q_.data();
+  const double* const times = graph.edge_times().data();
+  finish(graph, [ewq, times](int e) { return to_quanta(times[e], "edge time") + ewq[e]; });
 }
 
-void EdgeCosts::finish(const LatticeGraph& graph) {
-  const std::size_t moves = edge_cost_.size() / 2;
+Quanta EdgeCosts::edge_cost_q(const LatticeGraph& graph, const ConstraintSet& constraints, int e) const {
+  Quanta c = to_quanta(graph.edge_times()[static_cast<std::size_t>(e)], "edge time");
+  if (!edge_w_q_.empty()) return c + edge_w_q_[static_cast<std::size_t>(e)];
+  APLNAV_DEMAND_MSG(w_q_.size() == static_cast<std::size_t>(constraints.size()),
+                    "EdgeCosts::edge_cost_q: the constraints are not the ones the costs were assigned with");
+  for (const int k : constraints.constraints_of_edge(e)) c += w_q_[static_cast<std::size_t>(k)];
+  return c;
+}
+
+template <class CostOf>
+void EdgeCosts::finish(const LatticeGraph& graph, const CostOf& cost_of) {
+  const std::size_t moves = static_cast<std::size_t>(graph.num_edges()) / 2;
   const int n = graph.num_vertices();
   best_edge_.resize(moves);
-  const double* const cost = edge_cost_.data();
-
-  // per move the cheaper parallel edge (the full-speed one on ties); every cost must be finite and
-  // positive for Dijkstra
-  double max_cost = 0.0;
-  bool valid = true;
-  for (std::size_t m = 0; m < moves; ++m) {
-    const double full = cost[2 * m], half = cost[2 * m + 1];
-    valid &= full > 0.0 && half > 0.0 && full <= std::numeric_limits<double>::max() &&
-             half <= std::numeric_limits<double>::max();
-    const bool use_half = half < full;
-    best_edge_[m] = static_cast<int>(2 * m) + (use_half ? 1 : 0);
-    max_cost = std::max(max_cost, use_half ? half : full);
-  }
-  if (!valid) {
-    for (std::size_t e = 0; e < edge_cost_.size(); ++e) {
-      const double c = cost[e];
-      if (c > 0.0 && std::isfinite(c)) continue;
-      const Edge& edge = graph.edges()[e];
-      APLNAV_FAIL("EdgeCosts: edge " + std::to_string(e) + " (" + std::to_string(edge.from) + "->" +
-                                  std::to_string(edge.to) + ") gets cost " + std::to_string(c) +
-                                  " <= 0 or not finite: the weights lie outside their bounds");
-    }
-  }
+  edge_cost_.resize(2 * moves);
+  double* const cost = edge_cost_.data();
 
   // key layout: cost quanta in the high bits, the edge count in the low hop_bits (a path has fewer
-  // edges than the graph has vertices); the quantum keeps any simple path's cost within the high bits
+  // edges than the graph has vertices)
   const auto vertices = static_cast<std::uint64_t>(std::max(1, n));
   hop_bits_ = std::max(1, static_cast<int>(std::bit_width(vertices)));
-  const double cost_limit = std::ldexp(1.0, 62 - hop_bits_);
-  quantum_s_ = std::max(1e-9, max_cost * static_cast<double>(vertices) / cost_limit);
-  const double per_quantum = 1.0 / quantum_s_;
+  const int h = hop_bits_;
 
-  // the padded slot table of the search
+  // the padded slot table of the search; per move the cheaper parallel edge (the full-speed one on
+  // exact ties); every cost must be positive for Dijkstra
   int stride = 0;
   for (int u = 0; u < n; ++u) stride = std::max(stride, graph.move_end(u) - graph.move_begin(u));
   stride_ = stride;
@@ -92,21 +138,46 @@ void EdgeCosts::finish(const LatticeGraph& graph) {
   slot_time_.resize(slots_.size());
   const double* const times = graph.edge_times().data();
   const int* const targets = graph.move_targets().data();
+  Quanta max_cost = 0;
   for (int u = 0; u < n; ++u) {
     const int begin = graph.move_begin(u), end = graph.move_end(u);
     Slot* const row = slots_.data() + static_cast<std::size_t>(u) * static_cast<std::size_t>(stride);
     double* const row_time = slot_time_.data() + static_cast<std::size_t>(u) * static_cast<std::size_t>(stride);
     for (int m = begin; m < end; ++m) {
-      // round to the nearest quantum (costs are positive), at least one
-      const int e = best_edge_[static_cast<std::size_t>(m)];
-      const auto q = static_cast<std::uint64_t>(cost[e] * per_quantum + 0.5);
-      row[m - begin] = {((q > 0 ? q : 1) << hop_bits_) + 1, targets[m], e};
+      const int full = 2 * m, half = 2 * m + 1;
+      const Quanta c_full = cost_of(full), c_half = cost_of(half);
+      cost[full] = to_seconds(c_full);
+      cost[half] = to_seconds(c_half);
+      if (c_full <= 0 || c_half <= 0) {
+        const int e = c_full <= 0 ? full : half;
+        const Edge& edge = graph.edges()[static_cast<std::size_t>(e)];
+        APLNAV_FAIL("EdgeCosts: edge " + std::to_string(e) + " (" + std::to_string(edge.from) + "->" +
+                    std::to_string(edge.to) + ") gets cost " + std::to_string(cost[e]) +
+                    " s <= 0: the weights lie outside their bounds");
+      }
+      const bool use_half = c_half < c_full;
+      const int e = use_half ? half : full;
+      const Quanta c = use_half ? c_half : c_full;
+      best_edge_[static_cast<std::size_t>(m)] = e;
+      max_cost = std::max(max_cost, c);
+      const auto key = (static_cast<SearchWorkspace::Key>(c) << h) + 1;
+      row[m - begin] = {static_cast<std::uint64_t>(key), static_cast<std::uint64_t>(key >> 64), targets[m], e};
       row_time[m - begin] = times[e];
     }
     for (int j = end - begin; j < stride; ++j) {
-      row[j] = {1, n, -1};
+      row[j] = {1, 0, n, -1};
       row_time[j] = 0.0;
     }
+  }
+
+  // no key overflows: a settled cost is that of a simple path (fewer than n edges), so every key the
+  // search forms is below n * max_cost in its cost bits
+  const SearchWorkspace::Key limit = (SearchWorkspace::Key{1} << (128 - h)) / vertices;
+  if (static_cast<SearchWorkspace::Key>(max_cost) >= limit) {
+    APLNAV_FAIL("EdgeCosts: the largest edge cost " + std::to_string(to_seconds(max_cost)) + " s times the " +
+                std::to_string(vertices) + " vertices exceeds what the search's 128-bit keys hold (" +
+                std::to_string(to_seconds(static_cast<Quanta>(limit))) + " s per edge at most, with quanta of "
+                "2^-60 s and " + std::to_string(h) + " bits for edge counts): the weights are far too large");
   }
 }
 
@@ -129,12 +200,15 @@ namespace {
 using Item = SearchWorkspace::HeapItem;
 
 // heap entries, ordered by key: (cost, edges)
-inline Item make_item(std::uint64_t key, int vertex) { return Item{key, static_cast<std::uint64_t>(vertex)}; }
-inline std::uint64_t item_key(Item item) { return item.key; }
+using Key = SearchWorkspace::Key;
+inline Item make_item(Key key, int vertex) {
+  return Item{static_cast<std::uint64_t>(key), static_cast<std::uint64_t>(key >> 64), static_cast<std::uint64_t>(vertex)};
+}
+inline Key item_key(Item item) { return item.key(); }
 inline int item_vertex(Item item) { return static_cast<int>(item.vertex); }
 // a < b as 0 or 1 without branches (the order of heap children is unpredictable)
 inline std::size_t less(Item a, Item b) {
-  return static_cast<std::size_t>(a.key < b.key);
+  return static_cast<std::size_t>(a.key() < b.key());
 }
 
 }  // namespace
@@ -142,7 +216,7 @@ inline std::size_t less(Item a, Item b) {
 void run_dijkstra(const LatticeGraph& graph, const EdgeCosts& costs, int source, int target, SearchWorkspace& ws) {
   ws.reset(graph.num_vertices());
   ws.hop_bits_ = costs.hop_bits();
-  std::uint64_t* const key = ws.key_.data();
+  Key* const key = ws.key_.data();
   int* const parent = ws.parent_.data();
   double* const time = ws.time_.data();
   const EdgeCosts::Slot* const slots = costs.slots().data();
@@ -215,7 +289,7 @@ void run_dijkstra(const LatticeGraph& graph, const EdgeCosts& costs, int source,
   while (!heap.empty()) {
     const Item item = pop();
     const int u = item_vertex(item);
-    const std::uint64_t key_u = item_key(item);
+    const Key key_u = item_key(item);
     settled.push_back(u);
     if (u == target) break;
 
@@ -226,8 +300,8 @@ void run_dijkstra(const LatticeGraph& graph, const EdgeCosts& costs, int source,
     const double* const row_time = slot_time + static_cast<std::size_t>(u) * stride;
     auto relax = [&](std::size_t j) {
       const EdgeCosts::Slot& slot = row[j];
-      const std::uint64_t k = key_u + slot.key;
-      const std::uint64_t old = key[slot.target];
+      const Key k = key_u + ((static_cast<Key>(slot.key_hi) << 64) | slot.key_lo);
+      const Key old = key[slot.target];
       if (k >= old) return;
       key[slot.target] = k;
       parent[slot.target] = slot.edge;
@@ -254,12 +328,15 @@ void shortest_path_tree(const LatticeGraph& graph, const EdgeCosts& costs, int s
 }
 
 void describe_path(const ConstraintSet& constraints, const EdgeCosts& costs, const LatticeGraph& graph, Path& path) {
-  path.time_s = 0.0;
-  path.cost = 0.0;
+  // exact sums in quanta, then rounded once
+  path.time_q = 0;
+  path.cost_q = 0;
   for (const int e : path.edges) {
-    path.time_s += graph.edge(e).time_s;
-    path.cost += costs.edge_cost(e);
+    path.time_q += to_quanta(graph.edge(e).time_s, "edge time");
+    path.cost_q += costs.edge_cost_q(graph, constraints, e);
   }
+  path.time_s = to_seconds(path.time_q);
+  path.cost = to_seconds(path.cost_q);
   path.phi = constraints.phi(path.edges);
   path.violated.clear();
   path.roads.clear();

@@ -73,28 +73,22 @@ ParsedGraph parse_and_check(const nlohmann::json& j) {
   return g;
 }
 
-// Dijkstra over the parsed graph from `source`, on costs rounded to `quantum` as planner/search.h rounds
-// them (costs_q), with the double sums along the same paths (costs).
-void dijkstra(const ParsedGraph& g, int source, double quantum, std::vector<std::int64_t>& costs_q,
-              std::vector<double>& costs) {
+// Dijkstra over the parsed graph from `source` on the file's costs, summed in doubles along the paths.
+void dijkstra(const ParsedGraph& g, int source, std::vector<double>& costs) {
   const std::size_t n = g.out.size();
-  costs_q.assign(n, std::numeric_limits<std::int64_t>::max());
-  costs.assign(n, 0.0);
-  using Item = std::pair<std::int64_t, int>;
+  costs.assign(n, std::numeric_limits<double>::infinity());
+  using Item = std::pair<double, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
-  costs_q[static_cast<std::size_t>(source)] = 0;
-  heap.push({0, source});
+  costs[static_cast<std::size_t>(source)] = 0.0;
+  heap.push({0.0, source});
   while (!heap.empty()) {
     const auto [d, u] = heap.top();
     heap.pop();
-    if (d != costs_q[static_cast<std::size_t>(u)]) continue;
+    if (d != costs[static_cast<std::size_t>(u)]) continue;
     for (const auto& a : g.out[static_cast<std::size_t>(u)]) {
-      std::int64_t q = static_cast<std::int64_t>(a.cost / quantum + 0.5);
-      if (q < 1) q = 1;
-      if (d + q < costs_q[static_cast<std::size_t>(a.to)]) {
-        costs_q[static_cast<std::size_t>(a.to)] = d + q;
-        costs[static_cast<std::size_t>(a.to)] = costs[static_cast<std::size_t>(u)] + a.cost;
-        heap.push({d + q, a.to});
+      if (d + a.cost < costs[static_cast<std::size_t>(a.to)]) {
+        costs[static_cast<std::size_t>(a.to)] = d + a.cost;
+        heap.push({d + a.cost, a.to});
       }
     }
   }
@@ -123,26 +117,17 @@ TEST_CASE("route graph: on every facility task the exported graph's shortest rou
     const ParsedGraph g = parse_and_check(nlohmann::json::parse(in));
     REQUIRE(static_cast<int>(g.node_index.size()) == s.graph().num_vertices());
 
-    const planner::EdgeCosts costs(s.graph(), c, w);
-    const double quantum = costs.quantum_s();
-    std::map<int, std::pair<std::vector<std::int64_t>, std::vector<double>>> trees;
+    std::map<int, std::vector<double>> trees;
     REQUIRE(s.graph().tasks().size() == 72);
     for (const planner::GraphTask& t : s.graph().tasks()) {
       INFO("task " << t.name);
       auto& tree = trees[t.source];
-      if (tree.first.empty()) dijkstra(g, g.node_index.at(t.source), quantum, tree.first, tree.second);
+      if (tree.empty()) dijkstra(g, g.node_index.at(t.source), tree);
       const planner::Path path = s.plan(w, t.source, t.target);
-      // the planner's rounded cost of its path, exactly
-      std::int64_t path_q = 0;
-      for (const int e : path.edges) {
-        std::int64_t q = static_cast<std::int64_t>(costs.edge_cost(e) / quantum + 0.5);
-        path_q += q < 1 ? 1 : q;
-      }
+      // the file's edge costs are the planner's exact ones rounded to doubles, so a reader's optimal
+      // route costs what plan reports within the rounding of a double sum
       const int target = g.node_index.at(t.target);
-      CHECK(tree.first[static_cast<std::size_t>(target)] == path_q);
-      // and in seconds, within the rounding of the edges (planner/search.h: edges * quantum / 2 each way)
-      CHECK(std::abs(tree.second[static_cast<std::size_t>(target)] - path.cost) <=
-            static_cast<double>(path.edges.size()) * quantum + 1e-9 * path.cost);
+      CHECK(std::abs(tree[static_cast<std::size_t>(target)] - path.cost) <= 1e-12 * path.cost * static_cast<double>(path.edges.size() + 1));
     }
   }
 }

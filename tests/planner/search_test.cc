@@ -1,5 +1,7 @@
 // Tests of the Dijkstra search: path bookkeeping, phi, compliance of the initial specification,
-// agreement with Bellman-Ford, tie breaking, determinism across threads.
+// agreement with Bellman-Ford (in doubles, and in exact rationals with every optimal path counted),
+// exact ties and the fewer-edges rule, the fixed point and its overflow check, determinism across
+// threads.
 #include "planner/search.h"
 
 #include <algorithm>
@@ -8,12 +10,14 @@
 #include <random>
 #include <thread>
 
+#include "tests/planner/exact_oracle.h"
 #include "tests/planner/test_worlds.h"
 #include "worlds/errors.h"
 
 using namespace aplnav;
 using namespace aplnav::planner;
 using namespace aplnav::planner::testing;
+namespace exact = ::aplnav::testing::exact;
 
 namespace {
 
@@ -230,6 +234,166 @@ TEST_CASE("dijkstra: agrees with Bellman-Ford on small random multigraphs, ties 
       }
     }
   }
+}
+
+namespace {
+
+// The planner's exact cost in quanta as a rational number of seconds.
+exact::Rational seconds(Quanta q) { return exact::Rational(exact::BigInt(to_string_quanta(q))) * exact::pow2(-60); }
+
+// Checks a planner path against the exact reference: a chain from source to target, of the optimal
+// exact cost and the fewest edges among optimal paths, with cost_q and time_q the exact sums.
+void check_exact(const LatticeGraph& g, const std::vector<exact::Rational>& cost, const exact::Reference& ref,
+                 const Path& path, int source, int target) {
+  REQUIRE(path.vertices.front() == source);
+  REQUIRE(path.vertices.back() == target);
+  for (std::size_t i = 0; i < path.edges.size(); ++i) {
+    REQUIRE(g.edge(path.edges[i]).from == path.vertices[i]);
+    REQUIRE(g.edge(path.edges[i]).to == path.vertices[i + 1]);
+  }
+  const auto t = static_cast<std::size_t>(target);
+  REQUIRE(exact::path_cost(cost, path.edges) == ref.cost[t]);
+  REQUIRE(seconds(path.cost_q) == ref.cost[t]);
+  REQUIRE(static_cast<int>(path.edges.size()) == ref.hops[t]);
+  exact::Rational time = 0;
+  for (const int e : path.edges) time += exact::planner_value(g.edge(e).time_s);
+  REQUIRE(seconds(path.time_q) == time);
+}
+
+}  // namespace
+
+TEST_CASE("dijkstra: on lattice-like multigraphs it matches an exact-rational Bellman-Ford, ties to fewer edges") {
+  // edge lengths of the lattice's kinds and their doubles, at full and half speed, so that equal
+  // costs with different edge counts are common (a half-speed edge costs two full-speed ones)
+  std::mt19937_64 rng(7);
+  SearchWorkspace ws;
+  int tied = 0, fewer_edges_decided = 0;
+  for (int trial = 0; trial < 150; ++trial) {
+    const int n = std::uniform_int_distribution<int>(3, 10)(rng);
+    const double spacing = std::vector<double>{1.0, 0.25, 0.3, 0.6}[static_cast<std::size_t>(trial % 4)];
+    const double v = trial % 3 == 0 ? 0.8 : 1.0;
+    std::vector<Vec2> pos;
+    for (int i = 0; i < n; ++i) pos.emplace_back(i, 0);
+    std::vector<Edge> edges;
+    for (int a = 0; a < n; ++a) {
+      for (int b = 0; b < n; ++b) {
+        if (a == b || std::uniform_real_distribution<double>(0, 1)(rng) > 0.4) continue;
+        const int kind = std::uniform_int_distribution<int>(0, 4)(rng);
+        const double len = spacing * (kind == 0 ? 1.0 : kind == 1 ? std::hypot(1, 1) : kind == 2 ? std::hypot(1, 2)
+                                                  : kind == 3 ? 2.0 : 2.0 * std::hypot(1, 1));
+        edges.push_back({a, b, len, v, len / v, Speed::kFull});
+        edges.push_back({a, b, len, 0.5 * v, len / (0.5 * v), Speed::kHalf});
+      }
+    }
+    const LatticeGraph g = make_graph(pos, edges);
+    // per-edge weights as constraints give them: none, a reward at its bound -(1 - eps) t, penalties
+    std::vector<double> edge_w(static_cast<std::size_t>(g.num_edges()));
+    for (int e = 0; e < g.num_edges(); ++e) {
+      const double t = g.edge(e).time_s;
+      const int pick = std::uniform_int_distribution<int>(0, 5)(rng);
+      edge_w[static_cast<std::size_t>(e)] = pick <= 2 ? 0.0 : pick == 3 ? -(1.0 - 0.01) * t : pick == 4 ? spacing * std::hypot(1, 1) : 0.75;
+    }
+    EdgeCosts costs;
+    costs.assign_edge_weights(g, edge_w);
+    const std::vector<exact::Rational> cost = exact::edge_costs(g, edge_w);
+    const ConstraintSet none = make_constraints(g.num_edges(), {});
+    for (int s = 0; s < n; ++s) {
+      const exact::Reference ref = exact::bellman_ford(g, cost, s);
+      for (int t = 0; t < n; ++t) {
+        INFO("trial " << trial << " " << s << "->" << t);
+        const auto path = shortest_path(g, none, costs, s, t, ws);
+        REQUIRE(path.has_value() == ref.reached[static_cast<std::size_t>(t)]);
+        if (!path) continue;
+        check_exact(g, cost, ref, *path, s, t);
+        tied += ref.optimal_paths[static_cast<std::size_t>(t)] > 1.0;
+      }
+    }
+    // the fewer-edges rule decided some query: a path of equal exact cost with more edges exists
+    for (int s = 0; s < n; ++s) {
+      const exact::Reference ref = exact::bellman_ford(g, cost, s);
+      for (int e = 0; e < g.num_edges(); ++e) {
+        const auto u = static_cast<std::size_t>(g.edge(e).from), w = static_cast<std::size_t>(g.edge(e).to);
+        if (ref.reached[u] && ref.cost[u] + cost[static_cast<std::size_t>(e)] == ref.cost[w] &&
+            ref.hops[u] + 1 > ref.hops[w]) {
+          ++fewer_edges_decided;
+        }
+      }
+    }
+  }
+  CHECK(tied > 50);
+  CHECK(fewer_edges_decided > 10);
+}
+
+TEST_CASE("dijkstra: a half-speed diagonal ties two full-speed diagonals exactly and wins by fewer edges") {
+  // at 1 ns the full diagonal sqrt(2) s rounds down and the half-speed one 2 sqrt(2) s up, so the two
+  // full-speed edges would win by 1 ns: exact costs tie, and one edge beats two
+  const double d = std::hypot(1.0, 1.0);
+  std::vector<Edge> edges;
+  for (const auto& [a, b] : {std::pair{0, 1}, std::pair{1, 2}}) {
+    edges.push_back({a, b, d, 1.0, d / 1.0, Speed::kFull});
+    edges.push_back({a, b, d, 0.5, d / 0.5, Speed::kHalf});
+  }
+  edges.push_back({0, 2, d, 1.0, 10.0, Speed::kFull});  // a slow full-speed edge, e.g. a penalty's
+  edges.push_back({0, 2, d, 0.5, d / 0.5, Speed::kHalf});
+  const LatticeGraph g = make_graph({{0, 0}, {1, 1}, {2, 2}}, edges);
+  const ConstraintSet none = make_constraints(g.num_edges(), {});
+  SearchWorkspace ws;
+  const auto p = shortest_path(g, none, Weights(), 0, 2, ws);
+  REQUIRE(p);
+  REQUIRE(p->vertices == std::vector<int>{0, 2});
+  REQUIRE(g.edge(p->edges[0]).speed == Speed::kHalf);
+  REQUIRE(p->time_q == 2 * to_quanta(d));
+  REQUIRE(p->time_s == 2 * d);
+}
+
+TEST_CASE("dijkstra: on the tiny lattice under random weights it matches the exact-rational Bellman-Ford") {
+  const Fixture f = tiny();
+  std::mt19937_64 rng(5);
+  SearchWorkspace ws;
+  for (int trial = 0; trial < 6; ++trial) {
+    const Weights w = trial == 0 ? f.constraints.initial_weights() : trial == 1 ? f.constraints.base_weights()
+                                                                                  : random_weights(f.constraints, rng);
+    const EdgeCosts costs(f.graph, f.constraints, w);
+    const std::vector<exact::Rational> cost = exact::edge_costs(f.graph, f.constraints, w);
+    for (const int s : {f.graph.tasks()[0].source, f.graph.tasks().back().source}) {
+      const exact::Reference ref = exact::bellman_ford(f.graph, cost, s);
+      for (int t = 0; t < f.graph.num_vertices(); t += 3) {
+        INFO("trial " << trial << " " << s << "->" << t);
+        const auto path = shortest_path(f.graph, f.constraints, costs, s, t, ws);
+        REQUIRE(path);
+        check_exact(f.graph, cost, ref, *path, s, t);
+      }
+    }
+  }
+}
+
+TEST_CASE("fixed point: doubles from 2^-8 s up are exact, smaller ones round to the quantum, bad ones are refused") {
+  // exact: the value times 2^60 is the integer it stands for
+  for (const double x : {1.0, std::sqrt(2.0), std::sqrt(5.0) * 0.06, 0.00390625, 171234.56789, -0.99 * 0.3, 1e15}) {
+    REQUIRE(seconds(to_quanta(x)) == exact::exact(x));
+    REQUIRE(to_seconds(to_quanta(x)) == x);
+  }
+  // rounded: to the nearest quantum, ties to even
+  REQUIRE(to_quanta(0x1p-61) == 0);
+  REQUIRE(to_quanta(0x3p-61) == 2);
+  REQUIRE(to_quanta(0x1p-60) == 1);
+  REQUIRE(to_quanta(-0x5p-62) == -1);
+  REQUIRE(to_quanta(1e-300) == 0);
+  REQUIRE(seconds(to_quanta(1e-9)) == exact::planner_value(1e-9));
+  REQUIRE(to_string_quanta(to_quanta(-1.0)) == "-1152921504606846976");
+  // refused
+  REQUIRE_THROWS_WITH(to_quanta(std::nan(""), "edge time"), Catch::Contains("edge time") && Catch::Contains("not finite"));
+  REQUIRE_THROWS_AS(to_quanta(HUGE_VAL), aplnav::InternalError);
+  REQUIRE_THROWS_AS(to_quanta(0x1p62), aplnav::InternalError);
+  // a weight so large that a path's cost could overflow the keys: the message gives the numbers
+  const World world = load_world(default_world_dir());
+  const LatticeGraph g = build_lattice_graph(world, {});
+  const ConstraintSet set = build_constraints(g, load_rules(facility_rules("typical")));
+  Weights w = set.initial_weights();
+  REQUIRE_NOTHROW(EdgeCosts(g, set, w));
+  w[0] = 1e15;
+  REQUIRE_THROWS_WITH(EdgeCosts(g, set, w), Catch::Contains("exceeds what the search's 128-bit keys hold") &&
+                                                Catch::Contains(std::to_string(g.num_vertices()) + " vertices"));
 }
 
 TEST_CASE("dijkstra: of two equal-cost paths the one with fewer edges wins, then the full-speed edge") {

@@ -119,10 +119,72 @@ double FeasibleSpace::bound_tol(int k) const {
   return kRelTol * (1.0 + std::max(std::abs(lower_[k]), std::abs(upper_[k])));
 }
 
-double FeasibleSpace::row_tol(const HalfSpace& h) const {
+double FeasibleSpace::row_scale(const HalfSpace& h) const {
   double scale = 1.0 + std::abs(h.b);
   for (int k = 0; k < dim(); ++k) scale += std::abs(h.a[k]) * std::max(std::abs(lower_[k]), std::abs(upper_[k]));
-  return kRelTol * scale;
+  return scale;
+}
+
+double FeasibleSpace::row_tol(const HalfSpace& h) const { return kRelTol * row_scale(h); }
+
+bool FeasibleSpace::admits_strictly(const HalfSpace& h) const {
+  APLNAV_DEMAND(h.a.size() == dim());
+  const double margin = kStrictMargins[std::size(kStrictMargins) - 1];
+  std::vector<HalfSpace> rows = rows_;
+  rows.push_back(h);
+  for (HalfSpace& r : rows) r.b -= margin * row_scale(r);
+  FeasibleSpace strict(lower_, upper_, rows);
+  strict.snap_ = false;
+  return strict.minimize(Eigen::VectorXd::Zero(dim())).has_value();
+}
+
+std::optional<StrictMaximum> FeasibleSpace::maximize_strict(const Eigen::VectorXd& c) const {
+  APLNAV_DEMAND(c.size() == dim());
+  if (dim() == 0) return StrictMaximum{};
+  // whether w keeps every listed row's slack
+  auto slack_kept = [&](const planner::Weights& w, const HalfSpace& h) {
+    long double lhs = 0.0L;
+    for (int k = 0; k < dim(); ++k) lhs += static_cast<long double>(h.a[k]) * static_cast<long double>(w[k]);
+    return lhs - static_cast<long double>(h.b) <= -static_cast<long double>(kStrictSlack * row_scale(h));
+  };
+  auto tightened = [&](const HalfSpace& h, double margin) {
+    HalfSpace t = h;
+    t.b -= margin * row_scale(h);
+    return t;
+  };
+
+  // all rows, at each margin
+  for (const double margin : kStrictMargins) {
+    std::vector<HalfSpace> rows;
+    for (const HalfSpace& h : rows_) rows.push_back(tightened(h, margin));
+    FeasibleSpace strict(lower_, upper_, rows);
+    strict.snap_ = false;
+    std::optional<Vertex> v = strict.maximize(c);
+    if (!v) continue;
+    bool all = true;
+    for (const HalfSpace& h : rows_) all = all && slack_kept(v->w, h);
+    if (all) return StrictMaximum{std::move(*v), margin, {}};
+  }
+
+  // row by row at the smallest margin: a row that would empty the tightened space, or that the vertex
+  // does not hold strictly, is not kept
+  const double margin = kStrictMargins[std::size(kStrictMargins) - 1];
+  FeasibleSpace strict(lower_, upper_);
+  strict.snap_ = false;
+  std::vector<int> kept;
+  for (int i = 0; i < num_rows(); ++i) {
+    if (strict.add(tightened(rows_[static_cast<std::size_t>(i)], margin))) kept.push_back(i);
+  }
+  std::optional<Vertex> v = strict.maximize(c);
+  if (!v) return std::nullopt;
+  StrictMaximum out{std::move(*v), margin, {}};
+  std::size_t j = 0;
+  for (int i = 0; i < num_rows(); ++i) {
+    const bool in = j < kept.size() && kept[j] == i;
+    j += in;
+    if (!in || !slack_kept(out.vertex.w, rows_[static_cast<std::size_t>(i)])) out.not_strict.push_back(i);
+  }
+  return out;
 }
 
 double FeasibleSpace::violation(const planner::Weights& w) const {
@@ -165,7 +227,11 @@ Vertex FeasibleSpace::read_vertex() {
   }
   for (int i = 0; i < num_rows(); ++i)
     v.row_stat[static_cast<std::size_t>(i)] = static_cast<VarStatus>(glp_get_row_stat(lp, i + 1));
-  snap(v.w);
+  if (snap_) {
+    snap(v.w);
+  } else {
+    for (int k = 0; k < dim(); ++k) v.w[k] = std::min(std::max(v.w[k], lower_[k]), upper_[k]);
+  }
   return v;
 }
 
@@ -357,7 +423,11 @@ Vertex FeasibleSpace::box_corner(const planner::Weights& w) const {
     else APLNAV_FAIL("feasible space: weight " + std::to_string(k) + " is not at a bound");
     v.col_stat[static_cast<std::size_t>(k)] = s;
   }
-  snap(v.w);
+  if (snap_) {
+    snap(v.w);
+  } else {
+    for (int k = 0; k < dim(); ++k) v.w[k] = std::min(std::max(v.w[k], lower_[k]), upper_[k]);
+  }
   return v;
 }
 

@@ -34,6 +34,14 @@ namespace aplnav::learning {
 // Relative tolerance of all feasibility decisions (see the file comment).
 inline constexpr double kRelTol = 1e-7;
 
+// The relative margins of the strict final LP (maximize_strict), tried largest first: a row a . w <= b
+// is held as a . w <= b - margin * row_scale(h).
+inline constexpr double kStrictMargins[] = {1e-6, 1e-7, 1e-8, 1e-9};
+// The slack a row must keep at the strict LP's vertex, relative to its scale, for the planner's exact
+// costs to honour it strictly: far above what rounding b (a difference of two path times), a . w and
+// the planner's quantisation of tiny weights (2^-61 s each) can take away.
+inline constexpr double kStrictSlack = 1e-12;
+
 // A half-space a . w <= b over the weights (eq. 2 gives one per answer).
 struct HalfSpace {
   Eigen::VectorXd a;
@@ -50,6 +58,13 @@ struct Vertex {
   planner::Weights w;
   std::vector<VarStatus> row_stat;
   std::vector<VarStatus> col_stat;
+};
+
+// The result of maximize_strict.
+struct StrictMaximum {
+  Vertex vertex;
+  double margin = 0.0;           // the relative margin it holds every kept row by (kStrictMargins)
+  std::vector<int> not_strict;   // rows of F it could not hold strictly (ascending), normally none
 };
 
 class FeasibleSpace {
@@ -78,6 +93,10 @@ class FeasibleSpace {
   bool add(const HalfSpace& h);
   // True if F with h added would be non-empty; F itself is left unchanged.
   bool admits(const HalfSpace& h);
+  // True if some weight in the box holds every row and h strictly, by the smallest strict margin
+  // (kStrictMargins): h can join F without pinning F to a hyperplane on which two answers' paths tie.
+  // F itself is left unchanged.
+  bool admits_strictly(const HalfSpace& h) const;
 
   // True if w satisfies the bounds and every row within the tolerances of the file comment.
   bool contains(const planner::Weights& w) const;
@@ -107,6 +126,19 @@ class FeasibleSpace {
   // @throws InternalError if w is not a box corner.
   Vertex box_corner(const planner::Weights& w) const;
 
+  // The vertex maximising c . w over F with every row held strictly, for the final specification: each
+  // answer's preferred path must then cost strictly less than the rejected one, exactly, in the planner
+  // (planner/search.h), and so stay preferred over it; a point on a row's hyperplane, where argmax 1.w
+  // over F usually lies, would leave that to the tie rule. The rows are tightened by a margin
+  // (kStrictMargins, largest first, relative to row_scale) and the vertex is kept only if every row
+  // keeps a slack of kStrictSlack * row_scale in double arithmetic (long double sums). If no margin
+  // gives such a vertex (F thinner than the margins, e.g. answers that pin the weights to a
+  // hyperplane), the rows are taken one by one at the smallest margin, each kept if the tightened space
+  // stays non-empty and verified, and the others listed in not_strict. nullopt only if the LP fails.
+  std::optional<StrictMaximum> maximize_strict(const Eigen::VectorXd& c) const;
+  // The scale a row's tolerance and margin are relative to: 1 + |b| + sum_k |a_k| max(|l_k|, |u_k|).
+  double row_scale(const HalfSpace& h) const;
+
   // True if a and b are the same point within the bound tolerances.
   bool same_point(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const;
 
@@ -128,6 +160,9 @@ class FeasibleSpace {
   planner::Weights upper_;
   std::vector<HalfSpace> rows_;
   std::unique_ptr<void, LpDeleter> lp_;  // glp_prob*, owned by the creating thread
+  // whether vertices snap onto bounds within tolerance (else only clamp into the box); off for the
+  // strict LPs, whose margins are smaller than the snapping distance
+  bool snap_ = true;
 };
 
 // Frees GLPK's per-thread environment; call as the last GLPK action of a worker thread, after every

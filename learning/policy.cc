@@ -25,10 +25,10 @@ std::vector<Candidate> Policy::propose(FeasibleSpace& space, LpCache& cache, con
 
 bool is_new_path(const PathInfo& p, const std::vector<const PathInfo*>& shown, const std::vector<Candidate>& found) {
   for (const PathInfo* s : shown) {
-    if (same_path(*s, p)) return false;
+    if (same_path(*s, p) || same_features(*s, p)) return false;
   }
   for (const Candidate& c : found) {
-    if (same_path(c.path, p)) return false;
+    if (same_path(c.path, p) || same_features(c.path, p)) return false;
   }
   return true;
 }

@@ -147,7 +147,9 @@ bool policy_scores(const std::string& name);
 // @throws InputError listing the registered names otherwise.
 std::string checked_policy_name(const std::string& name);
 
-// True if p equals none of the shown paths and none of the candidates found so far ("w not in W").
+// True if p equals none of the shown paths and none of the candidates found so far ("w not in W"),
+// neither as a path nor in features and time (same_features): a path with a shown path's phi and t
+// costs the same under every w, so asking about the two would tell nothing (eq. 2 gives 0 <= 0).
 bool is_new_path(const PathInfo& p, const std::vector<const PathInfo*>& shown, const std::vector<Candidate>& found);
 // The task's optimal path for w, counted as a path search in `stats` if given.
 PathInfo counted_path(const PathFn& path_of, const planner::Weights& w, PolicyStats* stats);

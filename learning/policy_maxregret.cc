@@ -161,7 +161,7 @@ class RegretPool {
     for (const std::size_t i : order) {
       if (static_cast<int>(out.size()) >= k) break;
       const Candidate& c = tried_[i].c;
-      if (!is_new_path(c.path, shown, out) || (reference_ && same_path(c.path, *reference_))) continue;
+      if (!is_new_path(c.path, shown, out) || (reference_ && (same_path(c.path, *reference_) || same_features(c.path, *reference_)))) continue;
       out.push_back(c);
     }
     return out;

@@ -36,11 +36,11 @@ std::vector<Candidate> scored_candidates(FeasibleSpace& space, LpCache& cache, c
 
   // a new path joins the pool, scored, unless it ties the best path exactly
   auto consider = [&](Vertex weight, PathInfo path) {
-    if (!is_new_path(path, task.shown, pool)) return;
-    if (same_features(path, best)) {
+    if (same_features(path, best) && !same_path(path, best)) {
       if (stats) ++stats->exact_ties;
       return;
     }
+    if (!is_new_path(path, task.shown, pool)) return;
     const QueryPrediction q = posterior.predict(best, path);
     if (stats) {
       ++stats->scored;

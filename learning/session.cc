@@ -128,8 +128,9 @@ AnswerOutcome Session::answer(Choice choice) {
   out.halfspace.a = phi_vector(preferred) - phi_vector(other);
   out.halfspace.b = other.time_s - preferred.time_s;
 
-  // join F, or set aside when it would empty F
-  if (!space_.add(out.halfspace)) {
+  // join F, or set aside when it would empty F, or leave no weight that holds it and the kept answers
+  // strictly (F pinned to a hyperplane where two answers' paths tie; see maximize_strict)
+  if (!space_.admits_strictly(out.halfspace) || !space_.add(out.halfspace)) {
     out.inconsistent = true;
     set_aside_.push_back(out.halfspace);
   }
@@ -152,9 +153,11 @@ AnswerOutcome Session::answer(Choice choice) {
 planner::Weights Session::final_weights() {
   if (problem_.dim() == 0) return planner::Weights();
   if (posterior_) return bayes_final().w;
-  const std::optional<Vertex> v = space_.maximize(Eigen::VectorXd::Ones(problem_.dim()));
+  // strictly inside every kept answer's half-space (see FeasibleSpace::maximize_strict)
+  const std::optional<StrictMaximum> v = space_.maximize_strict(Eigen::VectorXd::Ones(problem_.dim()));
   if (!v) APLNAV_FAIL("session: the LP for w_final = argmax 1.w failed");
-  return v->w;
+  final_not_strict_ = static_cast<int>(v->not_strict.size());
+  return v->vertex.w;
 }
 
 BayesFinal Session::bayes_final() {
@@ -175,19 +178,20 @@ BayesFinal Session::bayes_final() {
   }
   out.answers_kept = static_cast<int>(rows.size());
 
-  // argmax 1.w over R; should the LP fail on numerics, R built row by row (each row kept only if R stays
-  // non-empty) instead
+  // argmax 1.w over R, every row held strictly (see FeasibleSpace::maximize_strict); should the LP fail
+  // on numerics, R built row by row (each row kept only if R stays non-empty) instead
   const Eigen::VectorXd ones = Eigen::VectorXd::Ones(problem_.dim());
-  FeasibleSpace region(problem_.lower(), problem_.upper(), rows);
-  std::optional<Vertex> v = region.maximize(ones);
+  const FeasibleSpace region(problem_.lower(), problem_.upper(), rows);
+  std::optional<StrictMaximum> v = region.maximize_strict(ones);
   if (!v) {
     FeasibleSpace careful(problem_.lower(), problem_.upper());
     out.answers_kept = 0;
     for (const HalfSpace& h : rows) out.answers_kept += careful.add(h);
-    v = careful.maximize(ones);
+    v = careful.maximize_strict(ones);
   }
   if (!v) APLNAV_FAIL("session: the LP for argmax 1.w over the posterior's region failed");
-  out.w = v->w;
+  final_not_strict_ = static_cast<int>(v->not_strict.size());
+  out.w = v->vertex.w;
   return out;
 }
 

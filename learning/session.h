@@ -5,7 +5,9 @@
 // paths stay the ones approved (or initial) until they are asked.
 //
 // Inconsistent feedback. An answer whose half-space would leave F empty (possible with noisy or human
-// users, and when a task's best weight has left F through passive learning) is kept as an answer
+// users, and when a task's best weight has left F through passive learning), or would leave no weight
+// that holds it and the answers kept so far strictly (FeasibleSpace::admits_strictly: two answers
+// that pin F to a hyperplane, e.g. A over B and C over D with opposite half-spaces), is kept as an answer
 // (counted, and the chosen path still becomes or stays the best one), but its half-space is set aside:
 // F stays as it was, so learning goes on. The shown path is still recorded, so it is not asked again.
 //
@@ -116,8 +118,13 @@ class Session {
   AnswerOutcome answer(Choice choice);
 
   // The final specification: w_final = argmax 1.w over F (section 4.2.3) with `feasible`; with `bayes`
-  // the final rule's (learning/learner.h).
+  // the final rule's (learning/learner.h). The argmax holds every row strictly
+  // (FeasibleSpace::maximize_strict), so that under w_final the preferred path of every kept answer
+  // costs strictly less than the one it was preferred to, exactly as the planner compares costs.
   planner::Weights final_weights();
+  // The rows the last final_weights() (or bayes_final() with argmax) could not hold strictly:
+  // normally 0 (see FeasibleSpace::maximize_strict).
+  int final_not_strict() const { return final_not_strict_; }
   // w_t, the specification the final rule gives now (for per-iteration diagnostics); the same as
   // final_weights(). One LP (feasible, bayes argmax) or a mean over the samples.
   planner::Weights current_weights() { return final_weights(); }
@@ -157,6 +164,7 @@ class Session {
   bool converged_ = false;
   std::vector<HalfSpace> set_aside_;
   std::optional<Posterior> posterior_;
+  int final_not_strict_ = 0;
 };
 
 // The optimal paths of all tasks of a problem for w, on `jobs` threads, in task order.

@@ -146,7 +146,7 @@ TEST_CASE("session: passive learning changes another task's alternatives but not
 }
 
 TEST_CASE("session: an answer that would empty F is flagged, set aside, and learning goes on") {
-  int total_inconsistent = 0;
+  int total_inconsistent = 0, pinned = 0;
   for (std::uint64_t seed = 1; seed <= 30; ++seed) {
     EnumeratedProblem problem(4, 3, seed, 3, {{0, 11}, {11, 0}, {3, 8}, {8, 3}, {1, 10}, {10, 1}});
     // a very noisy user answers almost at random
@@ -165,7 +165,9 @@ TEST_CASE("session: an answer that would empty F is flagged, set aside, and lear
       if (out.inconsistent) {
         ++total_inconsistent;
         FeasibleSpace f = session.space();
-        CHECK_FALSE(f.admits(out.halfspace));
+        // it would empty F, or pin F to a hyperplane (no weight holds it and the kept rows strictly)
+        CHECK_FALSE(f.admits_strictly(out.halfspace));
+        pinned += f.admits(out.halfspace);
         CHECK(session.set_aside().back().b == out.halfspace.b);
         // the chosen path is the best one now
         CHECK(same_path(session.tasks()[static_cast<std::size_t>(q->task)].best,
@@ -176,6 +178,7 @@ TEST_CASE("session: an answer that would empty F is flagged, set aside, and lear
   }
   // the noisy user did contradict itself somewhere, so the checks above ran
   CHECK(total_inconsistent > 0);
+  WARN(total_inconsistent << " answers set aside, " << pinned << " of them only because they pin F to a hyperplane");
 }
 
 TEST_CASE("session: without constraints there is nothing to learn") {

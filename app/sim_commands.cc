@@ -122,25 +122,26 @@ sim::PlannedPath plan(const Setup& s, int source, int target, SearchWorkspace& w
 // the speed of the path's first or last edge and must keep the lattice's clearance.
 // @throws InputError naming the flag when a leg would come closer to an obstacle than the clearance.
 sim::PlannedPath with_legs(const Scenario& sc, sim::PlannedPath path, const Scenario::Endpoint& from,
-                           const Scenario::Endpoint& to) {
+                           const Scenario::Endpoint& to, const std::string& from_flag = "--from",
+                           const std::string& to_flag = "--to") {
   const double clearance = sc.lattice().robot_radius_m;
-  auto check = [&](const Scenario::Endpoint& e, const char* flag, const Vec2& a, const Vec2& b) {
+  auto check = [&](const Scenario::Endpoint& e, const std::string& flag, const Vec2& a, const Vec2& b) {
     if (segment_clear(sc.world(), a, b, clearance)) return;
     char text[512];
     std::snprintf(text, sizeof text,
                   "%s: the robot cannot drive between the point (%.3f, %.3f) and its lattice vertex (%.3f, %.3f), "
                   "%.3f m away, keeping %.3f m (its clearance) from obstacles; move the point into open space",
-                  flag, e.requested.x(), e.requested.y(), e.snapped.x(), e.snapped.y(), e.snap_m, clearance);
+                  flag.c_str(), e.requested.x(), e.requested.y(), e.snapped.x(), e.snapped.y(), e.snap_m, clearance);
     throw InputError(e.area.empty() ? text : std::string(text) + " (area '" + e.area + "', its point of interest)");
   };
   if (from.snap_m > 1e-9) {
-    check(from, "--from", from.requested, from.snapped);
+    check(from, from_flag, from.requested, from.snapped);
     path.points.insert(path.points.begin(), from.requested);
     path.segment_speed_mps.insert(path.segment_speed_mps.begin(),
                                   path.segment_speed_mps.empty() ? sc.lattice().v_max_mps : path.segment_speed_mps.front());
   }
   if (to.snap_m > 1e-9) {
-    check(to, "--to", to.snapped, to.requested);
+    check(to, to_flag, to.snapped, to.requested);
     path.segment_speed_mps.push_back(path.segment_speed_mps.empty() ? sc.lattice().v_max_mps : path.segment_speed_mps.back());
     path.points.push_back(to.requested);
   }
@@ -290,7 +291,14 @@ int run_batch(const BatchFlags& f, const CLI::App& cmd) {
   // plan every task, then drive them in parallel, each trajectory written as its run ends
   std::vector<sim::PlannedPath> paths;
   SearchWorkspace ws;
-  for (const auto& t : tasks) paths.push_back(plan(*s, t.source, t.target, ws));
+  // each run starts at its start area's point of interest and is judged at its goal area's, as `sim run`
+  for (const auto& t : tasks) {
+    const auto& areas = sc.world().areas;
+    const std::string start = "task " + t.name + " start", goal = "task " + t.name + " goal";
+    const Scenario::Endpoint from = sc.endpoint(areas[t.from_area].id, start);
+    const Scenario::Endpoint to = sc.endpoint(areas[t.to_area].id, goal);
+    paths.push_back(with_legs(sc, plan(*s, from.vertex, to.vertex, ws), from, to, start, goal));
+  }
   sim::BatchOptions bo;
   bo.jobs = f.jobs;
   bo.run.stop_on_collision = f.common.stop_on_collision;

@@ -133,8 +133,8 @@ class LatticeGraph {
 
 // The most lattice points a graph may have (before obstacles remove any): 2 million; a finer lattice is
 // refused with the numbers. Measured: the facility at 0.06 m (1.1 million points) builds 891783
-// vertices and 28.3 million edges in 27 s at a peak of 2.2 GB (`aplnav plan`); `graph export` of that
-// graph as JSON needs far more (past 11 GB), which this cap does not bound.
+// vertices and 28.3 million edges in 27 s at a peak of 2.2 GB (`aplnav plan`); `graph export` streams
+// that graph's 3.7 GB of JSON in 186 s at a peak of 2.6 GB (measured under load).
 inline constexpr long long kMaxLatticePoints = 2'000'000;
 
 // Builds the lattice graph of a world: lattice points from the map's lower-left corner (offset by half

@@ -2,7 +2,6 @@
 #include "study/results.h"
 
 #include <sys/resource.h>
-#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -321,9 +320,9 @@ std::vector<std::string> BackgroundMeasurer::errors() {
 }
 
 void BackgroundMeasurer::work() {
-  // the lowest priority (Linux: per thread, inherited by the threads it starts), so that live
-  // participants' queries come first
-  setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
+  // the lowest priority, so that live participants' queries come first. On Linux the nice value is per
+  // thread and `who` 0 names the calling thread (not the whole process), inherited by threads it starts
+  setpriority(PRIO_PROCESS, 0, 19);
   std::optional<planner::MetricsBaseline> baseline;
   for (;;) {
     std::int64_t id = 0;

@@ -276,7 +276,8 @@ TEST_CASE("aplnav teleop analyze --final: the final specification's path of a le
   INFO(learn.output);
   REQUIRE(learn.exit_code == 0);
 
-  // the final column is the path `aplnav sim run --weights final:LOG` plans for the same task
+  // the final column is the lattice path `aplnav plan --session LOG` gives for the same task (the
+  // one `sim run` drives, there with legs to the requested points added)
   const auto an = run(aplnav_binary() + " teleop analyze --json --final " + dir.file("s.jsonl") + " " +
                       dir.file("trial.jsonl"));
   INFO(an.output);
@@ -285,12 +286,17 @@ TEST_CASE("aplnav teleop analyze --final: the final specification's path of a le
   REQUIRE(j.contains("final"));
   CHECK(j["final"]["reached"] == true);
   CHECK(j["final_session"]["iterations"].get<int>() >= 1);
+  const auto plan = run(aplnav_binary() + " plan --json --from west --to east --session " + dir.file("s.jsonl"));
+  INFO(plan.output);
+  REQUIRE(plan.exit_code == 0);
+  const auto pj = json_of(plan.output);
+  CHECK(j["final"]["time_to_goal_s"].get<double>() == Approx(pj["time_s"].get<double>()).epsilon(1e-9));
+  CHECK(j["final"]["path_length_m"].get<double>() == Approx(pj["length_m"].get<double>()).epsilon(1e-9));
   const auto sim = run(aplnav_binary() + " sim run --json --from west --to east --weights final:" + dir.file("s.jsonl"));
   INFO(sim.output);
   REQUIRE(sim.exit_code == 0);
   const auto sj = json_of(sim.output);
-  CHECK(j["final"]["time_to_goal_s"].get<double>() == Approx(sj["summary"]["planned_time_s"].get<double>()).epsilon(1e-9));
-  CHECK(j["final"]["path_length_m"].get<double>() == Approx(sj["summary"]["path_length_m"].get<double>()).epsilon(1e-9));
+  CHECK(sj["lattice_planned_time_s"].get<double>() == Approx(pj["time_s"].get<double>()).epsilon(1e-9));
   const auto table = run(aplnav_binary() + " teleop analyze --final " + dir.file("s.jsonl") + " " + dir.file("trial.jsonl"));
   CHECK(table.exit_code == 0);
   CHECK_THAT(table.output, Contains("final"));

@@ -100,6 +100,28 @@ TEST_CASE("aplnav sim batch: every task of the tiny world is reached and summari
                            Contains("west->east") && Contains("time ratio executed/planned"));
 }
 
+TEST_CASE("aplnav sim batch: each task runs between its areas' points of interest, as sim run drives it") {
+  const std::string tiny = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny";
+  const auto b = run(aplnav_binary() + " sim batch --json --world " + tiny + " -j 2");
+  INFO(b.output);
+  REQUIRE(b.exit_code == 0);
+  const auto bj = json_of(b.output);
+  for (const auto& t : bj["runs"]) {
+    const std::string task = t["task"];
+    const auto arrow = task.find("->");
+    REQUIRE(arrow != std::string::npos);
+    const auto r = run(aplnav_binary() + " sim run --json --world " + tiny + " --from " + task.substr(0, arrow) +
+                       " --to " + task.substr(arrow + 2));
+    INFO(task << "\n" << r.output);
+    REQUIRE(r.exit_code == 0);
+    const auto rj = json_of(r.output);
+    // the same path, legs to the requested points included, judged at the goal area's point
+    CHECK(t["planned_time_s"].get<double>() == Approx(rj["summary"]["planned_time_s"].get<double>()).epsilon(1e-12));
+    CHECK(t["path_length_m"].get<double>() == Approx(rj["summary"]["path_length_m"].get<double>()).epsilon(1e-12));
+    CHECK(t["goal_error_m"].get<double>() <= rj["goal_tolerance_m"].get<double>());
+  }
+}
+
 TEST_CASE("aplnav sim scene: the MJCF opens in MuJoCo's own compiler") {
   TempDir dir;
   const auto r = run(aplnav_binary() + " sim scene --scene-dir " + dir.file("scene"));

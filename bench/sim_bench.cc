@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <random>
 
 #include <benchmark/benchmark.h>
 
@@ -134,5 +135,57 @@ void BM_FacilityMjcfAndCompile(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FacilityMjcfAndCompile)->Unit(benchmark::kMillisecond);
+
+// A SLAM scan with speckle (nav2_warehouse from ../shared/data, 0.05 m cells): one planned task of at
+// least 8 m for our robot at the default clearance, driven with the obstacles as merged boxes (arg 0)
+// or as one height field (arg 1, what ObstacleGeometry::kAuto picks here).
+void BM_SimScanTask(benchmark::State& state) {
+  const std::string map = std::string(APLNAV_SHARED_DATA_DIR) + "/maps/nav2_warehouse/warehouse.yaml";
+  if (!fs::exists(map)) {
+    state.SkipWithError("shared data absent");
+    return;
+  }
+  static const models::DiffDriveRobot robot = models::load_diffdrive_urdf(models::default_robot_urdf());
+  static const planner::Scenario sc = planner::Scenario::load([] {
+    planner::ScenarioOptions o;
+    o.world = std::string(APLNAV_SHARED_DATA_DIR) + "/maps/nav2_warehouse/warehouse.yaml";
+    o.rules_path = "none";
+    o.lattice.spacing_m = 0.25;
+    o.lattice.robot_radius_m = sim::planning_clearance_m(robot);
+    return o;
+  }());
+  sim::PlannedPath path;
+  std::mt19937_64 rng(5);
+  std::uniform_int_distribution<int> pick(0, sc.graph().num_vertices() - 1);
+  while (path.points.empty()) {
+    const int a = pick(rng), b = pick(rng);
+    if ((sc.graph().position(a) - sc.graph().position(b)).norm() < 8.0) continue;
+    const planner::Path p = sc.plan(sc.weights("initial"), a, b);
+    if (p.edges.empty()) continue;
+    for (const auto& wp : planner::waypoints(sc.graph(), p)) {
+      path.points.push_back(wp.position_m);
+      if (wp.speed_mps > 0) path.segment_speed_mps.push_back(wp.speed_mps);
+    }
+  }
+  sim::SceneOptions opt;
+  opt.obstacle_geometry = state.range(0) ? sim::ObstacleGeometry::kHeightField : sim::ObstacleGeometry::kBoxes;
+  const std::string dir = (fs::temp_directory_path() / ("aplnav_sim_bench_scan_" + std::to_string(state.range(0)))).string();
+  const sim::SceneInfo scene = sim::write_scene(sc.world(), robot, opt, dir);
+  sim::Simulation simulation(scene.xml_path, robot);
+  double simulated = 0, wall = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const sim::RunResult r = simulation.run(path);
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    simulated += r.summary.executed_time_s;
+    if (r.summary.outcome != sim::Outcome::kReached || r.summary.collisions > 0) {
+      state.SkipWithError("the task was not reached without collision");
+    }
+  }
+  state.counters["real_time_factor"] = simulated / wall;
+  state.counters["real_time_factor_cpu"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+  state.counters["obstacle_geoms"] = scene.height_field ? 1 : scene.obstacle_boxes;
+}
+BENCHMARK(BM_SimScanTask)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -299,6 +300,85 @@ TriangleMesh polygon_prism(const Polygon& polygon, double z0, double z1) {
   return mesh;
 }
 
+std::vector<double> obstacle_elevation(const World& world, double obstacle_height_m, double wall_height_m) {
+  const int w = world.grid.width(), h = world.grid.height();
+  const std::size_t cols = static_cast<std::size_t>(w) + 1;
+  // the cells of rectangles touching the border are walls (as the boxes' rule)
+  std::vector<std::uint8_t> wall(static_cast<std::size_t>(w) * h, 0);
+  if (wall_height_m > 0) {
+    for (const CellRect& r : obstacle_rectangles(world)) {
+      if (r.ix0 != 0 && r.iy0 != 0 && r.ix1 != w - 1 && r.iy1 != h - 1) continue;
+      for (int iy = r.iy0; iy <= r.iy1; ++iy) {
+        for (int ix = r.ix0; ix <= r.ix1; ++ix) wall[static_cast<std::size_t>(iy) * w + ix] = 1;
+      }
+    }
+  }
+  const double top = std::max(obstacle_height_m, wall_height_m);
+  std::vector<double> z(cols * (static_cast<std::size_t>(h) + 1), -kHeightFieldDepthFactor * top);
+  for (int iy = 0; iy < h; ++iy) {
+    for (int ix = 0; ix < w; ++ix) {
+      if (!world.obstacle(ix, iy)) continue;
+      const double hc = wall[static_cast<std::size_t>(iy) * w + ix] ? wall_height_m : obstacle_height_m;
+      for (int dy = 0; dy < 2; ++dy) {
+        for (int dx = 0; dx < 2; ++dx) {
+          double& corner = z[(static_cast<std::size_t>(iy) + dy) * cols + ix + dx];
+          corner = std::max(corner, hc);
+        }
+      }
+    }
+  }
+  return z;
+}
+
+namespace {
+
+// The grid as one hfield geom (ObstacleGeometry::kHeightField): its elevation in MuJoCo's binary format
+// (int32 rows, int32 columns, float32 values row by row from -y) in out_dir/meshes, and the geom at the
+// map's centre, turned with the map, its zero level kHeightFieldDepthFactor x the tallest obstacle below
+// the floor. MuJoCo scales the values to 0..1 itself (lowest to highest), so they are written so.
+void emit_height_field(Mjcf& x, const World& world, const SceneOptions& options, const std::string& out_dir,
+                       SceneInfo& info) {
+  const OccupancyGrid& g = world.grid;
+  const double wall_h = options.wall_height_m > 0 ? options.wall_height_m : options.obstacle_height_m;
+  const std::vector<double> z = obstacle_elevation(world, options.obstacle_height_m, wall_h);
+  const double top = std::max(options.obstacle_height_m, wall_h);
+  const double depth = kHeightFieldDepthFactor * top;
+  const std::int32_t rows = g.height() + 1, cols = g.width() + 1;
+  std::vector<float> data(z.size());
+  for (std::size_t i = 0; i < z.size(); ++i) data[i] = static_cast<float>((z[i] + depth) / (top + depth));
+
+  const fs::path dir = fs::path(out_dir) / "meshes";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError("cannot create folder '" + dir.string() + "': " + ec.message());
+  const fs::path file = dir / "obstacle_grid.bin";
+  {
+    std::ofstream out(file, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(&rows), sizeof rows);
+    out.write(reinterpret_cast<const char*>(&cols), sizeof cols);
+    out.write(reinterpret_cast<const char*>(data.data()), static_cast<std::streamsize>(data.size() * sizeof(float)));
+    if (!out) throw InputError("cannot write '" + file.string() + "'");
+  }
+
+  const MapRect rect = g.rect();
+  const Vec2 centre = rect.to_map(0.5 * rect.size);
+  const std::string turn =
+      rect.yaw_rad == 0.0 ? "" : " quat=\"" + quat(Eigen::Matrix3d(Eigen::AngleAxisd(rect.yaw_rad, Eigen::Vector3d::UnitZ()))) + "\"";
+  x.assets << "    <hfield name=\"obstacle_grid\" file=\"obstacle_grid.bin\" size=\"" << num(0.5 * rect.size.x()) << " "
+           << num(0.5 * rect.size.y()) << " " << num(top + depth) << " 0.1\"/>"
+           << from(world.map.image_path + ": the occupancy grid") << "\n";
+  x.world << "    <geom name=\"obstacle_grid\" type=\"hfield\" hfield=\"obstacle_grid\" pos=\"" << num(centre.x()) << " "
+          << num(centre.y()) << " " << num(-depth) << "\"" << turn << " material=\"obstacle\" contype=\"0\" conaffinity=\""
+          << kObstacleBit << "\" group=\"0\"/>\n";
+  x.obstacles.push_back("obstacle_grid");
+  info.height_field = true;
+  info.height_field_rows = rows;
+  info.height_field_cols = cols;
+  info.height_field_dilation_m = std::sqrt(2.0) * g.resolution() / (kHeightFieldDepthFactor + 1.0);
+}
+
+}  // namespace
+
 std::string build_mjcf(const World& world, const DiffDriveRobot& robot, const SceneOptions& options,
                        const std::string& out_dir, SceneInfo* info_out) {
   SceneInfo info;
@@ -323,9 +403,19 @@ std::string build_mjcf(const World& world, const DiffDriveRobot& robot, const Sc
           << " 0.1\" material=\"floor\" contype=\"0\" conaffinity=\"" << kFloorBit << "\" group=\"0\"/>\n";
   ++info.static_geoms;
 
-  // obstacles and walls: merged cell rectangles extruded to the obstacle or (on the border) wall height
-  const auto rects =
+  // obstacles and walls: merged cell rectangles extruded to the obstacle or (on the border) wall height,
+  // or on speckled scans one height field (ObstacleGeometry)
+  std::vector<CellRect> rects =
       obstacle_rectangles(world, options.fill_unreachable ? robot.footprint_radius_m : 0.0, &info.filled_cells);
+  const bool height_field =
+      !rects.empty() && (options.obstacle_geometry == ObstacleGeometry::kHeightField ||
+                         (options.obstacle_geometry == ObstacleGeometry::kAuto &&
+                          static_cast<int>(rects.size()) > options.max_obstacle_boxes));
+  if (height_field) {
+    rects.clear();
+    info.filled_cells = 0;
+    emit_height_field(x, world, options, out_dir, info);
+  }
   for (std::size_t i = 0; i < rects.size(); ++i) {
     const CellRect& r = rects[i];
     const bool wall = r.ix0 == 0 || r.iy0 == 0 || r.ix1 == g.width() - 1 || r.iy1 == g.height() - 1;
@@ -343,7 +433,7 @@ std::string build_mjcf(const World& world, const DiffDriveRobot& robot, const Sc
     x.obstacles.push_back("obstacle_" + std::to_string(i));
   }
   info.obstacle_boxes = static_cast<int>(rects.size());
-  info.static_geoms += info.obstacle_boxes;
+  info.static_geoms += info.obstacle_boxes + (info.height_field ? 1 : 0);
 
   // areas: translucent floor patches, visual only
   if (options.area_geoms) {
@@ -466,7 +556,9 @@ std::string build_mjcf(const World& world, const DiffDriveRobot& robot, const Sc
   // assemble
   std::ostringstream out;
   out << "<!-- generated by aplnav from world '" << esc(world.name) << "' and robot '" << esc(robot.name)
-      << "': floor, " << info.obstacle_boxes << " obstacle boxes (merged grid cells), " << info.area_geoms
+      << "': floor, "
+      << (info.height_field ? "the obstacle grid as one height field" : std::to_string(info.obstacle_boxes) + " obstacle boxes (merged grid cells)")
+      << ", " << info.area_geoms
       << " areas, " << info.overlay_geoms << " overlays, " << info.prop_geoms << " prop geoms -->\n";
   out << "<mujoco model=\"" << esc(world.name) << "_" << esc(robot.name) << "\">\n";
   out << "  <compiler angle=\"radian\" meshdir=\"meshes\" autolimits=\"true\"/>\n";

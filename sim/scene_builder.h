@@ -1,4 +1,5 @@
-// A world and a robot as one MJCF scene: floor, obstacles merged into boxes, walls with height, areas
+// A world and a robot as one MJCF scene: floor, obstacles merged into boxes (or, on speckled scans, one
+// height field), walls with height, areas
 // and rule overlays as visual-only geoms, props through assimp, and the differential-drive robot with
 // hinge wheels, velocity actuators and its casters. The scene is written to a folder (scene.xml plus
 // meshes/) that MuJoCo's own tools open, e.g. `mujoco-simulate scene.xml`. Lines made from the robot's
@@ -38,6 +39,24 @@ Polygon arrow_outline(const Vec2& centre, const Vec2& dir, double length);
 inline constexpr int kFloorBit = 1;
 inline constexpr int kObstacleBit = 2;
 
+// How the grid's obstacles become collision geometry.
+enum class ObstacleGeometry {
+  // boxes while the merged rectangles number at most SceneOptions::max_obstacle_boxes, else a height
+  // field: clean drawn maps keep their few exact boxes, SLAM scans with speckle get one geom
+  kAuto,
+  kBoxes,        // one box per merged cell rectangle
+  // one MuJoCo height field over the whole grid. Its vertices sit on the cell corners; a corner that a
+  // blocked cell touches stands at the cell's obstacle (or wall) height, every other corner lies
+  // kHeightFieldDepthFactor times the tallest obstacle below the floor. The faces between them are so
+  // steep that above the floor they reach at most sqrt(2) x resolution / (kHeightFieldDepthFactor + 1)
+  // beyond the blocked cells (1.4 mm at 0.05 m cells), and nowhere short of them: the obstacles are
+  // the grid's exactly (no filled cells), dilated by that sliver. MuJoCo's collision tests only the
+  // faces near the chassis that reach above its bottom, so free floor costs next to nothing.
+  kHeightField,
+};
+// The free corners' depth below the floor, in multiples of the tallest obstacle (see kHeightField).
+inline constexpr double kHeightFieldDepthFactor = 49.0;
+
 struct SceneOptions {
   double timestep_s = 0.005;         // 200 Hz; the contact time constant is 0.02 s
   double obstacle_height_m = 1.2;    // obstacles are extruded to this height [m]
@@ -58,14 +77,24 @@ struct SceneOptions {
   // where the chassis fits is unchanged, and speckle near walls and ragged scanned walls cost far fewer
   // boxes. Off: exactly the grid's obstacle cells.
   bool fill_unreachable = true;
+  ObstacleGeometry obstacle_geometry = ObstacleGeometry::kAuto;
+  // kAuto's switch: more merged rectangles than this make a height field. Each box costs a collision
+  // test on every step; 300 boxes already slow stepping about 8x against one height field (see
+  // ../shared/NOTES-measured.md and bench/).
+  int max_obstacle_boxes = 200;
   models::PackagePath packages = models::PackagePath::with_defaults();
 };
 
 struct SceneInfo {
   std::string xml_path;      // the written scene.xml
   std::string mesh_dir;      // its meshes/
-  int obstacle_boxes = 0;    // boxes from the grid (merged rectangles)
-  int filled_cells = 0;      // free cells the chassis cannot touch, added to the obstacles
+  int obstacle_boxes = 0;    // boxes from the grid (merged rectangles); 0 with a height field
+  int filled_cells = 0;      // free cells the chassis cannot touch, added to the obstacle boxes
+  // the grid as one height field instead (ObstacleGeometry::kHeightField): its vertex rows and columns
+  // (cells + 1 each way), and how far at most its faces reach beyond the blocked cells above the floor [m]
+  bool height_field = false;
+  int height_field_rows = 0, height_field_cols = 0;
+  double height_field_dilation_m = 0.0;
   int area_geoms = 0;
   int overlay_geoms = 0;
   int prop_geoms = 0;
@@ -87,6 +116,13 @@ SceneInfo write_scene(const World& world, const models::DiffDriveRobot& robot, c
 // `fill_radius_m` > 0 also the free cells a disc of that radius cannot touch without touching an
 // obstacle (their number in *filled_cells).
 std::vector<CellRect> obstacle_rectangles(const World& world, double fill_radius_m = 0.0, int* filled_cells = nullptr);
+
+// The elevation of the obstacle height field (ObstacleGeometry::kHeightField) in metres above the floor,
+// one value per cell corner, row-major from the grid's first row (rows = height + 1, columns = width +
+// 1): a corner touched by a blocked cell is at that cell's height (`wall_height_m` for cells of a
+// rectangle touching the map's border when > 0, else `obstacle_height_m`), every other corner
+// kHeightFieldDepthFactor x the tallest below 0.
+std::vector<double> obstacle_elevation(const World& world, double obstacle_height_m, double wall_height_m);
 
 // A closed prism over a simple polygon between heights z0 < z1 (ear-clipping triangulation), for
 // drawing polygons as meshes.

@@ -194,6 +194,7 @@ struct Tally {
   int runs = 0, reached = 0, collisions = 0, stuck = 0, refused = 0;
   double cross_track_max_m = 0, goal_error_max_m = 0, executed_s = 0, planned_s = 0;
   int boxes = 0, boxes_unfilled = 0, vertices = 0;
+  bool height_field = false;  // the obstacles as one height field (boxes then 0)
 };
 
 // a point near vertex v, a fraction of a lattice step off, from which the robot can drive to v; v's
@@ -232,6 +233,7 @@ Tally drive_tasks(const std::string& map_yaml, const RobotCase& rc, int tasks, d
   aplnav::test::TempDir dir;
   const SceneInfo scene = write_scene(sc.world(), robot, SceneOptions{}, dir.file("scene"));
   t.boxes = scene.obstacle_boxes;
+  t.height_field = scene.height_field;
   t.boxes_unfilled = static_cast<int>(obstacle_rectangles(sc.world()).size());
   Simulation simulation(scene.xml_path, robot);
 
@@ -305,7 +307,7 @@ void property(int tasks, double reach_m) {
   aplnav::test::TempDir dir;
   const std::vector<RobotCase> cases = robots(dir);
   std::uint64_t seed = 1;
-  std::printf("%-28s %-10s %8s %6s %6s %7s %6s %6s %6s %8s %8s %6s\n", "map", "robot", "vertices", "boxes", "raw",
+  std::printf("%-28s %-10s %8s %6s %6s %7s %6s %6s %6s %8s %8s %6s\n", "map", "robot", "vertices", "geoms", "raw",
               "runs", "reach", "coll", "stuck", "xte max", "goal err", "ratio");
   for (const RobotCase& rc : cases) {
     // the shared maps, then a generated floor with aisles of 2.5 diameters of this robot
@@ -313,14 +315,17 @@ void property(int tasks, double reach_m) {
     maps.push_back(warehouse_map(dir, "generated_" + rc.name, 2.5 * 2 * rc.robot.footprint_radius_m, 7 + seed));
     for (const std::string& map : maps) {
       const Tally t = drive_tasks(map, rc, tasks, reach_m, seed++);
-      std::printf("%-28s %-10s %8d %6d %6d %7d %6d %6d %6d %8.4f %8.4f %6.3f\n",
-                  fs::path(map).parent_path().filename().string().c_str(), rc.name.c_str(), t.vertices, t.boxes,
+      std::printf("%-28s %-10s %8d %6s %6d %7d %6d %6d %6d %8.4f %8.4f %6.3f\n",
+                  fs::path(map).parent_path().filename().string().c_str(), rc.name.c_str(), t.vertices,
+                  t.height_field ? "hfield" : std::to_string(t.boxes).c_str(),
                   t.boxes_unfilled, t.runs, t.reached, t.collisions, t.stuck, t.cross_track_max_m, t.goal_error_max_m,
                   t.planned_s > 0 ? t.executed_s / t.planned_s : 0.0);
       std::fflush(stdout);
       // the default clearance keeps these maps plannable for every robot here
       CHECK(t.refused == 0);
       CHECK(t.runs > 0);
+      // speckle does not cost hundreds of geoms: past the box budget the grid is one height field
+      CHECK((t.height_field ? 1 : t.boxes) <= SceneOptions{}.max_obstacle_boxes);
     }
   }
   CHECK(guard.warnings().empty());

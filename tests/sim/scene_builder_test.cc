@@ -2,9 +2,11 @@
 #include "tests/sim/mujoco_warnings_fail.h"  // first: it configures Catch2 for listeners
 #include "sim/scene_builder.h"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
+#include <random>
 
 #include "sim/mujoco_handles.h"
 #include "tests/test_util.h"
@@ -206,4 +208,143 @@ TEST_CASE("scene builder: polygon prisms are closed meshes over the polygon") {
   Polygon bad;
   bad.points = {{0, 0}, {1, 1}};
   CHECK_THROWS_AS(polygon_prism(bad, 0, 0.1), InputError);
+}
+
+namespace {
+
+// Contacts of the robot's chassis with anything, the robot's frame B placed at (x, y) on the floor.
+int chassis_contacts(const mjModel& m, mjData& d, double x, double y) {
+  const int root = mj_name2id(&m, mjOBJ_JOINT, "robot_root");
+  const int chassis = mj_name2id(&m, mjOBJ_GEOM, "robot_chassis");
+  mj_resetData(&m, &d);
+  double* q = d.qpos + m.jnt_qposadr[root];
+  q[0] = x, q[1] = y, q[2] = 0, q[3] = 1, q[4] = q[5] = q[6] = 0;
+  mj_forward(&m, &d);
+  int n = 0;
+  for (int i = 0; i < d.ncon; ++i) n += d.contact[i].geom1 == chassis || d.contact[i].geom2 == chassis;
+  return n;
+}
+
+// Signed distance from a disc of radius r at map point p to the world's blocked cells (negative:
+// overlap), looking `reach` beyond the disc (farther: 1e300).
+double disc_clearance(const World& world, const Vec2& p, double r, double reach = 0.1) {
+  const OccupancyGrid& g = world.grid;
+  const Vec2 q = g.rect().to_grid(p);
+  const double res = g.resolution();
+  const int x0 = std::max(0, static_cast<int>(std::floor((q.x() - r - reach) / res)));
+  const int x1 = std::min(g.width() - 1, static_cast<int>(std::floor((q.x() + r + reach) / res)));
+  const int y0 = std::max(0, static_cast<int>(std::floor((q.y() - r - reach) / res)));
+  const int y1 = std::min(g.height() - 1, static_cast<int>(std::floor((q.y() + r + reach) / res)));
+  double best = 1e300;
+  for (int iy = y0; iy <= y1; ++iy) {
+    for (int ix = x0; ix <= x1; ++ix) {
+      if (!world.obstacle(ix, iy)) continue;
+      const double dx = std::max({ix * res - q.x(), 0.0, q.x() - (ix + 1) * res});
+      const double dy = std::max({iy * res - q.y(), 0.0, q.y() - (iy + 1) * res});
+      best = std::min(best, std::hypot(dx, dy));
+    }
+  }
+  return best == 1e300 ? best : best - r;
+}
+
+// For random chassis positions near obstacles: the chassis touches the scene's obstacles exactly when
+// its disc overlaps a blocked cell, allowing the geometry's documented dilation (and MuJoCo's solver
+// tolerance of 0.1 mm) around the boundary.
+void check_chassis_contacts(const World& world, const SceneOptions& opt, const std::string& dir) {
+  MujocoMessageGuard guard;
+  const auto robot = models::load_diffdrive_urdf(models::default_robot_urdf());
+  const SceneInfo info = write_scene(world, robot, opt, dir);
+  ModelPtr m = load_mjcf(info.xml_path);
+  DataPtr d = make_data(*m);
+  const double r = robot.footprint_radius_m;
+  const double dilation = info.height_field ? info.height_field_dilation_m : 0.0;
+  const MapRect rect = world.grid.rect();
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int touching = 0, clear = 0;
+  for (int k = 0; k < 20000 && (touching < 150 || clear < 150); ++k) {
+    const Vec2 p = rect.to_map(Vec2(u(rng) * rect.size.x(), u(rng) * rect.size.y()));
+    const double c = disc_clearance(world, p, r);
+    if (std::abs(c) > 0.05) continue;  // only near a boundary
+    const int n = chassis_contacts(*m, *d, p.x(), p.y());
+    INFO("chassis at (" << p.x() << ", " << p.y() << "): clearance " << c << " m, " << n << " contacts");
+    if (c < -1e-4) {
+      CHECK(n > 0);
+      ++touching;
+    } else if (c > dilation + 1e-4) {
+      CHECK(n == 0);
+      ++clear;
+    }
+  }
+  CHECK(touching >= 150);
+  CHECK(clear >= 150);
+  CHECK(guard.warnings().empty());
+}
+
+}  // namespace
+
+TEST_CASE("scene builder: a height field holds the grid's obstacles exactly, up to its documented sliver") {
+  TempDir dir;
+  const World tiny = load_world(std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny");
+  SceneOptions opt;
+  opt.obstacle_geometry = ObstacleGeometry::kHeightField;
+  check_chassis_contacts(tiny, opt, dir.file("hfield"));
+  // the same map turned and moved: the field turns with it
+  dir.write("turned/map.yaml", "image: " + std::string(APLNAV_SOURCE_DIR) +
+                                   "/worlds/tiny/map.pgm\nresolution: 0.1\norigin: [3.7, -2.2, 0.6]\nnegate: 0\n"
+                                   "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  const World turned = load_world(dir.file("turned/map.yaml"));
+  check_chassis_contacts(turned, opt, dir.file("hfield_turned"));
+  // and the boxes, the same way, without dilation (exact cells: no filling)
+  SceneOptions boxes;
+  boxes.obstacle_geometry = ObstacleGeometry::kBoxes;
+  boxes.fill_unreachable = false;
+  check_chassis_contacts(tiny, boxes, dir.file("boxes"));
+}
+
+TEST_CASE("scene builder: a speckled scan gets one height field instead of hundreds of boxes (ObstacleGeometry::kAuto)") {
+  MujocoMessageGuard guard;
+  TempDir dir;
+  // 200 x 160 cells of 0.05 m: a frame of walls and 600 scattered single-cell speckles
+  const int w = 200, h = 160;
+  std::string pgm = "P5\n" + std::to_string(w) + " " + std::to_string(h) + "\n255\n";
+  std::string pixels(static_cast<std::size_t>(w) * h, static_cast<char>(254));
+  std::mt19937_64 rng(3);
+  std::uniform_int_distribution<int> px(5, w - 6), py(5, h - 6);
+  for (int i = 0; i < 600; ++i) pixels[static_cast<std::size_t>(py(rng)) * w + px(rng)] = 0;
+  for (int x = 0; x < w; ++x) pixels[x] = pixels[static_cast<std::size_t>(h - 1) * w + x] = 0;
+  for (int y = 0; y < h; ++y) pixels[static_cast<std::size_t>(y) * w] = pixels[static_cast<std::size_t>(y) * w + w - 1] = 0;
+  dir.write("scan/map.pgm", pgm + pixels);
+  dir.write("scan/map.yaml", "image: map.pgm\nresolution: 0.05\norigin: [-2.0, -1.0, 0.0]\nnegate: 0\n"
+                             "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  const World world = load_world(dir.file("scan/map.yaml"));
+  const auto robot = models::load_diffdrive_urdf(models::default_robot_urdf());
+  SceneOptions opt;
+  opt.fill_unreachable = false;
+  REQUIRE(static_cast<int>(obstacle_rectangles(world).size()) > opt.max_obstacle_boxes);
+  const SceneInfo info = write_scene(world, robot, opt, dir.file("scene"));
+  CHECK(info.height_field);
+  CHECK(info.obstacle_boxes == 0);
+  CHECK(info.height_field_rows == h + 1);
+  CHECK(info.height_field_cols == w + 1);
+  CHECK(info.height_field_dilation_m == Approx(std::sqrt(2.0) * 0.05 / (kHeightFieldDepthFactor + 1)));
+  ModelPtr m = load_mjcf(info.xml_path);
+  CHECK(count_geoms(*m, "obstacle_") == 1);
+  CHECK(m->nhfield == 1);
+  CHECK(m->hfield_nrow[0] == h + 1);
+  CHECK(m->hfield_ncol[0] == w + 1);
+  // the elevation MuJoCo holds is the one written: a speckle's four corners at the top, the corners
+  // around them at the bottom
+  const std::vector<double> z = obstacle_elevation(world, opt.obstacle_height_m, 0.0);
+  REQUIRE(z.size() == static_cast<std::size_t>((w + 1) * (h + 1)));
+  const double lo = *std::min_element(z.begin(), z.end()), hi = *std::max_element(z.begin(), z.end());
+  CHECK(hi == opt.obstacle_height_m);
+  CHECK(lo == -kHeightFieldDepthFactor * opt.obstacle_height_m);
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    if (std::abs(m->hfield_data[i] - (z[i] - lo) / (hi - lo)) > 1e-6) FAIL("hfield vertex " << i << " differs");
+  }
+  // boxes when asked for, and on a clean map under kAuto (the facility, above, keeps its 49)
+  opt.obstacle_geometry = ObstacleGeometry::kBoxes;
+  CHECK(write_scene(world, robot, opt, dir.file("boxes")).obstacle_boxes > opt.max_obstacle_boxes);
+  CHECK(guard.warnings().empty());
 }

@@ -26,6 +26,19 @@ namespace {
 namespace fs = std::filesystem;
 using namespace aplnav::planner;
 
+// what became of the grid's obstacles in the scene
+std::string obstacles_text(const sim::SceneInfo& scene) {
+  char buf[160];
+  if (scene.height_field) {
+    std::snprintf(buf, sizeof buf, "obstacles as one height field of %d x %d corners (faces at most %.1f mm beyond the cells)",
+                  scene.height_field_cols, scene.height_field_rows, 1e3 * scene.height_field_dilation_m);
+  } else {
+    std::snprintf(buf, sizeof buf, "%d obstacle boxes from merged grid cells (%d cells the chassis cannot touch filled in)",
+                  scene.obstacle_boxes, scene.filled_cells);
+  }
+  return buf;
+}
+
 // Flags shared by the sim commands.
 struct SimFlags {
   ScenarioFlags scenario;
@@ -233,6 +246,7 @@ int run_sim(const RunFlags& f, const CLI::App& cmd) {
     j["goal_tolerance_m"] = tolerance;
     j["clearance_m"] = sc.lattice().robot_radius_m;
     j["obstacle_boxes"] = s->scene.obstacle_boxes;
+    j["obstacle_height_field"] = s->scene.height_field;
     j["half_speed_executed_s"] = half_exec;
     j["half_speed_planned_s"] = half_plan;
     j["real_time_factor"] = sum.executed_time_s / wall;
@@ -244,8 +258,8 @@ int run_sim(const RunFlags& f, const CLI::App& cmd) {
   const std::string task = f.path_csv.empty() ? f.from + " -> " + f.to : "path " + f.path_csv;
   std::printf("sim %s on %s (%s, weights %s), robot %s\n", task.c_str(), sc.world().name.c_str(),
               rules_label(sc).c_str(), s->weights.c_str(), s->robot.name.c_str());
-  std::printf("  scene      %s: %d obstacle boxes (%d cells the chassis cannot touch filled in), %d static geoms\n",
-              s->scene.xml_path.c_str(), s->scene.obstacle_boxes, s->scene.filled_cells, s->scene.static_geoms);
+  std::printf("  scene      %s: %s, %d static geoms\n", s->scene.xml_path.c_str(), obstacles_text(s->scene).c_str(),
+              s->scene.static_geoms);
   std::printf("  path       %zu segments, %.2f m\n", path.segment_speed_mps.size(), sum.path_length_m);
   std::printf("  time       executed %.2f s, planned %.2f s (ratio %.3f)\n", sum.executed_time_s, sum.planned_time_s,
               sum.executed_time_s / sum.planned_time_s);
@@ -363,9 +377,9 @@ int run_batch(const BatchFlags& f, const CLI::App& cmd) {
 
 int run_scene(const SimFlags& f, const CLI::App& cmd) {
   const auto s = load_setup(f, cmd);
-  std::printf("wrote %s (%d obstacle boxes from merged grid cells, %d areas, %d rule overlays, %d prop geoms, %d "
+  std::printf("wrote %s (%s, %d areas, %d rule overlays, %d prop geoms, %d "
               "static geoms); open it with `mujoco-simulate %s`\n",
-              s->scene.xml_path.c_str(), s->scene.obstacle_boxes, s->scene.area_geoms, s->scene.overlay_geoms,
+              s->scene.xml_path.c_str(), obstacles_text(s->scene).c_str(), s->scene.area_geoms, s->scene.overlay_geoms,
               s->scene.prop_geoms, s->scene.static_geoms, s->scene.xml_path.c_str());
   return 0;
 }

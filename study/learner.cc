@@ -184,7 +184,8 @@ LearnerInteraction::LearnerInteraction(planner::Scenario base, LearnerSettings s
 
 LearnerInteraction::~LearnerInteraction() {
   // the sessions' GLPK problems are freed on the threads that made them
-  for (auto& [id, slot] : slots_) {
+  for (auto& entry : slots_) {
+    auto& slot = entry.second;  // a plain reference: clang 14 cannot capture a structured binding
     if (slot.worker >= 0 && slot.session) {
       workers_[static_cast<std::size_t>(slot.worker)]->run([&slot] { slot.session.reset(); });
     }

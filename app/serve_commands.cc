@@ -51,6 +51,7 @@ int run_serve(const ServeOptions& opt) {
   // the study's world and graph; each participant's rules come with them
   const planner::Scenario base = study::load_study_scenario(opt.world);
   const World& world = base.world();
+  const study::ServeLock lock(opt.db);  // one server per database
   study::StudyDb db(opt.db);
   study::ServerOptions sopt;
   sopt.web_dir = opt.web_dir.empty() ? data_path("study/web") : opt.web_dir;

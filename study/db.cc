@@ -1,10 +1,15 @@
 // The study database on SQLite: schema, statements and the record accessors of study/db.h.
 #include "study/db.h"
 
+#include <fcntl.h>
 #include <sqlite3.h>
+#include <sys/file.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <stdexcept>
 
@@ -165,6 +170,46 @@ class StudyDb::Statement {
   int last_error_ = 0;
 };
 
+ServeLock::ServeLock(const std::string& db_path) : path_(db_path + ".serve-lock") {
+  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
+    throw InputError(db_path + ": cannot make the lock file '" + path_ + "' (" + std::strerror(errno) +
+                     "); give --db a file in a writable folder");
+  }
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    // what the holder wrote: "pid P since TIME"
+    char buf[128] = {0};
+    const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+    std::string holder = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
+    while (!holder.empty() && (holder.back() == '\n' || holder.back() == '\r')) holder.pop_back();
+    ::close(fd_);
+    fd_ = -1;
+    if (err == EWOULDBLOCK) {
+      throw InputError(db_path + ": the study database is already served by another aplnav serve" +
+                       (holder.empty() ? std::string() : " (" + holder + ")") +
+                       "; stop that server first, or give --db another file");
+    }
+    throw InputError(db_path + ": cannot lock '" + path_ + "' (" + std::strerror(err) + ")");
+  }
+  // who holds it now, for the next one's message
+  char text[128];
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char when[32];
+  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  const int len = std::snprintf(text, sizeof text, "pid %ld since %s\n", static_cast<long>(::getpid()), when);
+  if (::ftruncate(fd_, 0) == 0 && len > 0) {
+    // the text is a courtesy for the next message: the lock holds without it
+    [[maybe_unused]] const ssize_t written = ::pwrite(fd_, text, static_cast<std::size_t>(len), 0);
+  }
+}
+
+ServeLock::~ServeLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the flock
+}
+
 StudyDb::StudyDb(const std::string& path) : path_(path) {
   // open the file and refuse anything that is not our database
   if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
@@ -195,13 +240,16 @@ StudyDb::StudyDb(const std::string& path) : path_(path) {
       put.bind(1, std::to_string(kSchemaVersion)).step();
     }
     exec("COMMIT");
-  } catch (const InputError&) {
-    sqlite3_close(db_);
-    db_ = nullptr;
-    throw;
   } catch (const std::exception& e) {
+    const int code = sqlite3_errcode(db_);
     sqlite3_close(db_);
     db_ = nullptr;
+    if (code == SQLITE_BUSY || code == SQLITE_LOCKED) {
+      throw InputError(path + ": the study database is locked by another process (a write transaction held for "
+                       "more than 5 s: another aplnav serve, a study export or an SQLite tool on the same file); "
+                       "stop that process and try again");
+    }
+    if (dynamic_cast<const InputError*>(&e)) throw;
     throw InputError(path + ": not a usable study database (" + e.what() + "); give --db a new file or one "
                      "written by aplnav serve");
   }

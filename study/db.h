@@ -71,11 +71,31 @@ struct QuestionnaireItem {
   std::string answered_at;
 };
 
+// One study server per database: `aplnav serve` holds this while it runs, an exclusive flock(2) on
+// `<db>.serve-lock` beside the database (a file of its own, since closing any other descriptor of the
+// database file would drop SQLite's own POSIX locks). The kernel releases it when the process ends,
+// kill -9 included, so a crashed server never leaves a stale lock; the file stays and says which
+// process held it last. `aplnav study export` and other readers do not take it.
+class ServeLock {
+ public:
+  // @throws InputError naming the database if another process (or another ServeLock) serves it,
+  //   with that process' id and start time as it wrote them, or if the lock file cannot be made.
+  explicit ServeLock(const std::string& db_path);
+  ~ServeLock();
+  ServeLock(const ServeLock&) = delete;
+  ServeLock& operator=(const ServeLock&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
 class StudyDb {
  public:
   // Opens (creating if needed) the database at `path` and its schema.
-  // @throws InputError naming the file if it cannot be opened, is not a SQLite database, or holds
-  //   a schema of another version.
+  // @throws InputError naming the file if it cannot be opened, is not a SQLite database, holds
+  //   a schema of another version, or stays locked by another process for 5 s (named as such).
   explicit StudyDb(const std::string& path);
   ~StudyDb();
   StudyDb(const StudyDb&) = delete;

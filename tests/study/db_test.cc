@@ -1,5 +1,9 @@
 // The study database: records round-trip, uniqueness, transactions, persistence across reopening.
 #include <catch2/catch.hpp>
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <string>
 
 #include "study/db.h"
 #include "tests/test_util.h"
@@ -100,4 +104,45 @@ TEST_CASE("study db: a file that is not a study database is refused with its nam
   const std::string path = dir.write("junk.db", std::string(4096, 'x'));
   CHECK_THROWS_WITH(StudyDb(path), Catch::Contains("junk.db") && Catch::Contains("study database"));
   CHECK_THROWS_AS(StudyDb(dir.file("no/such/dir/s.db")), aplnav::InputError);
+}
+
+TEST_CASE("study db: a second server on the same database is refused, naming the first; the lock dies with it") {
+  using aplnav::study::ServeLock;
+  TempDir dir;
+  const std::string db = dir.file("s.db");
+  {
+    const ServeLock first(db);
+    // another lock on the same file: what a second `aplnav serve --db s.db` takes first
+    try {
+      const ServeLock second(db);
+      FAIL("the second server was not refused");
+    } catch (const aplnav::InputError& e) {
+      const std::string what = e.what();
+      CHECK_THAT(what, Catch::Contains(db) && Catch::Contains("already served by another aplnav serve") &&
+                           Catch::Contains("pid " + std::to_string(::getpid())));
+    }
+    // a different database is free
+    const ServeLock other(dir.file("t.db"));
+  }
+  // the first one gone, the database can be served again
+  CHECK_NOTHROW(ServeLock(db));
+}
+
+TEST_CASE("study db: a database another process keeps locked is named as locked, not as unusable") {
+  TempDir dir;
+  const std::string path = dir.file("s.db");
+  { StudyDb db(path); }
+  sqlite3* other = nullptr;
+  REQUIRE(sqlite3_open(path.c_str(), &other) == SQLITE_OK);
+  REQUIRE(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr) == SQLITE_OK);
+  try {
+    StudyDb db(path);
+    FAIL("a locked database was opened");
+  } catch (const aplnav::InputError& e) {
+    CHECK_THAT(std::string(e.what()), Catch::Contains(path) && Catch::Contains("locked by another process") &&
+                                          !Catch::Contains("give --db a new file"));
+  }
+  sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr);
+  sqlite3_close(other);
+  CHECK_NOTHROW(StudyDb(path));
 }

@@ -39,6 +39,7 @@ struct ServeOptions {
   bool images = true;
   int workers = 2;
   std::vector<std::string> allow_origins;
+  std::string participants;  // allow-list file ("": anyone may register)
 };
 
 study::StudyServer* g_server = nullptr;  // for the signal handler only
@@ -58,6 +59,7 @@ int run_serve(const ServeOptions& opt) {
   sopt.iterations = opt.iterations;
   sopt.seed = opt.seed;
   sopt.allowed_origins = opt.allow_origins;
+  if (!opt.participants.empty()) sopt.allowed_participants = study::load_participant_list(opt.participants);
   // the preview on the planner, the interaction on the learning session with OSMesa query images
   study::PlannerPreview preview(base);
   std::unique_ptr<study::OsmesaQueryRenderer> renderer;
@@ -84,6 +86,10 @@ int run_serve(const ServeOptions& opt) {
   const int port = server.bind(opt.host, opt.port);
   std::printf("aplnav serve: world %s, database %s, %zu participant(s) so far\n", world.name.c_str(),
               opt.db.c_str(), db.participants().size());
+  if (!sopt.allowed_participants.empty()) {
+    std::printf("aplnav serve: only the %zu participant id(s) listed in %s may register\n",
+                sopt.allowed_participants.size(), opt.participants.c_str());
+  }
   std::printf("listening on http://%s:%d/\n", opt.host.c_str(), port);
   std::fflush(stdout);
   g_server = &server;
@@ -119,6 +125,9 @@ void add_serve_commands(CLI::App& app, Action& action) {
   s->add_option("--allow-origin", serve->allow_origins,
                  "An origin besides the served address that participants' pages come from, e.g. "
                  "https://study.example.org (a reverse proxy's or a DNS name's); repeatable");
+  s->add_option("--participants", serve->participants,
+                 "Allow-list: a file of the participant ids that may register, one a line ('#' comments; case "
+                 "and surrounding spaces do not matter); others are refused");
   s->add_option("--workers", serve->workers, "Threads running participants' learning sessions in parallel "
                                              "(default 2; each participant stays on one)");
   s->add_flag("!--no-images", serve->images, "Show no rendered query images (the page draws the paths itself)");

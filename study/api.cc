@@ -252,6 +252,36 @@ json ApiReply::json() const {
   return nlohmann::json::parse(body, nullptr, false);
 }
 
+std::set<std::string> load_participant_list(const std::string& path) {
+  // a regular file of a sane size (not a device or a pipe read until memory runs out)
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) throw InputError(path + ": participant list not found");
+  if (!std::filesystem::is_regular_file(status)) {
+    throw InputError(path + ": the participant list is not a regular file (a folder, a device or a pipe)");
+  }
+  if (std::filesystem::file_size(path, ec) > (16u << 20)) {
+    throw InputError(path + ": a participant list of more than 16 MiB; give one id a line");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the participant list (unreadable)");
+  static const std::regex code_pattern("[A-Z0-9_-]{1,32}");
+  std::set<std::string> ids;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    const std::size_t hash = line.find('#');
+    const std::string id = normalised_participant_id(hash == std::string::npos ? line : line.substr(0, hash));
+    if (id.empty()) continue;
+    const std::string at = path + ":" + std::to_string(number) + ": ";
+    if (!std::regex_match(id, code_pattern)) {
+      throw InputError(at + "participant id '" + id + "' must be 1 to 32 letters, digits, '_' or '-' (one id a line)");
+    }
+    if (!ids.insert(id).second) throw InputError(at + "participant id " + id + " is listed twice");
+  }
+  if (ids.empty()) throw InputError(path + ": the participant list holds no id (one id a line, '#' starts a comment)");
+  return ids;
+}
+
 std::string normalised_participant_id(const std::string& id) {
   // without the spaces, tabs and line breaks around it, letters in upper case
   const auto space = [](char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; };
@@ -492,8 +522,12 @@ ApiReply StudyApi::join(const ApiRequest& request) {
       throw ApiError{400, "consent is required to take part: send \"consent\": true"};
     }
 
-    // the participant, once per id
+    // the participant, once per id, and only a listed one when there is a list
     const std::string code = normalised_participant_id(body["participant_id"]);
+    if (!options_.allowed_participants.empty() && !options_.allowed_participants.count(code)) {
+      throw ApiError{403, "participant id " + code + " is not on this study's list of participants; check the id "
+                          "with the researcher"};
+    }
     auto p = db_.create_participant(code, new_token(), world_.name, participant_seed(options_.seed, code),
                                     to_string(Phase::kTrust));
     if (!p) {

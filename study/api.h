@@ -42,6 +42,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -56,6 +57,9 @@ struct ApiOptions {
   int iterations = 20;                      // iteration budget of the interaction phase (1..20)
   std::uint64_t seed = 1;                   // study seed: participant k's session seed derives from it
   std::size_t max_body_bytes = 256 * 1024;  // larger requests get 400 (at least 1024)
+  // when not empty, the only participant ids that may register (normalised as
+  // normalised_participant_id; `aplnav serve --participants FILE`); others get 403
+  std::set<std::string> allowed_participants;
   // called (with the participant's row id) after a participant's interaction phase has ended and
   // been committed, e.g. BackgroundMeasurer::add (study/results.h); must not block
   std::function<void(std::int64_t)> on_interaction_end;
@@ -143,6 +147,12 @@ class StudyApi {
 // A participant id as registered: without the white space around it, ASCII letters in upper case
 // (" p001 " and "P001" are one participant).
 std::string normalised_participant_id(const std::string& id);
+
+// The participant ids of an allow-list file: one id a line, blank lines and text from '#' on ignored,
+// each normalised (normalised_participant_id).
+// @throws InputError naming file:line for an id that is not 1 to 32 letters, digits, '_' or '-', a
+//   repeated id, or a file that cannot be read or holds no id.
+std::set<std::string> load_participant_list(const std::string& path);
 
 // The rule kinds of worlds/rules.h as the page reads them ("rule_kinds" of world(), above).
 nlohmann::json rule_kinds_json();

@@ -2,6 +2,7 @@
 // API's own body limit, errors as replies, and the rule kinds the page is given. What only HTTP has
 // (page files, limits before and while reading, headers, JSON 404s) is tested in server_test.cc.
 #include <catch2/catch.hpp>
+#include <set>
 
 #include <latch>
 #include <stdexcept>
@@ -441,4 +442,29 @@ TEST_CASE("study api: participant ids are registered without surrounding white s
   // white space inside an id is still refused
   CHECK(api.join(with("", {{"participant_id", "p 001"}, {"consent", true}})).status == 400);
   CHECK(api.join(with("", {{"participant_id", "   "}, {"consent", true}})).status == 400);
+}
+
+TEST_CASE("study api: with an allow-list only the listed ids register, in any case; the list's errors name file:line") {
+  TempDir dir;
+  dir.write("ids.txt", "# study 3, session 1\n  p001\nP002   # second\n\np-03\n");
+  const auto ids = load_participant_list(dir.file("ids.txt"));
+  CHECK(ids == std::set<std::string>{"P001", "P002", "P-03"});
+  StudyDb db(dir.file("s.db"));
+  ApiOptions opt;
+  opt.allowed_participants = ids;
+  StudyApi api(tiny(), db, nullptr, nullptr, opt);
+  CHECK(api.join(with("", {{"participant_id", "p002"}, {"consent", true}})).status == 201);
+  const ApiReply stranger = api.join(with("", {{"participant_id", "P004"}, {"consent", true}}));
+  CHECK(stranger.status == 403);
+  CHECK_THAT(error_of(stranger), Catch::Contains("P004") && Catch::Contains("not on this study's list"));
+  CHECK(db.participants().size() == 1);
+
+  dir.write("bad.txt", "P001\np 002\n");
+  CHECK_THROWS_WITH(load_participant_list(dir.file("bad.txt")), Catch::Contains("bad.txt:2:") && Catch::Contains("'P 002'"));
+  dir.write("twice.txt", "P001\np001\n");
+  CHECK_THROWS_WITH(load_participant_list(dir.file("twice.txt")), Catch::Contains("twice.txt:2:") && Catch::Contains("twice"));
+  dir.write("empty.txt", "# nobody yet\n\n");
+  CHECK_THROWS_WITH(load_participant_list(dir.file("empty.txt")), Catch::Contains("holds no id"));
+  CHECK_THROWS_WITH(load_participant_list(dir.file("missing.txt")), Catch::Contains("not found"));
+  CHECK_THROWS_WITH(load_participant_list(dir.path().string()), Catch::Contains("not a regular file"));
 }

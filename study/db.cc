@@ -3,7 +3,6 @@
 
 #include <fcntl.h>
 #include <sqlite3.h>
-#include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -176,7 +175,12 @@ ServeLock::ServeLock(const std::string& db_path) : path_(db_path + ".serve-lock"
     throw InputError(db_path + ": cannot make the lock file '" + path_ + "' (" + std::strerror(errno) +
                      "); give --db a file in a writable folder");
   }
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+  // an open-file-description lock (Linux): like flock(2) it belongs to this descriptor, so a second
+  // lock in the same process conflicts too, and closing another descriptor of the file keeps it
+  struct flock whole {};
+  whole.l_type = F_WRLCK;
+  whole.l_whence = SEEK_SET;
+  if (::fcntl(fd_, F_OFD_SETLK, &whole) != 0) {
     const int err = errno;
     // what the holder wrote: "pid P since TIME"
     char buf[128] = {0};
@@ -185,7 +189,7 @@ ServeLock::ServeLock(const std::string& db_path) : path_(db_path + ".serve-lock"
     while (!holder.empty() && (holder.back() == '\n' || holder.back() == '\r')) holder.pop_back();
     ::close(fd_);
     fd_ = -1;
-    if (err == EWOULDBLOCK) {
+    if (err == EAGAIN || err == EACCES) {
       throw InputError(db_path + ": the study database is already served by another aplnav serve" +
                        (holder.empty() ? std::string() : " (" + holder + ")") +
                        "; stop that server first, or give --db another file");
@@ -207,7 +211,7 @@ ServeLock::ServeLock(const std::string& db_path) : path_(db_path + ".serve-lock"
 }
 
 ServeLock::~ServeLock() {
-  if (fd_ >= 0) ::close(fd_);  // releases the flock
+  if (fd_ >= 0) ::close(fd_);  // releases the lock
 }
 
 StudyDb::StudyDb(const std::string& path) : path_(path) {

@@ -71,9 +71,9 @@ struct QuestionnaireItem {
   std::string answered_at;
 };
 
-// One study server per database: `aplnav serve` holds this while it runs, an exclusive flock(2) on
-// `<db>.serve-lock` beside the database (a file of its own, since closing any other descriptor of the
-// database file would drop SQLite's own POSIX locks). The kernel releases it when the process ends,
+// One study server per database: `aplnav serve` holds this while it runs, an exclusive
+// open-file-description lock (fcntl F_OFD_SETLK) on `<db>.serve-lock` beside the database (a file of
+// its own, since closing any other descriptor of the database file would drop SQLite's own POSIX locks). The kernel releases it when the process ends,
 // kill -9 included, so a crashed server never leaves a stale lock; the file stays and says which
 // process held it last. `aplnav study export` and other readers do not take it.
 class ServeLock {

@@ -200,6 +200,10 @@ function render(state) {
     case 'interaction_assessment': return showQuestionnaire(q.interaction_assessment);
     case 'sus': return showQuestionnaire(q.sus);
     case 'done':
+      // finished: this browser forgets the participant, so that a reload or the next person on a
+      // shared computer gets the welcome page (the answers are on the server)
+      localStorage.removeItem(TOKEN_KEY);
+      app.token = null;
       show('done');
       document.getElementById('sus-score').textContent =
         state.sus_score !== undefined ? `Your System Usability Scale score: ${state.sus_score}` : '';
@@ -222,6 +226,17 @@ async function refresh() {
     }
   }
 }
+
+// the next participant on this computer: a fresh welcome page
+document.getElementById('next-participant').addEventListener('click', () => {
+  localStorage.removeItem(TOKEN_KEY);
+  app.token = null;
+  app.state = null;
+  document.getElementById('consent-form').reset();
+  document.getElementById('status').textContent = '';
+  showError('');
+  show('consent');
+});
 
 // participant id and consent
 document.getElementById('consent-form').addEventListener('submit', async (ev) => {

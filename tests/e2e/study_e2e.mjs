@@ -280,6 +280,16 @@ async function main() {
   await page.waitForSelector('#done:not([hidden])');
   assert.match(await page.textContent('[data-testid="sus-score"]'), /75/);
 
+  step('the next participant on the same computer');
+  // finished: the browser holds no token, a reload shows the welcome page, and so does the button
+  assert.equal(await page.evaluate(() => localStorage.getItem('aplnav_token')), null);
+  await page.click('[data-testid="next-participant"]');
+  await page.waitForSelector('#consent:not([hidden])');
+  assert.equal(await page.inputValue('[data-testid="participant-id"]'), '');
+  assert.equal(await page.isChecked('[data-testid="consent"]'), false);
+  await page.reload();
+  await page.waitForSelector('#consent:not([hidden])');
+
   step('the rows, through');
   // the rows, through the export
   const out = path.join(tmp, 'export');

@@ -40,6 +40,7 @@ struct ServeOptions {
   int workers = 2;
   std::vector<std::string> allow_origins;
   std::string participants;  // allow-list file ("": anyone may register)
+  std::string consent;       // consent text file ("": the built-in text)
 };
 
 study::StudyServer* g_server = nullptr;  // for the signal handler only
@@ -60,6 +61,7 @@ int run_serve(const ServeOptions& opt) {
   sopt.seed = opt.seed;
   sopt.allowed_origins = opt.allow_origins;
   if (!opt.participants.empty()) sopt.allowed_participants = study::load_participant_list(opt.participants);
+  if (!opt.consent.empty()) sopt.consent_text = study::load_consent_text(opt.consent);
   // the preview on the planner, the interaction on the learning session with OSMesa query images
   study::PlannerPreview preview(base);
   std::unique_ptr<study::OsmesaQueryRenderer> renderer;
@@ -86,6 +88,8 @@ int run_serve(const ServeOptions& opt) {
   const int port = server.bind(opt.host, opt.port);
   std::printf("aplnav serve: world %s, database %s, %zu participant(s) so far\n", world.name.c_str(),
               opt.db.c_str(), db.participants().size());
+  std::printf("aplnav serve: consent text version %s (%s)\n", study::consent_version(sopt.consent_text).c_str(),
+              opt.consent.empty() ? "built in" : opt.consent.c_str());
   if (!sopt.allowed_participants.empty()) {
     std::printf("aplnav serve: only the %zu participant id(s) listed in %s may register\n",
                 sopt.allowed_participants.size(), opt.participants.c_str());
@@ -128,6 +132,9 @@ void add_serve_commands(CLI::App& app, Action& action) {
   s->add_option("--participants", serve->participants,
                  "Allow-list: a file of the participant ids that may register, one a line ('#' comments; case "
                  "and surrounding spaces do not matter); others are refused");
+  s->add_option("--consent", serve->consent,
+                 "The welcome page's information and consent text (plain UTF-8, paragraphs separated by blank "
+                 "lines; default: a short built-in text); stored under its version with each participant's consent");
   s->add_option("--workers", serve->workers, "Threads running participants' learning sessions in parallel "
                                              "(default 2; each participant stays on one)");
   s->add_flag("!--no-images", serve->images, "Show no rendered query images (the page draws the paths itself)");

@@ -5,11 +5,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <regex>
 
@@ -149,7 +151,8 @@ json world_json(const World& world, const ApiOptions& options, PreviewEngine* pr
           {"rating", {{"min", kRatingMin}, {"max", kRatingMax}}},
           {"limits", {{"max_rules", kMaxRules}, {"max_polygon_points", kMaxPolygonPoints},
                       {"max_reason_chars", kReasonMaxChars}, {"max_body_bytes", options.max_body_bytes}}},
-          {"questionnaires", questionnaires_json()}};
+          {"questionnaires", questionnaires_json()},
+          {"consent", {{"version", consent_version(options.consent_text)}, {"text", options.consent_text}}}};
 }
 
 // At most `n` bytes of a name a client sent, for an error message.
@@ -252,6 +255,28 @@ json ApiReply::json() const {
   return nlohmann::json::parse(body, nullptr, false);
 }
 
+std::string load_consent_text(const std::string& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) throw InputError(path + ": consent text not found");
+  if (!std::filesystem::is_regular_file(status)) {
+    throw InputError(path + ": the consent text is not a regular file (a folder, a device or a pipe)");
+  }
+  if (std::filesystem::file_size(path, ec) > 64u * 1024) throw InputError(path + ": a consent text of more than 64 KiB");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the consent text (unreadable)");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  try {
+    (void)json(text).dump();  // nlohmann's strict UTF-8 check, as the page's JSON will need it
+  } catch (const json::exception&) {
+    throw InputError(path + ": the consent text is not UTF-8");
+  }
+  // without trailing white space (an editor's last newline does not make a new version)
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
+  if (text.empty()) throw InputError(path + ": the consent text is empty");
+  return text;
+}
+
 std::set<std::string> load_participant_list(const std::string& path) {
   // a regular file of a sane size (not a device or a pipe read until memory runs out)
   std::error_code ec;
@@ -324,7 +349,10 @@ StudyApi::StudyApi(const World& world, StudyDb& db, InteractionEngine* interacti
   }
   if (options_.max_body_bytes < 1024) throw InputError("the request size limit must be at least 1024 bytes");
 
-  // what every participant gets alike, made once
+  if (options_.consent_text.empty()) throw InputError("the consent text is empty");
+
+  // what every participant gets alike, made once; the consent text kept under its version
+  consent_version_ = db_.store_consent_text(options_.consent_text);
   map_png_ = map_png(world_);
   world_json_ = world_json(world_, options_, preview_).dump();
 }
@@ -512,7 +540,7 @@ ApiReply StudyApi::map_image() const {
 ApiReply StudyApi::join(const ApiRequest& request) {
   return guarded([&] {
     // a valid id and consent
-    const json body = parse_body(request, {"participant_id", "consent"});
+    const json body = parse_body(request, {"participant_id", "consent", "consent_version"});
     static const std::regex code_pattern("[A-Za-z0-9_-]{1,32}");
     if (!body.contains("participant_id") || !body["participant_id"].is_string() ||
         !std::regex_match(normalised_participant_id(body["participant_id"].get<std::string>()), code_pattern)) {
@@ -520,6 +548,13 @@ ApiReply StudyApi::join(const ApiRequest& request) {
     }
     if (!body.contains("consent") || body["consent"] != true) {
       throw ApiError{400, "consent is required to take part: send \"consent\": true"};
+    }
+    // the text agreed to is the one the server offers now (the page sends the version it showed)
+    if (body.contains("consent_version")) {
+      if (!body["consent_version"].is_string()) throw ApiError{400, "consent_version must be a string"};
+      if (body["consent_version"] != consent_version_) {
+        throw ApiError{409, "the consent text has changed since this page was loaded; reload the page and read it again"};
+      }
     }
 
     // the participant, once per id, and only a listed one when there is a list
@@ -529,7 +564,7 @@ ApiReply StudyApi::join(const ApiRequest& request) {
                           "with the researcher"};
     }
     auto p = db_.create_participant(code, new_token(), world_.name, participant_seed(options_.seed, code),
-                                    to_string(Phase::kTrust));
+                                    to_string(Phase::kTrust), consent_version_);
     if (!p) {
       throw ApiError{409, "participant id " + code + " is registered already; continue in the browser that "
                           "registered it, or ask the researcher for a new id"};

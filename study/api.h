@@ -53,6 +53,18 @@
 
 namespace aplnav::study {
 
+// The welcome page's information and consent text unless the researcher gives their own.
+inline constexpr const char* kDefaultConsentText =
+    "In this study you tell a mobile transport robot how to move through an industrial facility by drawing "
+    "traffic rules on its map. Afterwards the robot shows you pairs of paths, and you choose the one you "
+    "prefer. A few short questionnaires ask how it went.\n\n"
+    "Your answers are stored under the participant id the researcher gave you, without your name. You may "
+    "stop at any time.";
+
+// The consent text of a file (`aplnav serve --consent FILE`): UTF-8 plain text, at most 64 KiB.
+// @throws InputError naming the file if it is missing, not a regular file, larger, empty or not UTF-8.
+std::string load_consent_text(const std::string& path);
+
 struct ApiOptions {
   int iterations = 20;                      // iteration budget of the interaction phase (1..20)
   std::uint64_t seed = 1;                   // study seed: participant k's session seed derives from it
@@ -60,6 +72,10 @@ struct ApiOptions {
   // when not empty, the only participant ids that may register (normalised as
   // normalised_participant_id; `aplnav serve --participants FILE`); others get 403
   std::set<std::string> allowed_participants;
+  // what the welcome page says before a participant agrees (paragraphs separated by blank lines, plain
+  // text); `aplnav serve --consent FILE`. Kept in the database under its version, which each
+  // participant's consent is stored with and exported with.
+  std::string consent_text = kDefaultConsentText;
   // called (with the participant's row id) after a participant's interaction phase has ended and
   // been committed, e.g. BackgroundMeasurer::add (study/results.h); must not block
   std::function<void(std::int64_t)> on_interaction_end;
@@ -137,6 +153,7 @@ class StudyApi {
   PreviewEngine* preview_;
   ApiOptions options_;
   std::string world_json_;
+  std::string consent_version_;  // of options_.consent_text, as stored
   std::string map_png_;
 
   // one lock per participant: their answer and the next query are computed one at a time

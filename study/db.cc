@@ -17,7 +17,9 @@
 namespace aplnav::study {
 namespace {
 
-// Bump when the schema changes; an existing database of another version is refused.
+// Bump when the schema changes; an existing database of another version is refused. Tables added
+// with CREATE TABLE IF NOT EXISTS that older servers need not read keep the version (the consent
+// tables came so: a version-1 database made before them opens and gains them).
 constexpr int kSchemaVersion = 1;
 
 constexpr const char* kSchema = R"sql(
@@ -34,6 +36,14 @@ CREATE TABLE IF NOT EXISTS participants(
   created_at TEXT NOT NULL,
   consent_at TEXT NOT NULL,
   updated_at TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS consent_texts(
+  version TEXT PRIMARY KEY,
+  text TEXT NOT NULL,
+  first_shown_at TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS participant_consent(
+  participant_id INTEGER PRIMARY KEY REFERENCES participants(id),
+  version TEXT NOT NULL REFERENCES consent_texts(version),
+  consented_at TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS rule_sets(
   participant_id INTEGER NOT NULL REFERENCES participants(id),
   revision INTEGER NOT NULL,
@@ -291,19 +301,48 @@ void StudyDb::Transaction::commit() {
 
 namespace {
 constexpr const char* kParticipantColumns =
-    "id, code, token, world, seed, phase, created_at, consent_at, updated_at";
+    "id, code, token, world, seed, phase, created_at, consent_at, updated_at, "
+    "(SELECT version FROM participant_consent WHERE participant_id = participants.id)";
+}
+
+std::string consent_version(const std::string& text) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "c%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+std::string StudyDb::store_consent_text(const std::string& text) {
+  std::lock_guard lock(mutex_);
+  const std::string version = consent_version(text);
+  Statement s(db_, "INSERT OR IGNORE INTO consent_texts(version, text, first_shown_at) VALUES(?, ?, ?)");
+  s.bind(1, version).bind(2, text).bind(3, utc_now()).step();
+  return version;
+}
+
+std::vector<ConsentText> StudyDb::consent_texts() {
+  std::lock_guard lock(mutex_);
+  Statement s(db_, "SELECT version, text, first_shown_at FROM consent_texts ORDER BY rowid");
+  std::vector<ConsentText> out;
+  while (s.step()) out.push_back({s.text(0), s.text(1), s.text(2)});
+  return out;
 }
 
 #define APLNAV_READ_PARTICIPANT(s)                                                                        \
   ParticipantRecord {                                                                                     \
     (s).int64(0), (s).text(1), (s).text(2), (s).text(3), static_cast<std::uint64_t>((s).int64(4)), (s).text(5), \
-        (s).text(6), (s).text(7), (s).text(8)                                                             \
+        (s).text(6), (s).text(7), (s).text(8), (s).text(9)                                                \
   }
 
 std::optional<ParticipantRecord> StudyDb::create_participant(const std::string& code, const std::string& token,
                                                              const std::string& world, std::uint64_t seed,
-                                                             const std::string& phase) {
-  std::lock_guard lock(mutex_);
+                                                             const std::string& phase,
+                                                             const std::string& consent_version) {
+  Transaction tx(*this);
   const std::string now = utc_now();
   Statement s(db_,
               "INSERT INTO participants(code, token, world, seed, phase, created_at, consent_at, updated_at) "
@@ -311,7 +350,13 @@ std::optional<ParticipantRecord> StudyDb::create_participant(const std::string& 
   s.bind(1, code).bind(2, token).bind(3, world).bind(4, static_cast<std::int64_t>(seed)).bind(5, phase);
   s.bind(6, now).bind(7, now).bind(8, now);
   if (!s.step_insert()) return std::nullopt;
-  return participant(sqlite3_last_insert_rowid(db_));
+  const std::int64_t id = sqlite3_last_insert_rowid(db_);
+  if (!consent_version.empty()) {
+    Statement c(db_, "INSERT INTO participant_consent(participant_id, version, consented_at) VALUES(?, ?, ?)");
+    c.bind(1, id).bind(2, consent_version).bind(3, now).step();
+  }
+  tx.commit();
+  return participant(id);
 }
 
 std::optional<ParticipantRecord> StudyDb::participant_by_token(const std::string& token) {

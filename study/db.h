@@ -33,7 +33,19 @@ struct ParticipantRecord {
   std::string created_at;
   std::string consent_at;
   std::string updated_at;
+  std::string consent_version;  // the consent text agreed to (store_consent_text); "" before versions were kept
 };
+
+// A consent text as participants were shown it.
+struct ConsentText {
+  std::string version;        // consent_version() of the text
+  std::string text;
+  std::string first_shown_at; // when a server first offered it
+};
+
+// The version of a consent text: "c" and the FNV-1a 64-bit hash of its bytes in hex (an identity for
+// the exact text, not a secret), e.g. "c3f1a0b2c4d5e6f708".
+std::string consent_version(const std::string& text);
 
 struct RuleSetRecord {
   std::int64_t participant_id = 0;
@@ -119,10 +131,17 @@ class StudyDb {
     bool done_ = false;
   };
 
-  // Adds a participant; nullopt if the code or token is taken.
+  // Adds a participant; nullopt if the code or token is taken. With a `consent_version` (of a text
+  // stored by store_consent_text), the consent to that text is stored with it, in one transaction.
   std::optional<ParticipantRecord> create_participant(const std::string& code, const std::string& token,
                                                       const std::string& world, std::uint64_t seed,
-                                                      const std::string& phase);
+                                                      const std::string& phase,
+                                                      const std::string& consent_version = "");
+
+  // Keeps a consent text under its version (consent_version(text)), once; returns the version.
+  std::string store_consent_text(const std::string& text);
+  // Every consent text kept, oldest first.
+  std::vector<ConsentText> consent_texts();
   std::optional<ParticipantRecord> participant_by_token(const std::string& token);
   std::optional<ParticipantRecord> participant_by_code(const std::string& code);
   std::optional<ParticipantRecord> participant(std::int64_t id);

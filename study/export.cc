@@ -108,7 +108,7 @@ ExportSummary export_study(StudyDb& db, const std::string& out_dir) {
   responses_csv << "participant_id,world,seed,phase,created_at,rules,rules_submitted_at,answers,"
                       "alternatives_chosen,alpha_all,tasks_shown,alpha_tasks";
   for (const auto& [q, item] : q_columns) responses_csv << "," << q << "." << item;
-  responses_csv << ",sus_score\n";
+  responses_csv << ",sus_score,consent_version,consent_at\n";
   answers_csv << "participant_id,iteration,task,alternative,choice,chose_alternative,time_a_s,time_b_s,"
                  "violated_a,violated_b,rating_a,rating_b,reason,query_at,answered_at,response_s,compute_ms\n";
   questionnaires_csv << "participant_id,questionnaire,item,value,answered_at\n";
@@ -193,7 +193,20 @@ ExportSummary export_study(StudyDb& db, const std::string& out_dir) {
       responses_csv << ",";
       if (const auto it = values.find(key); it != values.end()) responses_csv << it->second;
     }
-    responses_csv << "," << (sus.size() == 10 ? fixed(sus_score(sus), 1) : "") << "\n";
+    responses_csv << "," << (sus.size() == 10 ? fixed(sus_score(sus), 1) : "") << "," << csv_field(p.consent_version)
+                  << "," << p.consent_at << "\n";
+  }
+
+  // the consent texts participants agreed to, each under its version
+  fs::create_directories(fs::path(out_dir) / "consent", ec);
+  if (ec) throw InputError(out_dir + ": cannot create the export folder's consent/ (" + ec.message() + ")");
+  auto consent_csv = open_out(fs::path(out_dir) / "consent_texts.csv", summary.files);
+  consent_csv << "consent_version,first_shown_at,file\n";
+  for (const ConsentText& c : db.consent_texts()) {
+    const std::string file = "consent/" + c.version + ".txt";
+    auto t = open_out(fs::path(out_dir) / file, summary.files);
+    t << c.text << "\n";
+    consent_csv << csv_field(c.version) << "," << c.first_shown_at << "," << file << "\n";
   }
   return summary;
 }

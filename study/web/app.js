@@ -246,6 +246,7 @@ document.getElementById('consent-form').addEventListener('submit', async (ev) =>
     const res = await api('POST', '/api/participants', {
       participant_id: document.getElementById('participant-id').value.trim(),
       consent: document.getElementById('consent-check').checked,
+      consent_version: app.world.consent.version,  // the text shown
     });
     app.token = res.token;
     localStorage.setItem(TOKEN_KEY, res.token);
@@ -744,6 +745,13 @@ document.getElementById('answer-form').addEventListener('submit', async (ev) => 
   } catch (e) {
     showError('The study server cannot be reached: ' + e.message);
     return;
+  }
+  // the consent text as plain text, a paragraph per blank-line-separated block
+  const consent = document.getElementById('consent-text');
+  for (const para of app.world.consent.text.split(/\n\s*\n/)) {
+    const p = document.createElement('p');
+    p.textContent = para;
+    consent.append(p);
   }
   buildTools();
   if (app.token) await refresh();

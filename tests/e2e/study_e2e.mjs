@@ -189,7 +189,9 @@ async function main() {
   await page.goto(base);
 
   step('participant id an');
-  // participant id and consent
+  // participant id and consent: the server's text, paragraph by paragraph
+  await page.waitForFunction(() => document.querySelectorAll('#consent-text p').length === 2);
+  assert.match(await page.textContent('[data-testid="consent-text"]'), /You may stop at any time/);
   await page.fill('[data-testid="participant-id"]', 'E2E01');
   await page.check('[data-testid="consent"]');
   await page.click('[data-testid="start"]');
@@ -311,6 +313,10 @@ async function main() {
   assert.equal(participants[0].answers, String(ITERATIONS));
   assert.equal(participants[0]['trust.trust'], '7');
   assert.equal(participants[0].sus_score, '75.0');
+  // the consent, with the version of the text shown, and that text
+  assert.equal(participants[0].consent_version, worldInfo.consent.version);
+  assert.equal(fs.readFileSync(path.join(out, 'consent', worldInfo.consent.version + '.txt'), 'utf8'),
+    worldInfo.consent.text + '\n');
   const answers = readCsv(path.join(out, 'answers.csv'));
   assert.deepEqual(answers.map((a) => a.choice), chosen);
   // one answer each, the crashed one kept once

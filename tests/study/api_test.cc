@@ -468,3 +468,45 @@ TEST_CASE("study api: with an allow-list only the listed ids register, in any ca
   CHECK_THROWS_WITH(load_participant_list(dir.file("missing.txt")), Catch::Contains("not found"));
   CHECK_THROWS_WITH(load_participant_list(dir.path().string()), Catch::Contains("not a regular file"));
 }
+
+TEST_CASE("study api: the consent text is versioned, offered with the world, and each consent stored with its version") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  ApiOptions opt;
+  opt.consent_text = "First paragraph.\n\nSecond: you may stop at any time.";
+  StudyApi api(tiny(), db, nullptr, nullptr, opt);
+  const json world = api.world().json();
+  const std::string version = world["consent"]["version"];
+  CHECK(version == consent_version(opt.consent_text));
+  CHECK(world["consent"]["text"] == opt.consent_text);
+  // the version the page showed is the one stored
+  REQUIRE(api.join(with("", {{"participant_id", "P1"}, {"consent", true}, {"consent_version", version}})).status == 201);
+  CHECK(db.participant_by_code("P1")->consent_version == version);
+  // a page loaded before the text changed is sent back to read the new one
+  const ApiReply stale =
+      api.join(with("", {{"participant_id", "P2"}, {"consent", true}, {"consent_version", consent_version("old text")}}));
+  CHECK(stale.status == 409);
+  CHECK_THAT(error_of(stale), Catch::Contains("consent text has changed"));
+  CHECK_FALSE(db.participant_by_code("P2"));
+  CHECK(api.join(with("", {{"participant_id", "P3"}, {"consent", true}, {"consent_version", 7}})).status == 400);
+  // a server started with another text keeps both, and the earlier consent keeps its version
+  ApiOptions next = opt;
+  next.consent_text = "A revised text.";
+  StudyApi api2(tiny(), db, nullptr, nullptr, next);
+  join(api2, "P4");
+  CHECK(db.participant_by_code("P4")->consent_version == consent_version(next.consent_text));
+  CHECK(db.participant_by_code("P1")->consent_version == version);
+  const auto texts = db.consent_texts();
+  REQUIRE(texts.size() == 2);
+  CHECK(texts[0].text == opt.consent_text);
+  CHECK(texts[1].text == next.consent_text);
+
+  // a consent file: trailing white space is not part of the text; empty, non-UTF-8 and missing refused
+  dir.write("consent.txt", "Be welcome.\n\n");
+  CHECK(load_consent_text(dir.file("consent.txt")) == "Be welcome.");
+  dir.write("blank.txt", " \n\n");
+  CHECK_THROWS_WITH(load_consent_text(dir.file("blank.txt")), Catch::Contains("blank.txt") && Catch::Contains("empty"));
+  dir.write("latin1.txt", "Gr\xfc\xdf" "e");
+  CHECK_THROWS_WITH(load_consent_text(dir.file("latin1.txt")), Catch::Contains("not UTF-8"));
+  CHECK_THROWS_WITH(load_consent_text(dir.file("none.txt")), Catch::Contains("not found"));
+}

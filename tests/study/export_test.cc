@@ -36,7 +36,8 @@ void fill(StudyDb& db) {
   std::vector<std::pair<std::string, int>> sus;
   for (int i = 1; i <= 10; ++i) sus.emplace_back("sus_" + std::to_string(i), i % 2 ? 5 : 1);
   db.save_questionnaire(id, "sus", sus);
-  db.create_participant("P02", "t2", "tiny", 10, "trust");
+  const std::string version = db.store_consent_text("We ask you, p\u00e4rticipant.");
+  db.create_participant("P02", "t2", "tiny", 10, "trust", version);
 }
 
 }  // namespace
@@ -54,10 +55,13 @@ TEST_CASE("export: participants, answers, questionnaires and rules are written")
              Catch::StartsWith("participant_id,world,seed,phase,created_at,rules,rules_submitted_at,answers,"
                                "alternatives_chosen,alpha_all,tasks_shown,alpha_tasks,trust.trust,"
                                "specification_assessment.how_well,specification_assessment.confidence,"
-                               "interaction_assessment.how_well,interaction_assessment.confidence,sus_score\n"));
-  // alpha_all = 2 / 3; alpha_tasks = 1 task with an accepted alternative / 2 tasks shown
-  CHECK_THAT(participants, Catch::Contains("P01,tiny,9,done,") && Catch::Contains(",3,2,0.6667,2,0.5000,6,7,8,5,9,100.0\n"));
-  CHECK_THAT(participants, Catch::Contains("P02,tiny,10,trust,") && Catch::Contains(",0,,0,0,,0,,,,,,,\n"));
+                               "interaction_assessment.how_well,interaction_assessment.confidence,sus_score,"
+                               "consent_version,consent_at\n"));
+  // alpha_all = 2 / 3; alpha_tasks = 1 task with an accepted alternative / 2 tasks shown; P01 consented
+  // before consent versions were kept (no version), P02 to the stored text
+  CHECK_THAT(participants, Catch::Contains("P01,tiny,9,done,") && Catch::Contains(",3,2,0.6667,2,0.5000,6,7,8,5,9,100.0,,"));
+  CHECK_THAT(participants, Catch::Contains("P02,tiny,10,trust,") &&
+                               Catch::Contains(",0,,0,0,,0,,,,,,,," + consent_version("We ask you, p\u00e4rticipant.") + ","));
 
   const std::string answers = read_file(dir.file("out/answers.csv"));
   CHECK_THAT(answers, Catch::Contains("P01,1,west->east,B,B,1,10.500,8.000,z;y,,3,4,,2026-12-12T08:00:00.000Z,"
@@ -68,6 +72,13 @@ TEST_CASE("export: participants, answers, questionnaires and rules are written")
   const std::string questionnaires = read_file(dir.file("out/questionnaires.csv"));
   CHECK(std::count(questionnaires.begin(), questionnaires.end(), '\n') == 1 + 1 + 2 + 2 + 10);
   CHECK(read_file(dir.file("out/rules/P01.yaml")) == "rules:\n  - id: z\n");
+
+  // the consent text under its version
+  const std::string v = consent_version("We ask you, p\u00e4rticipant.");
+  CHECK(read_file(dir.file("out/consent/" + v + ".txt")) == "We ask you, p\u00e4rticipant.\n");
+  CHECK_THAT(read_file(dir.file("out/consent_texts.csv")),
+             Catch::StartsWith("consent_version,first_shown_at,file\n" + v + ",") &&
+                 Catch::EndsWith(",consent/" + v + ".txt\n"));
 }
 
 TEST_CASE("export: csv fields are quoted only when needed") {

@@ -107,6 +107,40 @@ std::vector<int> ConstraintSet::phi(std::span<const int> edges) const {
   return counts;
 }
 
+std::vector<ConstraintSet::RuleViolation> ConstraintSet::rule_violations(const LatticeGraph& graph,
+                                                                         std::span<const int> edges) const {
+  std::vector<RuleViolation> out;
+  const auto entry = [&out](const std::string& rule_id) -> RuleViolation& {
+    for (RuleViolation& v : out) {
+      if (v.rule_id == rule_id) return v;
+    }
+    return out.emplace_back(RuleViolation{rule_id});
+  };
+  // in constraint order: the rules as the first penalty constraint touched orders them
+  const std::vector<int> counts = phi(edges);
+  for (std::size_t k = 0; k < constraints_.size(); ++k) {
+    if (constraints_[k].kind == ConstraintKind::kPenalty && counts[k] > 0) entry(constraints_[k].rule_id).edges += counts[k];
+  }
+  // the edges in any penalty constraint of the rule, once per rule
+  std::vector<const std::string*> rules_of_edge;
+  for (const int e : edges) {
+    rules_of_edge.clear();
+    for (const int k : constraints_of_edge(e)) {
+      const Constraint& c = constraints_[static_cast<std::size_t>(k)];
+      if (c.kind != ConstraintKind::kPenalty) continue;
+      if (std::find_if(rules_of_edge.begin(), rules_of_edge.end(), [&](const std::string* r) { return *r == c.rule_id; }) !=
+          rules_of_edge.end()) {
+        continue;
+      }
+      rules_of_edge.push_back(&c.rule_id);
+      RuleViolation& v = entry(c.rule_id);
+      v.length_m += graph.edge(e).length_m;
+      v.time_s += graph.edge(e).time_s;
+    }
+  }
+  return out;
+}
+
 ConstraintSet make_constraints(int num_edges, std::vector<Constraint> constraints) {
   ConstraintSet set;
   std::vector<std::vector<int>> of_edge(static_cast<std::size_t>(num_edges));

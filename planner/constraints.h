@@ -83,6 +83,19 @@ class ConstraintSet {
   // twice counts twice).
   std::vector<int> phi(std::span<const int> edges) const;
 
+  // How much a path breaks each rule, as the features count it: for every rule with a penalty
+  // constraint that the edges touch, in constraint order, the sum of those constraints' phi, and the
+  // length and time t(e) of the path's edges in them (an edge counted once per rule). For an avoid
+  // zone that is the distance driven inside, for a road the distance against its direction, for a
+  // speed limit the time and distance driven above the limit (on full-speed edges).
+  struct RuleViolation {
+    std::string rule_id;
+    int edges = 0;          // sum of phi over the rule's penalty constraints
+    double length_m = 0.0;  // [m]
+    double time_s = 0.0;    // [s]
+  };
+  std::vector<RuleViolation> rule_violations(const LatticeGraph& graph, std::span<const int> edges) const;
+
   // Warnings from construction: rules that cover no edge, constraints left empty.
   const std::vector<std::string>& warnings() const { return warnings_; }
   double eps() const { return eps_; }

@@ -155,4 +155,21 @@ std::string format_duration(double seconds) {
   return buf;
 }
 
+std::string violation_note(const Rule& rule, double length_m, double time_s) {
+  char buf[96];
+  switch (rule.type) {
+    case RuleType::kAvoid:
+      std::snprintf(buf, sizeof buf, ": %.1f m inside", length_m);
+      break;
+    case RuleType::kOneWayRoad:
+    case RuleType::kTwoWayRoad:
+      std::snprintf(buf, sizeof buf, ": %.1f m against its direction", length_m);
+      break;
+    case RuleType::kSpeedLimit:
+      std::snprintf(buf, sizeof buf, ": %.1f s above the limit (%.1f m)", time_s, length_m);
+      break;
+  }
+  return rule.id + buf;
+}
+
 }  // namespace aplnav::render

@@ -31,7 +31,15 @@ struct PathDrawing {
   double duration_s = 0.0;             // t(P)
   std::vector<std::string> violated;   // ids of the rules it violates
   Rgba color{0, 0, 1, 1};
+  // per violated rule, how much (violation_note); when given, shown instead of the bare ids
+  std::vector<std::string> violation_notes;
 };
+
+// How much a path breaks a rule, in words: "avoid1: 3.2 m inside" for an avoid zone, "road1: 4.0 m
+// against its direction" for a road, "slow1: 2.1 s above the limit (3.4 m)" for a speed limit; the
+// length and time of the path's edges in the rule's penalty constraints
+// (planner::ConstraintSet::rule_violations).
+std::string violation_note(const Rule& rule, double length_m, double time_s);
 
 // The colours of the pictures.
 namespace palette {

@@ -91,8 +91,16 @@ QueryImage render_query_image(Renderer& renderer, const World& world, const Quer
   y += 10;
   for (const PathDrawing* p : {&a, &b}) {
     y += draw_swatch_line(renderer, x, y, p->color, "Path " + p->name + "   " + format_duration(p->duration_s));
-    const std::string v = p->violated.empty() ? "violates no rule" : "violates: " + join(p->violated);
-    y += draw_wrapped(renderer, v, x + 36, y, text_w - 36, p->violated.empty() ? palette::kMutedText : palette::kText);
+    if (!p->violation_notes.empty()) {
+      // each broken rule with how much of it
+      y += draw_wrapped(renderer, "violates:", x + 36, y, text_w - 36, palette::kText);
+      for (const std::string& note : p->violation_notes) {
+        y += draw_wrapped(renderer, note, x + 48, y, text_w - 48, palette::kText);
+      }
+    } else {
+      const std::string v = p->violated.empty() ? "violates no rule" : "violates: " + join(p->violated);
+      y += draw_wrapped(renderer, v, x + 36, y, text_w - 36, p->violated.empty() ? palette::kMutedText : palette::kText);
+    }
     y += 12;
   }
 

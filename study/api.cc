@@ -185,7 +185,7 @@ json client_query(const json& info) {
       if (!info["paths"].contains(label)) continue;
       const json& path = info["paths"][label];
       json shown = json::object();
-      for (const char* key : {"time_s", "violated", "points"}) {
+      for (const char* key : {"time_s", "violated", "violations", "points"}) {
         if (path.contains(key)) shown[key] = path[key];
       }
       paths[label] = std::move(shown);

@@ -11,10 +11,19 @@ namespace {
 
 using nlohmann::json;
 
-json path_json(const learning::Problem& problem, const planner::LatticeGraph& graph, const learning::PathInfo& path) {
+json path_json(const learning::Problem& problem, const planner::Scenario& scenario, const learning::PathInfo& path) {
+  const planner::LatticeGraph& graph = scenario.graph();
   json points = json::array();
   for (const int v : path.vertices) points.push_back({graph.position(v).x(), graph.position(v).y()});
-  return {{"time_s", path.time_s}, {"violated", problem.violated_rules(path)}, {"points", points}};
+  // how much of each broken rule, as the features count it (issue 16: the page and the image show it)
+  json violations = json::array();
+  for (const auto& v : scenario.constraints().rule_violations(graph, path.edges)) {
+    violations.push_back({{"rule", v.rule_id}, {"edges", v.edges}, {"length_m", v.length_m}, {"time_s", v.time_s}});
+  }
+  return {{"time_s", path.time_s},
+          {"violated", problem.violated_rules(path)},
+          {"violations", violations},
+          {"points", points}};
 }
 
 }  // namespace
@@ -290,7 +299,7 @@ std::optional<PreparedQuery> LearnerInteraction::next_query(const ParticipantRec
                      {"from", world.areas[static_cast<std::size_t>(task.from_area)].id},
                      {"to", world.areas[static_cast<std::size_t>(task.to_area)].id},
                      {"alternative", alt},
-                     {"paths", {{"A", path_json(*s.problem, graph, path_a)}, {"B", path_json(*s.problem, graph, path_b)}}},
+                     {"paths", {{"A", path_json(*s.problem, *s.scenario, path_a)}, {"B", path_json(*s.problem, *s.scenario, path_b)}}},
                      {"time_saving_s", q->time_saving_s},
                      {"image", renderer_ != nullptr}};
     if (iteration == 1) prepared.session_records.push_back(session_header_record(settings_, p.seed, world.name));

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "render/map_drawing.h"
 #include "render/planner_drawing.h"
 #include "render/query_image.h"
 #include "render/world_scene.h"
@@ -18,12 +19,22 @@ namespace {
 
 using nlohmann::json;
 
-render::PathDrawing path_drawing(const json& path, const std::string& name, const render::Rgba& color) {
+render::PathDrawing path_drawing(const json& path, const std::string& name, const render::Rgba& color,
+                                 const RuleSet& rules) {
   render::PathDrawing d;
   d.name = name;
   for (const json& p : path.at("points")) d.points.emplace_back(p[0].get<double>(), p[1].get<double>());
   d.duration_s = path.at("time_s");
   for (const json& id : path.at("violated")) d.violated.push_back(id);
+  // how much of each broken rule (the learner's features), when the query says
+  if (path.contains("violations")) {
+    for (const json& v : path.at("violations")) {
+      const int k = rules.find(v.at("rule").get<std::string>());
+      if (k < 0) continue;
+      d.violation_notes.push_back(
+          render::violation_note(rules.rules[static_cast<std::size_t>(k)], v.at("length_m"), v.at("time_s")));
+    }
+  }
   d.color = color;
   return d;
 }
@@ -82,8 +93,8 @@ std::vector<std::uint8_t> OsmesaQueryRenderer::render_png(const RuleSet& rules, 
   render::QueryScene scene;
   scene.subtitle = subtitle;
   scene.rules = render::rule_drawings(rules);
-  scene.a = path_drawing(info.at("paths").at("A"), "A", render::palette::kPathA);
-  scene.b = path_drawing(info.at("paths").at("B"), "B", render::palette::kPathB);
+  scene.a = path_drawing(info.at("paths").at("A"), "A", render::palette::kPathA, rules);
+  scene.b = path_drawing(info.at("paths").at("B"), "B", render::palette::kPathB, rules);
   scene.start = scene.a.points.front();
   scene.goal = scene.a.points.back();
   scene.start_label = info.at("from");

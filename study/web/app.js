@@ -181,6 +181,14 @@ function drawArrow(layer, dir, twoWay, colour) {
   el('path', { class: 'arrow', d, stroke: colour }, layer);
 }
 
+// How much a path breaks a rule: metres inside an avoid zone or against a road's direction, seconds
+// above a speed limit (the length and time of its edges in the rule's penalty constraints).
+function violationExtent(type, v) {
+  if (type === 'speed_limit') return `${v.time_s.toFixed(1)} s above the limit (${v.length_m.toFixed(1)} m)`;
+  if (type === 'avoid') return `${v.length_m.toFixed(1)} m inside`;
+  return `${v.length_m.toFixed(1)} m against its direction`;
+}
+
 // --- phases
 
 function show(id) {
@@ -630,7 +638,9 @@ async function showInteraction(state) {
     for (const id of path.violated) {
       const li = document.createElement('li');
       const r = (state.rules || []).find((x) => x.id === id);
-      li.textContent = r ? `${id} (${kindLabel(r.type)})` : id;
+      // how much of it, as the learner counts it
+      const v = (path.violations || []).find((x) => x.rule === id);
+      li.textContent = (r ? `${id} (${kindLabel(r.type)})` : id) + (v && r ? ': ' + violationExtent(r.type, v) : '');
       li.addEventListener('mouseenter', () => highlight([id]));
       li.addEventListener('mouseleave', () => highlight(null));
       ul.append(li);

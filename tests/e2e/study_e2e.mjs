@@ -122,6 +122,7 @@ async function pageQuery(page) {
 // Answers query k with `choice`. With `crash`, the answer reaches the server and is committed, then
 // the server is stopped before the page gets the reply, and started again: the page must carry on
 // to the next query by itself, without a reload.
+let violationsSeen = 0;  // broken rules listed over the queries shown
 async function answerQuery(page, k, choice, crash = false) {
   // the query is shown once its image has loaded
   await page.waitForSelector(`#interaction[data-shown="${k}"]`);
@@ -134,6 +135,13 @@ async function answerQuery(page, k, choice, crash = false) {
   assert.equal(await page.textContent('[data-testid="iteration"]'), `(${k} of at most ${ITERATIONS})`);
   for (const label of ['A', 'B']) {
     assert.match(await page.textContent(`[data-testid="time-${label}"]`), /\d/);
+    // each broken rule with how much of it (metres inside, against the road, or seconds over a limit)
+    const items = await page.$$eval(`[data-testid="violated-${label}"] li`, (lis) => lis.map((li) => li.textContent));
+    assert.equal(items.length, Math.max(1, q.paths[label].violated.length));
+    if (q.paths[label].violated.length) {
+      violationsSeen += items.length;
+      for (const text of items) assert.match(text, /: \d+\.\d (m inside|m against its direction|s above the limit)/);
+    }
   }
   await page.check(`[data-testid="choose-${choice}"]`);
   await page.check('[data-testid="rating_a-2"]');
@@ -328,6 +336,7 @@ async function main() {
   assert.match(rules, /id: avoid1\n {4}type: avoid/);
   assert.match(rules, /id: one_way_road1\n {4}type: one_way_road/);
 
+  assert.ok(violationsSeen > 0, 'no query showed a broken rule');
   console.log(`next-query latency after an answer (click to image shown), world ${path.basename(world)}: ` +
     latencies.join(', '));
   assert.deepEqual(pageErrors, []);

@@ -1,5 +1,6 @@
 // Tests of the rules-to-constraints mapping, the bounds, positivity and the weight presets and files.
 #include "planner/constraints.h"
+#include "planner/search.h"
 
 #include <algorithm>
 #include <catch2/catch.hpp>
@@ -277,4 +278,52 @@ TEST_CASE("weights: presets and files, with errors naming the constraint") {
   REQUIRE_THROWS_WITH(weights_from_spec(set, dir.write("e.json", "{nope")), Contains("invalid JSON"));
   REQUIRE_THROWS_WITH(weights_from_spec(set, dir.write("f.json", R"({"w": 1})")), Contains("\"weights\""));
   REQUIRE_THROWS_WITH(weights_from_spec(set, dir.file("missing.json")), Contains("cannot open"));
+}
+
+TEST_CASE("constraints: rule_violations gives each broken rule's edges, length and time as the penalty features count them") {
+  const World world = load_world(tiny_dir());
+  const LatticeGraph g = build_lattice_graph(world, {});
+  const RuleSet rules = load_rules(tiny_dir() + "/rules.yaml");
+  const ConstraintSet set = build_constraints(g, rules);
+  SearchWorkspace ws;
+  int broken = 0;
+  // time-only paths of every task break rules; each one recomputed from the constraints' own edge lists
+  for (const GraphTask& task : g.tasks()) {
+    const auto path = shortest_path(g, set, set.base_weights(), task.source, task.target, ws);
+    REQUIRE(path);
+    const auto violations = set.rule_violations(g, path->edges);
+    std::vector<std::string> expected_rules;
+    for (int k = 0; k < set.size(); ++k) {
+      const Constraint& c = set[k];
+      if (c.kind != ConstraintKind::kPenalty) continue;
+      int edges = 0;
+      for (const int e : path->edges) edges += in(c, e);
+      if (edges > 0 && std::find(expected_rules.begin(), expected_rules.end(), c.rule_id) == expected_rules.end()) {
+        expected_rules.push_back(c.rule_id);
+      }
+    }
+    REQUIRE(violations.size() == expected_rules.size());
+    for (std::size_t i = 0; i < violations.size(); ++i) {
+      const auto& v = violations[i];
+      CHECK(v.rule_id == expected_rules[i]);
+      int phi_sum = 0;
+      double length = 0, time = 0;
+      for (const int e : path->edges) {
+        bool counted = false;
+        for (const Constraint& c : set.constraints()) {
+          if (c.kind != ConstraintKind::kPenalty || c.rule_id != v.rule_id || !in(c, e)) continue;
+          ++phi_sum;
+          if (!counted) length += g.edge(e).length_m, time += g.edge(e).time_s, counted = true;
+        }
+      }
+      CHECK(v.edges == phi_sum);
+      CHECK(v.length_m == Approx(length).epsilon(1e-12));
+      CHECK(v.time_s == Approx(time).epsilon(1e-12));
+      CHECK(v.length_m > 0);
+      ++broken;
+    }
+  }
+  CHECK(broken > 0);
+  // a path breaking nothing has no entry
+  CHECK(set.rule_violations(g, {}).empty());
 }

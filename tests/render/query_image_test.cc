@@ -2,6 +2,7 @@
 // highlighted violations, bad input, and a golden image compared with a tolerance.
 #include "render/query_image.h"
 
+#include <cstring>
 #include <filesystem>
 
 #include <catch2/catch.hpp>
@@ -153,6 +154,36 @@ TEST_CASE("query image: the rules a path violates are outlined in its colour, th
   const auto c = pixel_rgb(q.image, int(road_edge->x()), int(road_edge->y()));
   CHECK_FALSE(near_rgb(c, to255(b.r), to255(b.g), to255(b.b), 40));
   CHECK_FALSE(near_rgb(c, to255(palette::kPathA.r), to255(palette::kPathA.g), to255(palette::kPathA.b), 40));
+}
+
+TEST_CASE("query image: each broken rule is listed with how much of it, in the side panel only") {
+  const Rule avoid{"quiet_corner", RuleType::kAvoid, Polygon{}, Vec2::Zero(), {}, 0.5, ""};
+  const Rule road{"bottom_road", RuleType::kOneWayRoad, Polygon{}, Vec2(1, 0), {}, 0.5, ""};
+  const Rule slow{"slow_gate", RuleType::kSpeedLimit, Polygon{}, Vec2::Zero(), {}, 0.5, ""};
+  CHECK(violation_note(avoid, 3.24, 2.0) == "quiet_corner: 3.2 m inside");
+  CHECK(violation_note(road, 4.0, 3.0) == "bottom_road: 4.0 m against its direction");
+  CHECK(violation_note(slow, 1.8, 2.06) == "slow_gate: 2.1 s above the limit (1.8 m)");
+
+  Fixture f;
+  Renderer renderer(gl(), *f.model, RendererOptions{960, 540, 0, 150});
+  const QueryScene plain = tiny_query();
+  QueryScene noted = plain;
+  noted.b.violation_notes = {violation_note(avoid, 3.2, 2.0), violation_note(slow, 1.8, 2.1)};
+  const QueryImage p = render_query_image(renderer, f.world, plain, QueryImageOptions{960, 540});
+  const QueryImage n = render_query_image(renderer, f.world, noted, QueryImageOptions{960, 540});
+  REQUIRE(p.image.pixels.size() == n.image.pixels.size());
+  // the map is the same picture; the panel's text differs
+  int map_diff = 0, panel_diff = 0;
+  for (int y = 0; y < p.image.height; ++y) {
+    for (int x = 0; x < p.image.width; ++x) {
+      const bool differs = std::memcmp(p.image.pixel(x, y), n.image.pixel(x, y), static_cast<std::size_t>(p.image.channels)) != 0;
+      if (!differs) continue;
+      const bool in_map = x >= p.map_rect.left && x < p.map_rect.left + p.map_rect.width;
+      (in_map ? map_diff : panel_diff) += 1;
+    }
+  }
+  CHECK(map_diff == 0);
+  CHECK(panel_diff > 100);
 }
 
 TEST_CASE("query image: an unknown violated rule or a one-point path is an input error") {

@@ -213,3 +213,29 @@ TEST_CASE("study learner: no worker threads is refused") {
   settings.workers = 0;
   CHECK_THROWS_WITH(LearnerInteraction(testing::tiny_base(), settings, nullptr), Catch::Contains("worker"));
 }
+
+TEST_CASE("study learner: each path of a query says how much of each rule it breaks (edges, metres, seconds)") {
+  LearnerInteraction engine(testing::tiny_base(), LearnerSettings{}, nullptr);
+  std::vector<QueryRecord> queries;
+  std::vector<AnswerRecord> answers;
+  run(engine, participant(3, 11), 4, queries, answers);
+  int described = 0;
+  for (const QueryRecord& q : queries) {
+    const json info = json::parse(q.query_json);
+    for (const char* label : {"A", "B"}) {
+      const json& path = info["paths"][label];
+      // the same rules as `violated`, in its order, each with a positive extent within the path's time
+      REQUIRE(path["violations"].size() == path["violated"].size());
+      for (std::size_t i = 0; i < path["violations"].size(); ++i) {
+        const json& v = path["violations"][i];
+        CHECK(v["rule"] == path["violated"][i]);
+        CHECK(v["edges"].get<int>() >= 1);
+        CHECK(v["length_m"].get<double>() > 0.0);
+        CHECK(v["time_s"].get<double>() > 0.0);
+        CHECK(v["time_s"].get<double>() <= path["time_s"].get<double>() + 1e-9);
+        ++described;
+      }
+    }
+  }
+  CHECK(described > 0);
+}

@@ -214,9 +214,13 @@ double PathTracker::speed_limit_at(double arc, double v_cruise_max) const {
 double PathTracker::lookahead_arc(double arc, double lookahead) const {
   const int last = static_cast<int>(path_.points.size()) - 1;
   double target = std::min(arc + lookahead, s_.back());
-  // the next stop-and-turn corner holds the lookahead point until the robot stands on it
+  // the next stop-and-turn corner holds the lookahead point until the robot stands on it (and the
+  // corners before it still shorten the chord to it)
   for (int j = std::max(1, segment_); j < last && s_[j] < target; ++j) {
-    if (stop_[j] && j > stopped_at_) return s_[j];
+    if (stop_[j] && j > stopped_at_) {
+      target = s_[j];
+      break;
+    }
   }
   // shorten until every corner on the way lies within corner_cut_m of the chord
   const Vec2 from = point_at(arc);

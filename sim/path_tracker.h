@@ -4,8 +4,9 @@
 // a tolerance of the goal and notices when it makes no progress. It does not cut corners by more than
 // a bound: near a corner the lookahead shrinks so that the chord it steers along stays within
 // `corner_cut_m` of the corner, and a corner too sharp for that is taken by stopping on it and turning
-// on the spot. So the robot stays within `cross_track_bound_m` of the path, and a planner that keeps
-// planning_clearance_m() free keeps the robot's chassis off every obstacle. Pure computation: it knows
+// on the spot (the lookahead point waits on such a corner, and the chord to it is shortened in the same
+// way for the corners before it). So the robot stays within `cross_track_bound_m` of the path, and a
+// planner that keeps planning_clearance_m() free keeps the robot's chassis off every obstacle. Pure computation: it knows
 // nothing of MuJoCo, so it runs on any plant.
 #pragma once
 

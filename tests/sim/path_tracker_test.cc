@@ -183,3 +183,22 @@ TEST_CASE("path tracker: paths read from CSV take each line's speed for the segm
   CHECK_THROWS_WITH(load_planned_path_csv((dir / "short.csv").string()), Contains("short.csv") && Contains("at least"));
   CHECK_THROWS_WITH(load_planned_path_csv((dir / "absent.csv").string()), Contains("does not exist"));
 }
+
+TEST_CASE("path tracker: a corner just before a stop-and-turn corner is not cut by steering at the held lookahead point") {
+  // a lattice path's end: straight at -26.6 degrees, a 36.9-degree corner, 0.22 m on a corner that the
+  // step back to the goal makes a stop-and-turn one; the lookahead held at that corner must still keep
+  // the chord within the corner cut of the corner before it
+  const auto robot = test_robot();
+  PlannedPath p;
+  p.points = {{0, 0}, {0.1, 0}, {0.3, -0.1}, {0.5, -0.2}, {0.7, -0.3}, {0.9, -0.4}, {1.1, -0.5}, {1.3, -0.6},
+              {1.5, -0.7}, {1.6, -0.9}, {1.6, -1.0}, {1.595, -0.959}};
+  p.segment_speed_mps.assign(p.points.size() - 1, 1.0);
+  const TrackerParams params = default_tracker_params(robot);
+  PathTracker tracker(robot, p, params);
+  REQUIRE(tracker.stop_corner()[9] == 1);
+  REQUIRE(tracker.stop_corner()[8] == 0);
+  const Drive d = drive(robot, p);
+  CHECK(d.status == TrackerStatus::kReached);
+  INFO("cross-track max " << d.max_cross_track << " m, corner cut " << params.corner_cut_m << " m");
+  CHECK(d.max_cross_track <= params.corner_cut_m);
+}

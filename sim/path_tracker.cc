@@ -211,7 +211,7 @@ double PathTracker::speed_limit_at(double arc, double v_cruise_max) const {
   return v;
 }
 
-double PathTracker::lookahead_arc(double arc, double lookahead) const {
+double PathTracker::lookahead_arc(double arc, double lookahead, const RobotPose& pose, double cross_track) const {
   const int last = static_cast<int>(path_.points.size()) - 1;
   double target = std::min(arc + lookahead, s_.back());
   // the next stop-and-turn corner holds the lookahead point until the robot stands on it (and the
@@ -222,18 +222,24 @@ double PathTracker::lookahead_arc(double arc, double lookahead) const {
       break;
     }
   }
-  // shorten until every corner on the way lies within corner_cut_m of the chord
-  const Vec2 from = point_at(arc);
+  // shorten until the chord from the robot (not from its nearest path point: a robot already off the
+  // path would cut the corner by its offset on top) passes every corner on the way within corner_cut_m,
+  // and, down to lookahead_min_m, the lookahead point lies within corner_cut_m of the robot's heading
+  // line beyond the robot's own offset: from offset e and heading error phi, pure pursuit with lookahead
+  // L swings out by up to about sqrt(e^2 + (e + phi L)^2), so a robot still turning after a corner
+  // would overshoot by phi L with the full lookahead
+  const Vec2 p(pose.x_m, pose.y_m);
+  const Vec2 left(-std::sin(pose.theta_rad), std::cos(pose.theta_rad));
   for (int iteration = 0; iteration < 30; ++iteration) {
     const Vec2 to = point_at(target);
-    const Vec2 d = to - from;
+    const Vec2 d = to - p;
     const double len2 = d.squaredNorm();
-    double worst = 0;
+    double worst = target - arc > params_.lookahead_min_m ? std::abs(d.dot(left)) - cross_track : 0.0;
     for (int j = std::max(1, segment_); j < last && s_[j] < target; ++j) {
       if (s_[j] <= arc || turn_[j] < 1e-9) continue;
       const Vec2& q = path_.points[j];
-      const double u = len2 > 0 ? std::clamp((q - from).dot(d) / len2, 0.0, 1.0) : 0.0;
-      worst = std::max(worst, (from + u * d - q).norm());
+      const double u = len2 > 0 ? std::clamp((q - p).dot(d) / len2, 0.0, 1.0) : 0.0;
+      worst = std::max(worst, (p + u * d - q).norm());
     }
     if (worst <= params_.corner_cut_m) break;
     const double shorter = arc + 0.8 * (target - arc);
@@ -329,7 +335,7 @@ TrackerCommand PathTracker::update(const RobotPose& pose, double t_s, double dt_
   if (!reached_ && !turning_) {
     // lookahead point at arc + L (shortened at corners, held at a stop-and-turn corner), in the robot frame
     const double lookahead = params_.lookahead_min_m + params_.lookahead_time_s * std::abs(v_cmd_);
-    const double s_target = lookahead_arc(arc, lookahead);
+    const double s_target = lookahead_arc(arc, lookahead, pose, dist);
     const bool at_stop = next_stop <= last && s_target >= s_[next_stop] - 1e-9;
     const Vec2 target = s_target >= total ? goal : point_at(s_target);
     const Vec2 delta = target - p;

@@ -2,12 +2,17 @@
 // drives each segment at its planned speed (slowing ahead of slower segments, in turns where the wheel
 // speed limit binds, and towards the goal), respects wheel speed and acceleration limits, stops within
 // a tolerance of the goal and notices when it makes no progress. It does not cut corners by more than
-// a bound: near a corner the lookahead shrinks so that the chord it steers along stays within
-// `corner_cut_m` of the corner, and a corner too sharp for that is taken by stopping on it and turning
-// on the spot (the lookahead point waits on such a corner, and the chord to it is shortened in the same
-// way for the corners before it). So the robot stays within `cross_track_bound_m` of the path, and a
-// planner that keeps planning_clearance_m() free keeps the robot's chassis off every obstacle. Pure computation: it knows
-// nothing of MuJoCo, so it runs on any plant.
+// a bound: the lookahead shrinks so that the chord it steers along, from the robot's position (which
+// may already be off the path) to the lookahead point, passes every corner on the way within
+// `corner_cut_m`, and a corner too sharp for that is taken by stopping on it and turning on the spot
+// (the lookahead point waits on such a corner, and the chord to it is shortened in the same way for
+// the corners before it). A robot whose heading is still off after a corner swings out, on the way
+// back to the path, by about a third of its heading error times the lookahead, which grows with the
+// robot's size while the bound stops at 6 cm; so the lookahead also shrinks (down to lookahead_min_m)
+// until the lookahead point lies within `corner_cut_m` of the robot's heading line beyond its offset
+// from the path. So the robot stays within `cross_track_bound_m` of the path, and a planner that keeps
+// planning_clearance_m() free keeps the robot's chassis off every obstacle. Pure computation: it
+// knows nothing of MuJoCo, so it runs on any plant.
 #pragma once
 
 #include <string>
@@ -112,9 +117,11 @@ class PathTracker {
 
  private:
   double speed_limit_at(double arc, double v_cruise_max) const;
-  // the arc length of the lookahead point for lookahead L from arc, shortened so that no corner lies
-  // farther than corner_cut_m from the chord, and clamped at the next stop-and-turn corner
-  double lookahead_arc(double arc, double lookahead) const;
+  // the arc length of the lookahead point for lookahead L from arc, clamped at the next stop-and-turn
+  // corner and shortened so that no corner lies farther than corner_cut_m from the chord from the
+  // robot at `pose` (`cross_track` off the path) and the lookahead point not farther than that from the
+  // robot's heading line beyond its offset
+  double lookahead_arc(double arc, double lookahead, const RobotPose& pose, double cross_track) const;
   Vec2 point_at(double arc) const;
 
   const models::DiffDriveRobot& robot_;

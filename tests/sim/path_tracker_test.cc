@@ -202,3 +202,23 @@ TEST_CASE("path tracker: a corner just before a stop-and-turn corner is not cut 
   INFO("cross-track max " << d.max_cross_track << " m, corner cut " << params.corner_cut_m << " m");
   CHECK(d.max_cross_track <= params.corner_cut_m);
 }
+
+TEST_CASE("path tracker: leaving a stop-and-turn corner, the corner just after it is taken within the corner cut") {
+  // the robot faces along the short segment after the stop; with its full lookahead it would swing out
+  // past the 18-degree corner that follows by a third of that angle times the lookahead
+  for (const double radius : {0.3, 0.5}) {
+    auto robot = test_robot();
+    robot.footprint_radius_m = radius;
+    PlannedPath p;
+    p.points = {{0, 0}, {1, 0}, {1.1, -0.2}, {2.1, -1.2}, {2.6, -1.7}};
+    p.segment_speed_mps.assign(p.points.size() - 1, 1.0);
+    const TrackerParams params = default_tracker_params(robot);
+    PathTracker tracker(robot, p, params);
+    REQUIRE(tracker.stop_corner() == std::vector<char>{0, 1, 0, 0, 0});
+    const Drive d = drive(robot, p);
+    CHECK(d.status == TrackerStatus::kReached);
+    INFO("footprint radius " << radius << " m: cross-track max " << d.max_cross_track << " m, corner cut "
+                             << params.corner_cut_m << " m");
+    CHECK(d.max_cross_track <= params.corner_cut_m);
+  }
+}

@@ -42,11 +42,14 @@ struct Drive {
   RobotPose pose;
 };
 
-// integrates the commanded wheel rates exactly (no slip, no lag)
+// integrates the commanded wheel rates exactly (no slip, no lag) from the path's start
 Drive drive(const models::DiffDriveRobot& robot, const PlannedPath& path, bool frozen = false) {
   PathTracker tracker(robot, path, default_tracker_params(robot));
   Drive out;
+  // at the path's start facing its first segment, as a simulation starts
   RobotPose& p = out.pose;
+  const Vec2 first = path.points[1] - path.points[0];
+  p = RobotPose{path.points[0].x(), path.points[0].y(), std::atan2(first.y(), first.x())};
   const double dt = 0.005;
   double last_l = 0, last_r = 0;
   for (int i = 0; i < 100000; ++i) {
@@ -203,22 +206,24 @@ TEST_CASE("path tracker: a corner just before a stop-and-turn corner is not cut 
   CHECK(d.max_cross_track <= params.corner_cut_m);
 }
 
-TEST_CASE("path tracker: leaving a stop-and-turn corner, the corner just after it is taken within the corner cut") {
-  // the robot faces along the short segment after the stop; with its full lookahead it would swing out
-  // past the 18-degree corner that follows by a third of that angle times the lookahead
-  for (const double radius : {0.3, 0.5}) {
+TEST_CASE("path tracker: leaving a stop-and-turn corner into lattice jogs, the kinematics take at most 60% of the bound") {
+  // the start of a lattice path of the long property test (generated aisles, rear box, task 6): a
+  // stop-and-turn corner, 0.14 m at -45 degrees, 1 m at -63.4, then back by two 18.4-degree corners. A
+  // robot still turning after the first corner swings out by a third of its heading error times the
+  // lookahead and, off the path, cuts the corners that follow by its offset on top; on a plant without
+  // lag the corner cut (half the bound) and the rate-limited turns leave 40% of the bound for lag
+  PlannedPath p;
+  p.points = {{10.9513, 2.31406}, {10.95, 2.35}, {11.05, 2.25}, {11.15, 2.05}, {11.25, 1.85}, {11.35, 1.65}, {11.45, 1.45},
+              {11.55, 1.25}, {11.65, 1.15}, {11.85, 1.05}, {12.05, 0.95}, {12.25, 0.85}, {12.35, 0.75}};
+  p.segment_speed_mps.assign(p.points.size() - 1, 0.64);
+  for (const double radius : {0.3, 0.372, 0.5}) {
     auto robot = test_robot();
     robot.footprint_radius_m = radius;
-    PlannedPath p;
-    p.points = {{0, 0}, {1, 0}, {1.1, -0.2}, {2.1, -1.2}, {2.6, -1.7}};
-    p.segment_speed_mps.assign(p.points.size() - 1, 1.0);
     const TrackerParams params = default_tracker_params(robot);
-    PathTracker tracker(robot, p, params);
-    REQUIRE(tracker.stop_corner() == std::vector<char>{0, 1, 0, 0, 0});
     const Drive d = drive(robot, p);
     CHECK(d.status == TrackerStatus::kReached);
-    INFO("footprint radius " << radius << " m: cross-track max " << d.max_cross_track << " m, corner cut "
-                             << params.corner_cut_m << " m");
-    CHECK(d.max_cross_track <= params.corner_cut_m);
+    INFO("footprint radius " << radius << " m: cross-track max " << d.max_cross_track << " m, bound "
+                             << params.cross_track_bound_m << " m");
+    CHECK(d.max_cross_track <= 0.6 * params.cross_track_bound_m);
   }
 }

@@ -17,6 +17,13 @@
 
 namespace aplnav::app {
 namespace fs = std::filesystem;
+namespace {
+
+// the simulation steps the --timestep flag accepts [s]
+constexpr double kMinTimestepS = 1e-5;
+constexpr double kMaxTimestepS = 0.05;
+
+}  // namespace
 
 void add_scenario_flags(CLI::App* cmd, ScenarioFlags& f, const ScenarioFlagSet& set) {
   cmd->add_option("--world", f.world, "World folder or world.yaml (default: the embedded facility)");
@@ -142,6 +149,10 @@ models::DiffDriveRobot load_robot(const RobotFlags& f, std::string* urdf) {
     ro.packages.add_package(p.substr(0, eq), p.substr(eq + 1));
   }
   for (const auto& root : f.package_path) ro.packages.add_root(root);
+  if (!(f.wheel_speed_limit >= 0) || !std::isfinite(f.wheel_speed_limit)) {
+    throw InputError("--wheel-speed-limit " + std::to_string(f.wheel_speed_limit) +
+                     ": give a positive wheel speed limit [rad/s] (0: none, the URDF's <limit velocity> must give it)");
+  }
   ro.fallback_wheel_speed_radps = f.wheel_speed_limit;
   if (!(f.max_accel > 0)) throw InputError("--max-accel must be positive [m/s^2]");
   ro.max_accel_mps2 = f.max_accel;
@@ -160,8 +171,16 @@ void add_scene_flags(CLI::App* cmd, SceneFlags& f) {
 }
 
 sim::SceneOptions scene_options(const SceneFlags& f, const RuleSet& rules) {
-  if (!(f.obstacle_height_m > 0) || !(f.wall_height_m > 0)) {
+  if (!(f.obstacle_height_m > 0) || !(f.wall_height_m > 0) || !std::isfinite(f.obstacle_height_m) ||
+      !std::isfinite(f.wall_height_m)) {
     throw InputError("--obstacle-height and --wall-height must be positive [m]");
+  }
+  // MuJoCo steps forever at a zero timestep and goes unstable at large ones; the default is 0.005 s
+  if (!(f.timestep_s >= kMinTimestepS && f.timestep_s <= kMaxTimestepS)) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "--timestep %g s lies outside %g..%g s; the simulation step is in seconds (default 0.005)",
+                  f.timestep_s, kMinTimestepS, kMaxTimestepS);
+    throw InputError(buf);
   }
   sim::SceneOptions so;
   so.timestep_s = f.timestep_s;

@@ -78,6 +78,10 @@ int run_plan(const PlanFlags& f, const CLI::App& cmd) {
   const Scenario& s = p.scenario;
   const Scenario::Endpoint from = s.endpoint(f.from, "--from", f.snap_tolerance_m);
   const Scenario::Endpoint to = s.endpoint(f.to, "--to", f.snap_tolerance_m);
+  // as sim run: a task from a point to itself has no path to judge
+  if (from.vertex == to.vertex && (from.requested - to.requested).norm() < 1e-9) {
+    throw InputError("--from " + f.from + " and --to " + f.to + " name the same point; give two different endpoints");
+  }
   const int source = from.vertex, target = to.vertex;
   const Path path = s.plan(p.w, source, target);
   double length = 0.0;
@@ -147,6 +151,9 @@ struct MetricsFlags {
 int run_metrics(const MetricsFlags& f, const CLI::App& cmd) {
   const Problem p = load_problem(f.common, cmd);
   const Scenario& s = p.scenario;
+  if (f.threads < 0) {
+    throw InputError("--threads " + std::to_string(f.threads) + ": give a number of threads >= 1 (0: one per core)");
+  }
   MetricsOptions mo;
   mo.threads = f.threads;
   mo.global = !f.no_global;

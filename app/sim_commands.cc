@@ -1,6 +1,7 @@
 // `aplnav sim run`, `aplnav sim batch` and `aplnav sim scene`: planned paths executed by the robot in
 // MuJoCo. The planner gives the path (as `aplnav plan` does), sim/ builds the scene and drives it.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -19,6 +20,7 @@
 #include "sim/scene_builder.h"
 #include "sim/simulation.h"
 #include "worlds/errors.h"
+#include "worlds/input_file.h"
 
 namespace aplnav::app {
 namespace {
@@ -181,7 +183,19 @@ int run_sim(const RunFlags& f, const CLI::App& cmd) {
   std::optional<Scenario::Endpoint> from, to;  // planned tasks: where the endpoints snapped
   double lattice_time_s = 0;                   // planned tasks: the lattice path's time, without the legs
   if (!f.path_csv.empty()) {
+    require_input_file(f.path_csv, "--path file");
     path = sim::load_planned_path_csv(f.path_csv);
+    // the reader takes any numbers (nan included); a point off the map cannot be driven to
+    for (std::size_t i = 0; i < path.points.size(); ++i) {
+      const Vec2& p = path.points[i];
+      if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !sc.world().grid.contains(p)) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, ": point %zu (%g, %g) ", i + 1, p.x(), p.y());
+        throw InputError(f.path_csv + buf + (std::isfinite(p.x()) && std::isfinite(p.y()) ? "lies off the map, which spans " +
+                         sc.world().grid.rect().describe() : std::string("is not a pair of finite numbers")) +
+                         "; a path's points are x_m,y_m in the map frame");
+      }
+    }
   } else {
     SearchWorkspace ws;
     from = sc.endpoint(f.from, "--from");

@@ -22,6 +22,7 @@
 #include "sim/teleop_source.h"
 #include "sim/teleop_trial.h"
 #include "worlds/errors.h"
+#include "worlds/input_file.h"
 #include "worlds/world.h"
 
 namespace aplnav::app {
@@ -123,6 +124,7 @@ int run_teleop(const TeleopFlags& f, const CLI::App& cmd) {
   std::optional<sim::CommandScript> script;
   if (!f.script.empty()) script = sim::load_command_script(f.script);
   // trials are appended: only to a file that already reads as a trial log
+  if (!f.record.empty()) require_output_file(f.record, "--record");
   if (!f.record.empty() && fs::exists(f.record) && fs::file_size(f.record) > 0) {
     try {
       sim::read_trial_log(f.record);

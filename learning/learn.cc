@@ -43,6 +43,12 @@ PreparedSession prepare_session(const LearnRequest& r, std::istream& in, std::os
                          ? "aplnav learn: --rules none leaves nothing to learn: learning revises a rule set; give --rules FILE"
                          : "aplnav learn: --rules FILE is required: the world has no rules.yaml");
   }
+  // a session asks about tasks; without any it would end at once and log the initial rules as learned
+  if (s.scenario.world().tasks.empty()) {
+    throw InputError("aplnav learn: world '" + s.scenario.world().name + "' (" + s.scenario.world().source_file() +
+                     ") has no tasks, so there is nothing to ask about; mark two or more areas 'endpoint: true' or "
+                     "list tasks: [[from, to], ...] in its world.yaml");
+  }
   build_problem(s, r.global_metrics);
   s.context = SessionContext::of(s.scenario, r.global_metrics).to_json();
 

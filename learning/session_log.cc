@@ -14,6 +14,7 @@
 #include "learning/diagnostics.h"
 #include "learning/random.h"
 #include "worlds/errors.h"
+#include "worlds/input_file.h"
 
 namespace aplnav::learning {
 namespace {
@@ -165,6 +166,7 @@ std::vector<json> parse_log_records(const std::string& text, const std::string& 
 }
 
 std::string read_text(const std::string& path) {
+  require_input_file(path, "session log");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("session log " + path + ": cannot be read (missing file?)");
   std::stringstream buf;

@@ -18,6 +18,7 @@
 
 #include "models/mesh_import.h"
 #include "worlds/errors.h"
+#include "worlds/input_file.h"
 
 namespace aplnav::models {
 namespace fs = std::filesystem;
@@ -383,6 +384,15 @@ DiffDriveRobot parse_diffdrive_urdf(const std::string& xml, const std::string& f
         }
       };
   walk(model->getRoot(), Eigen::Isometry3d::Identity());
+  // urdfdom accepts joints that close a loop away from the root (a link below its own child): such links
+  // are not reached from the root and have no pose
+  for (const auto& [name, link] : model->links_) {
+    if (t_root.count(name) == 0) {
+      throw InputError(file + ": link '" + name + "' is not connected to the root link '" + model->getRoot()->name +
+                       "' (its joints form a loop or a separate tree); every link must hang below the root "
+                       "through one chain of joints");
+    }
+  }
 
   // the wheels: continuous joints not on caster links
   std::vector<urdf::JointConstSharedPtr> wheels;
@@ -617,6 +627,7 @@ DiffDriveRobot parse_diffdrive_urdf(const std::string& xml, const std::string& f
 }
 
 DiffDriveRobot load_diffdrive_urdf(const std::string& path, const RobotLoadOptions& options) {
+  require_input_file(path, "robot description");
   std::ifstream in(path);
   if (!in) {
     throw InputError("robot description '" + path + "' does not exist or cannot be read; give a plain URDF file");

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -12,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "worlds/errors.h"
+#include "worlds/input_file.h"
 
 namespace aplnav::planner {
 namespace {
@@ -288,6 +290,8 @@ Weights weights_from_spec(const ConstraintSet& constraints, const std::string& s
   if (spec == "base") return constraints.base_weights();
 
   // a weights file
+  std::error_code ec;
+  if (std::filesystem::exists(spec, ec)) require_input_file(spec, "weights file");
   std::ifstream in(spec);
   if (!in) {
     throw InputError(spec + ": cannot open the weights file; give 'initial', 'base' or the path of a JSON file "

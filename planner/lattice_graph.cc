@@ -178,6 +178,11 @@ LatticeGraph build_lattice_graph(const World& world, const LatticeOptions& optio
   if (!(options.v_max_mps > 0.0) || !std::isfinite(options.v_max_mps)) {
     throw InputError("maximum speed " + fmt(options.v_max_mps) + " m/s is invalid; give a positive speed, e.g. 1.0");
   }
+  // edge times are length / speed: far above any ground robot they underflow next to the edge weights
+  if (options.v_max_mps > kMaxSpeedMps) {
+    throw InputError("maximum speed " + fmt(options.v_max_mps) + " m/s is above " + fmt(kMaxSpeedMps) +
+                     " m/s; the speed is in metres per second (e.g. 1.0)");
+  }
   if (options.connectivity != 8 && options.connectivity != 16) {
     throw InputError("lattice connectivity " + std::to_string(options.connectivity) + " is invalid; use 8 or 16");
   }

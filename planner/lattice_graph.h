@@ -137,6 +137,10 @@ class LatticeGraph {
 // that graph's 3.7 GB of JSON in 186 s at a peak of 2.6 GB (measured under load).
 inline constexpr long long kMaxLatticePoints = 2'000'000;
 
+// The largest full speed v_max a graph may have [m/s]: far beyond any ground robot, and low enough that edge
+// times stay well above the rounding of the costs t(e) + w(e).
+inline constexpr double kMaxSpeedMps = 100.0;
+
 // Builds the lattice graph of a world: lattice points from the map's lower-left corner (offset by half
 // a step) every `spacing_m`, kept where a disc of `robot_radius_m` around them touches no blocked cell
 // and no impassable area; moves to the 8 or 16 lattice neighbours kept where the straight segment keeps

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "worlds/errors.h"
+#include "worlds/input_file.h"
 
 namespace aplnav::sim {
 
@@ -144,6 +145,7 @@ CommandScript parse_command_script(const std::string& text, const std::string& n
 }
 
 CommandScript load_command_script(const std::string& path) {
+  require_input_file(path, "command script");
   std::ifstream in(path);
   if (!in) throw InputError("command script '" + path + "' does not exist or cannot be read");
   std::stringstream text;

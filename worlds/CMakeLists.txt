@@ -10,6 +10,7 @@ aplnav_library(aplnav_worlds
     layout.cc
     rules.cc
     data_dir.cc
+    input_file.cc
   DEPS Eigen3::Eigen yaml-cpp PNG::PNG PkgConfig::GRAPHICSMAGICK)
 # where this build came from and where the installed data lies, known to data_dir.cc alone
 set_property(SOURCE data_dir.cc APPEND PROPERTY COMPILE_DEFINITIONS

@@ -250,6 +250,11 @@ OccupancyGrid load_map(const std::string& yaml_path, MapMetadata* meta_out, MapC
     throw InputError(yaml_path + ": image '" + meta.image_path + "' does not exist" +
                      (ec ? " (" + ec.message() + ")" : ""));
   }
+  if (!std::filesystem::is_regular_file(meta.image_path, ec)) {
+    throw InputError(yaml_path + ": image '" + meta.image_path + "' is " +
+                     (std::filesystem::is_directory(meta.image_path, ec) ? "a folder" : "not a regular file") +
+                     "; 'image' names the map's picture (PGM, PNG, ...) relative to this file");
+  }
   // row by row into the grid, so that the load holds the grid and a few rows, not the decoded image
   // as well (which has up to four bytes a cell)
   ImageHeader header;

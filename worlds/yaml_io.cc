@@ -9,7 +9,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "worlds/errors.h"
 
@@ -23,6 +27,37 @@ std::string describe(const YAML::Node& node) {
     case YAML::NodeType::Sequence: return "a list";
     case YAML::NodeType::Map: return "a mapping";
     default: return "an undefined value";
+  }
+}
+
+// Throws InputError if any mapping of `doc` gives a key twice. yaml-cpp keeps both entries and a lookup
+// finds the first, so `resolution: 0.1` followed by `resolution: 0.05` would silently mean 0.1.
+void reject_duplicate_keys(const YamlDoc& doc) {
+  // iteratively (no recursion on user input); a node reached again through an alias (`*a`) is checked
+  // once, so that nested aliases cannot make the walk exponential
+  std::vector<YAML::Node> stack{doc.root};
+  std::set<std::pair<int, int>> seen;
+  while (!stack.empty()) {
+    const YAML::Node node = stack.back();
+    stack.pop_back();
+    if (!node.IsMap() && !node.IsSequence()) continue;
+    const YAML::Mark mark = node.Mark();
+    if (mark.line >= 0 && !seen.insert({mark.line, mark.column}).second) continue;
+    if (node.IsSequence()) {
+      for (const YAML::Node& child : node) stack.push_back(child);
+      continue;
+    }
+    std::map<std::string, YAML::Node> first;
+    for (const auto& entry : node) {
+      stack.push_back(entry.second);
+      if (!entry.first.IsScalar()) continue;  // named by reject_unknown_keys where a field is read
+      const auto [it, inserted] = first.emplace(entry.first.Scalar(), entry.first);
+      if (!inserted) {
+        throw InputError(where(doc, entry.first) + ": field '" + entry.first.Scalar() + "' is given twice (first at line " +
+                         std::to_string(it->second.Mark().line + 1) +
+                         "); YAML would keep only the first, so remove one of them");
+      }
+    }
   }
 }
 
@@ -69,12 +104,22 @@ YamlDoc parse_yaml_text(const std::string& text, const std::string& name) {
       --depth;
     }
   }
+  std::vector<YAML::Node> documents;
   try {
-    return YamlDoc{name, YAML::Load(text)};
+    documents = YAML::LoadAll(text);
   } catch (const YAML::ParserException& e) {
     throw InputError(name + ":" + std::to_string(e.mark.line + 1) + ":" +
                      std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
   }
+  YamlDoc doc{name, documents.empty() ? YAML::Node() : documents.front()};
+  // a second document (after `---`) would be ignored without a word: two files pasted into one
+  for (std::size_t i = 1; i < documents.size(); ++i) {
+    if (documents[i].IsNull()) continue;
+    throw InputError(where(doc, documents[i]) + ": a second YAML document (after '---'); an aplnav YAML file holds "
+                     "one document: remove the '---' line and what follows, or merge the two");
+  }
+  reject_duplicate_keys(doc);
+  return doc;
 }
 
 YamlDoc load_yaml_file(const std::string& path) {

@@ -154,7 +154,7 @@ models::DiffDriveRobot load_robot(const RobotFlags& f, std::string* urdf) {
                      ": give a positive wheel speed limit [rad/s] (0: none, the URDF's <limit velocity> must give it)");
   }
   ro.fallback_wheel_speed_radps = f.wheel_speed_limit;
-  if (!(f.max_accel > 0)) throw InputError("--max-accel must be positive [m/s^2]");
+  if (!(f.max_accel > 0) || !std::isfinite(f.max_accel)) throw InputError("--max-accel must be positive [m/s^2]");
   ro.max_accel_mps2 = f.max_accel;
   const std::string path = f.robot.empty() ? models::default_robot_urdf() : fs::absolute(f.robot).lexically_normal().string();
   if (urdf) *urdf = path;

@@ -71,6 +71,28 @@ std::unique_ptr<Setup> load_setup(const WorldFlags& f, const CLI::App& cmd, bool
   return s;
 }
 
+// The setup of a recorded trial. An error in what its header names (a world moved away, a robot
+// deleted) says which log and trial it came from; a trial without a recorded state has nothing to replay
+// or analyse.
+WorldFlags flags_from_header(const nlohmann::json& h);
+
+std::unique_ptr<Setup> load_trial_setup(const sim::TrialLog& log, const std::string& path, const std::string& rules,
+                                        const CLI::App& cmd, bool with_scene) {
+  const std::string at = path + ":" + std::to_string(log.line);
+  if (log.states.empty()) {
+    throw InputError(at + ": the trial recorded no state (pose), so there is nothing to replay or analyse");
+  }
+  try {
+    WorldFlags f = flags_from_header(log.header);
+    if (!rules.empty()) f.scenario.rules = rules;
+    return load_setup(f, cmd, with_scene);
+  } catch (const InputError& e) {
+    throw InputError("rebuilding the trial of " + at + ": " + e.what());
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(at + ": the trial's header holds a field of the wrong type: " + e.what());
+  }
+}
+
 // The header fields that rebuild the trial's setup. The world is the exact file the trial loaded
 // ("world_file": world.yaml or a bare map's YAML of any name); logs written before it was recorded name
 // only the world's folder ("world_dir"), which loads when it holds world.yaml or map.yaml.
@@ -224,7 +246,7 @@ struct ReplayFlags {
 int run_replay(const ReplayFlags& f, const CLI::App& cmd) {
   sim::MujocoMessageGuard guard;
   const sim::TrialLog log = sim::read_trial(f.log, f.trial);
-  const auto s = load_setup(flags_from_header(log.header), cmd, true);
+  const auto s = load_trial_setup(log, f.log, "", cmd, true);
   sim::Simulation simulation(s->scene.xml_path, s->robot);
   const sim::ReplayResult r = sim::replay_trial(simulation, s->robot, log);
   const bool ok = r.position_error_m <= 0.01;
@@ -301,9 +323,7 @@ sim::TrajectoryFigures planned_figures(const Scenario& scenario, const Weights& 
 
 int run_analyze(const AnalyzeFlags& f, const CLI::App& cmd) {
   const sim::TrialLog log = sim::read_trial(f.log, f.trial);
-  WorldFlags wf = flags_from_header(log.header);
-  if (!f.rules.empty()) wf.scenario.rules = f.rules;
-  const auto s = load_setup(wf, cmd, false);
+  const auto s = load_trial_setup(log, f.log, f.rules, cmd, false);
   const Scenario& sc = *s->scenario;
   const RuleSet& zones = sc.rules();
   const sim::TrialTask task = log.task();

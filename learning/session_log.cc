@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "learning/diagnostics.h"
@@ -511,6 +512,21 @@ SessionLog parse_session_log(const std::string& text, const std::string& path) {
   log.records = parse_log_records(text, path, &cut);
   const json header = log_header(log.records, path);
   const std::string where = "session log " + line_of(path, 0);
+  // one session a log, ending with its final record: a second header or records after the final one are
+  // logs joined or appended to by mistake, which would otherwise be read as one session
+  std::optional<std::size_t> final_at;
+  for (std::size_t k = 1; k < log.records.size(); ++k) {
+    const std::string type = log.records[k].value("type", std::string());
+    if (type == "session") {
+      throw InputError("session log " + line_of(path, k) + ": a second session header; a log holds one session "
+                       "(were two logs joined?)");
+    }
+    if (final_at) {
+      throw InputError("session log " + line_of(path, k) + ": a \"" + type + "\" record after the final record of line " +
+                       std::to_string(*final_at + 1) + "; the session ended there");
+    }
+    if (type == "final") final_at = k;
+  }
   log.options = options_from_header(header);
   log.user = header.value("user", json::object());
 
@@ -534,7 +550,14 @@ SessionLog parse_session_log(const std::string& text, const std::string& path) {
 }
 
 planner::Scenario session_scenario(const SessionLog& log, const planner::ScenarioOptions& options) {
-  planner::Scenario scenario = planner::Scenario::load(options);
+  // what the header names (a world moved away since, a map changed) is reported as the log's
+  std::optional<planner::Scenario> loaded;
+  try {
+    loaded.emplace(planner::Scenario::load(options));
+  } catch (const InputError& e) {
+    throw InputError("session log " + line_of(log.path, 0) + ": rebuilding the session's world and rules: " + e.what());
+  }
+  planner::Scenario scenario = std::move(*loaded);
   const planner::ConstraintSet& c = scenario.constraints();
   bool same = static_cast<int>(log.constraint_ids.size()) == c.size();
   for (int k = 0; same && k < c.size(); ++k) same = log.constraint_ids[static_cast<std::size_t>(k)] == c[k].id;

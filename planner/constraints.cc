@@ -138,6 +138,12 @@ ConstraintSet build_constraints(const LatticeGraph& graph, const RuleSet& rules,
   if (!(options.eps > 0.0 && options.eps < 1.0)) {
     throw InputError("eps " + fmt(options.eps) + " is outside (0, 1); use a small positive number such as 0.01");
   }
+  // a reward edge's cost t(e) + w(e) is at least eps t(e): below about 1e-9 it rounds to zero next to t(e)
+  if (options.eps < kMinEps) {
+    throw InputError("eps " + fmt(options.eps) + " is below " + fmt(kMinEps) +
+                     ", where the cost eps t(e) left on a rewarded edge rounds to zero; use a small positive number "
+                     "such as 0.01");
+  }
   const double v_max = graph.options().v_max_mps;
 
   // every rule polygon must lie on the map

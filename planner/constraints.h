@@ -47,8 +47,11 @@ struct Constraint {
   bool road = false;      // true for the constraints of roads
 };
 
+// The smallest eps accepted: a rewarded edge keeps the cost eps t(e), which must not round to zero.
+inline constexpr double kMinEps = 1e-9;
+
 struct ConstraintOptions {
-  double eps = 0.01;  // reward lower bound -(1 - eps) t_min, 0 < eps < 1
+  double eps = 0.01;  // reward lower bound -(1 - eps) t_min, kMinEps <= eps < 1
 };
 
 class ConstraintSet {

@@ -91,7 +91,9 @@ double read_number(std::istringstream& in, const std::string& where, const char*
 CommandScript parse_command_script(const std::string& text, const std::string& name) {
   CommandScript script;
   script.path = name;
-  std::istringstream lines(text);
+  // a byte-order mark (some Windows editors write one) is no part of the first line's time
+  const bool bom = text.rfind("\xEF\xBB\xBF", 0) == 0;
+  std::istringstream lines(bom ? text.substr(3) : text);
   std::string line;
   int line_no = 0;
   double last_t = 0;

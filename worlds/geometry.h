@@ -60,6 +60,10 @@ struct MapRect {
   std::string describe() const;
 };
 
+// The most points a polygon read from a file may have: checking that it is simple takes time quadratic
+// in its points (10000 points: about half a second), and a drawn area or rule needs a few dozen.
+inline constexpr std::size_t kMaxPolygonPoints = 10000;
+
 // Why a polygon is not a valid simple polygon, or nullopt when it is: fewer than 3 points, zero area,
 // repeated consecutive points, or two non-adjacent edges that cross.
 std::optional<std::string> polygon_defect(const Polygon& polygon);

@@ -76,6 +76,10 @@ namespace {
 MapMetadata map_metadata(const YamlDoc& doc) {
   const std::string& yaml_path = doc.path;
   const YAML::Node& root = require_map(doc, doc.root, "the map description");
+  // map_server reads these and ignores anything else, so a misspelt optional field (`mdoe: scale`) would
+  // silently give another grid
+  reject_unknown_keys(doc, root, {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"},
+                      "the map");
   MapMetadata meta;
   meta.yaml_path = yaml_path;
 

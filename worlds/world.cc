@@ -188,6 +188,14 @@ World load_world_yaml(const YamlDoc& doc, const WorldOptions& options) {
         throw InputError(where(doc, t) + ": " + ctx + " starts and ends in the same area '" +
                          world.areas[task.from].id + "'");
       }
+      // a task listed twice would count twice in every mean over tasks
+      for (std::size_t k = 0; k < world.tasks.size(); ++k) {
+        if (world.tasks[k].from == task.from && world.tasks[k].to == task.to) {
+          throw InputError(where(doc, t) + ": " + ctx + " " + world.task_name(task) + " repeats task " +
+                           std::to_string(k + 1) + " (line " + std::to_string(tasks[k].Mark().line + 1) +
+                           "); list each task once");
+        }
+      }
       world.tasks.push_back(task);
     }
   } else {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "worlds/errors.h"
+#include "worlds/geometry.h"
 
 namespace aplnav {
 namespace {
@@ -64,6 +65,13 @@ void reject_duplicate_keys(const YamlDoc& doc) {
 }  // namespace
 
 YamlDoc parse_yaml_text(const std::string& text, const std::string& name) {
+  // an image or another binary file given where a YAML file belongs (`--world map.pgm`) would otherwise
+  // be reported as whatever syntax error its bytes happen to make
+  if (const auto nul = text.find('\0'); nul != std::string::npos) {
+    const auto line = std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n') + 1;
+    throw InputError(name + ":" + std::to_string(line) + ": holds binary data (a NUL byte), not YAML text; is this "
+                     "an image or another binary file given where a YAML file belongs?");
+  }
   // yaml-cpp parses nesting by recursion and gives up on deep files with a bare "bad file": no file of
   // ours nests more than a few levels, so more than kMaxDepth flow or block openings is refused first
   constexpr int kMaxDepth = 64;
@@ -225,6 +233,10 @@ std::vector<Eigen::Vector2d> read_points(const YamlDoc& doc, const YAML::Node& n
   if (!node.IsSequence()) {
     throw InputError(where(doc, node) + ": " + what + " must be a list of points [[x, y], ...], found " +
                      describe(node));
+  }
+  if (node.size() > kMaxPolygonPoints) {
+    throw InputError(where(doc, node) + ": " + what + " has " + std::to_string(node.size()) + " points, more than the " +
+                     std::to_string(kMaxPolygonPoints) + " aplnav takes; simplify the outline");
   }
   std::vector<Eigen::Vector2d> points;
   points.reserve(node.size());

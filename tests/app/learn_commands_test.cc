@@ -210,6 +210,23 @@ TEST_CASE("learn command: bad flags are errors that say what would be right") {
   CHECK_THAT(r.out, Catch::Contains("cannot be read"));
 }
 
+TEST_CASE("learn command: a world without tasks is refused before a log is written") {
+  TempDir dir;
+  const fs::path tiny = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny";
+  for (const char* f : {"map.yaml", "map.pgm", "rules.yaml"}) fs::copy_file(tiny / f, dir.path / f);
+  // the tiny world with no endpoints: a session of zero questions logged the initial rules as learned
+  std::string world = read_all(tiny / "world.yaml");
+  for (auto at = world.find("    endpoint: true\n"); at != std::string::npos; at = world.find("    endpoint: true\n")) {
+    world.erase(at, std::string("    endpoint: true\n").size());
+  }
+  std::ofstream((dir.path / "world.yaml").string()) << world;
+  const fs::path log = dir.path / "x.jsonl";
+  const Run r = aplnav("learn --world '" + dir.path.string() + "' --user sim --log '" + log.string() + "'");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Catch::Contains("world 'tiny'") && Catch::Contains("has no tasks") && Catch::Contains("endpoint: true"));
+  CHECK_FALSE(fs::exists(log));
+}
+
 TEST_CASE("learn command: the bayes learner with a posterior policy runs, names itself and resumes from its log") {
   TempDir dir;
   const fs::path log = dir.path / "b.jsonl";

@@ -75,6 +75,25 @@ TEST_CASE("aplnav plan: text output, and bad input exits 2 naming the problem") 
   REQUIRE_THAT(w.output, Contains("south_road.reward") && Contains("outside its bounds"));
 }
 
+TEST_CASE("aplnav plan, metrics: inputs that were taken silently or ended in an internal error exit 2 naming the flag") {
+  // a task from an area to itself has no path to judge (sim run refused it already)
+  auto r = run(aplnav_binary() + " plan --world " + tiny() + " --from west --to west");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("--from west and --to west name the same point"));
+  // a speed far above any robot made edge costs round to zero: an internal error before
+  r = run(aplnav_binary() + " plan --world " + tiny() + " --from west --to east --v-max 1e308");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("aplnav: error: maximum speed 1e+308 m/s is above 100 m/s"));
+  // a folder as the weights file: an uncaught stream error before
+  TempDir dir;
+  r = run(aplnav_binary() + " plan --world " + tiny() + " --from west --to east --weights " + dir.path().string());
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("weights file '" + dir.path().string() + "' is a folder"));
+  r = run(aplnav_binary() + " metrics --world " + tiny() + " --no-global --threads -3");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("--threads -3"));
+}
+
 TEST_CASE("aplnav metrics --json: the three ratios, 1 for the base specification") {
   const auto j = run_json("metrics --world " + tiny() + " --json");
   for (const char* key : {"entropy_ratio", "time_ratio_task", "time_ratio_global"}) REQUIRE(j.contains(key));

@@ -153,6 +153,32 @@ TEST_CASE("aplnav sim: bad input exits 2 with a clear error") {
   CHECK_THAT(r.output, Contains("top speed"));
 }
 
+TEST_CASE("aplnav sim run: a zero timestep, a path off the map and a negative wheel limit exit 2 naming them") {
+  const std::string tiny = std::string(" --world ") + APLNAV_SOURCE_DIR + "/worlds/tiny --rules none";
+  // a zero timestep stepped forever before; a huge one ran and failed as a drive
+  for (const char* dt : {"0", "-1", "10"}) {
+    const auto r = run(aplnav_binary() + " sim run" + tiny + " --from west --to east --timestep " + dt);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Contains("aplnav: error: --timestep") && Contains("lies outside 1e-05..0.05 s"));
+  }
+  auto r = run(aplnav_binary() + " sim run" + tiny + " --from west --to east --wheel-speed-limit -1");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("--wheel-speed-limit -1"));
+  // a path to a point off the map, or through nan, was driven and failed as a drive
+  TempDir dir;
+  const std::string off = dir.write("off.csv", "1.5,3.5,1\n50,50,1\n");
+  r = run(aplnav_binary() + " sim run" + tiny + " --path " + off);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains(off + ": point 2 (50, 50) lies off the map, which spans x 0..12, y 0..8 m"));
+  const std::string nan = dir.write("nan.csv", "1.5,3.5,1\nnan,2.5,1\n");
+  r = run(aplnav_binary() + " sim run" + tiny + " --path " + nan);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains(nan + ": point 2 (nan, 2.5) is not a pair of finite numbers"));
+  r = run(aplnav_binary() + " sim run" + tiny + " --path " + dir.path().string());
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("--path file '" + dir.path().string() + "' is a folder"));
+}
+
 TEST_CASE("aplnav sim run --weights final:LOG drives the final specification of a learning session") {
   TempDir dir;
   const std::string tiny = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny";

@@ -267,6 +267,37 @@ TEST_CASE("aplnav teleop: bad scripts are errors with the line, and what was rec
   CHECK_THAT(fin.output, Contains("none.jsonl"));
 }
 
+TEST_CASE("aplnav teleop: a folder as --record, a trial without states and a world moved away are named") {
+  TempDir dir;
+  const std::string script = dir.write("s.txt", "0 twist 0.5 0\n0.5 end\n");
+  const std::string teleop = aplnav_binary() + " teleop --world " + kTiny + " --rules none --from west --to east --script " +
+                             script + " --participant p";
+  // a folder as the log: a bare filesystem error before
+  auto r = run(teleop + " --record " + dir.path().string());
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("aplnav: error: --record '" + dir.path().string() + "' is a folder"));
+  const std::string log = dir.file("t.jsonl");
+  r = run(teleop + " --record " + log);
+  REQUIRE(r.exit_code == 0);
+  const std::string text = aplnav::test::read_file(log);
+  // the header alone: analysed as a trial of no length before
+  const std::string header_only = dir.write("h.jsonl", text.substr(0, text.find('\n') + 1));
+  for (const char* command : {"replay", "analyze"}) {
+    r = run(aplnav_binary() + " teleop " + command + " " + header_only);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Contains(header_only + ":1: the trial recorded no state"));
+  }
+  // the world the header names has gone: the error says which log named it
+  std::string moved = text;
+  for (auto at = moved.find(kTiny); at != std::string::npos; at = moved.find(kTiny, at + 1)) {
+    moved.replace(at, kTiny.size(), dir.file("gone"));
+  }
+  const std::string gone = dir.write("gone.jsonl", moved);
+  r = run(aplnav_binary() + " teleop analyze " + gone);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("rebuilding the trial of " + gone + ":1: ") && Contains(dir.file("gone")));
+}
+
 TEST_CASE("aplnav teleop analyze --final: the final specification's path of a learning session stands beside the trial") {
   TempDir dir;
   const auto script = dir.write("drive.txt", kScript);

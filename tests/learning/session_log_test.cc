@@ -364,6 +364,39 @@ TEST_CASE("session log: unfinished logs, other rules and weights outside the bou
   CHECK_THROWS_AS(read_session_log("/nonexistent/aplnav.jsonl"), InputError);
 }
 
+TEST_CASE("session log: a second header or a record after the final one is refused naming its line") {
+  const planner::Scenario s = tiny_scenario();
+  std::vector<std::string> ids;
+  std::vector<double> w;
+  for (int k = 0; k < s.constraints().size(); ++k) {
+    ids.push_back(s.constraints()[k].id);
+    w.push_back(0.0);
+  }
+  const std::string one = log_text(s, ids, w);
+  CHECK_NOTHROW(read_session_log(write("one.jsonl", one)));
+  // two logs joined: which final record would count?
+  CHECK_THROWS_WITH(read_session_log(write("two.jsonl", one + one)),
+                    Catch::Contains("two.jsonl:3: a second session header"));
+  // a record appended after the session ended
+  CHECK_THROWS_WITH(read_session_log(write("after.jsonl", one + "{\"type\": \"query\"}\n")),
+                    Catch::Contains("after.jsonl:3: a \"query\" record after the final record of line 2"));
+}
+
+TEST_CASE("session log: a world the header names that no longer loads is reported as the log's") {
+  const planner::Scenario s = tiny_scenario();
+  std::vector<std::string> ids;
+  for (int k = 0; k < s.constraints().size(); ++k) ids.push_back(s.constraints()[k].id);
+  std::string text = log_text(s, ids, std::vector<double>(ids.size(), 0.0));
+  const std::string world = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny";
+  for (auto at = text.find(world); at != std::string::npos; at = text.find(world, at + 1)) {
+    text.replace(at, world.size(), "/nonexistent/aplnav/tiny");
+  }
+  const SessionLog log = read_session_log(write("moved.jsonl", text));
+  CHECK_THROWS_WITH(session_scenario(log), Catch::Contains("moved.jsonl:1: rebuilding the session's world and rules: ") &&
+                                               Catch::Contains("/nonexistent/aplnav/tiny"));
+  CHECK_THROWS_WITH(read_session_log(APLNAV_SOURCE_DIR), Catch::Contains("is a folder"));
+}
+
 namespace {
 
 // A choice between tasks other than the paper's: the alternative listed last.

@@ -112,6 +112,17 @@ TEST_CASE("robot model: a URDF without two continuous wheel joints is an error n
                       Contains("found 3"));
 }
 
+TEST_CASE("robot model: links joined in a loop away from the root are refused naming one, not an internal error") {
+  // base_link below its own wheel: urdfdom builds a tree from base_footprint that reaches neither
+  REQUIRE_THROWS_WITH(parse_variant("<parent link=\"base_footprint\"/>", "<parent link=\"wheel_left_link\"/>"),
+                      Contains("variant.urdf: link '") && Contains("is not connected to the root link 'base_footprint'"));
+}
+
+TEST_CASE("robot model: a folder given as the robot is named as one") {
+  const std::string dir = fs::path(default_robot_urdf()).parent_path().string();
+  REQUIRE_THROWS_WITH(load_diffdrive_urdf(dir, RobotLoadOptions{}), Contains("robot description '" + dir + "' is a folder"));
+}
+
 TEST_CASE("robot model: xacro input is rejected with the command that expands it") {
   REQUIRE_THROWS_WITH(parse_variant("<link name=\"base_footprint\"/>",
                                     "<xacro:property name=\"r\" value=\"0.1\"/><link name=\"base_footprint\"/>"),

@@ -52,6 +52,19 @@ TEST_CASE("teleop script: twists, key events and end are read with their lines")
   CHECK(s.events[3].line == 6);
 }
 
+TEST_CASE("teleop script: a byte-order mark before the first line is skipped, not read as part of its time") {
+  const auto s = parse_command_script("\xEF\xBB\xBF" "0 twist 0.5 0\n1 end\n", "s.txt");
+  REQUIRE(s.events.size() == 2);
+  CHECK(s.events[0].t_s == 0.0);
+  CHECK(s.events[0].line == 1);
+  // elsewhere those bytes are still an error
+  CHECK_THROWS_WITH(parse_command_script("0 twist 0.5 0\n\xEF\xBB\xBF" "1 end\n", "s.txt"), Contains("s.txt:2"));
+}
+
+TEST_CASE("teleop script: a folder given as the script is named as one, not read as a script without events") {
+  CHECK_THROWS_WITH(load_command_script(APLNAV_SOURCE_DIR), Contains("command script '" APLNAV_SOURCE_DIR "' is a folder"));
+}
+
 TEST_CASE("teleop script: bad lines are errors naming the file and line") {
   CHECK_THROWS_WITH(parse_command_script("0 twist 0.5 0\n2 twist 0 0\n1 twist 1 0\n", "s.txt"),
                     Contains("s.txt:3") && Contains("earlier than the line before"));

@@ -153,6 +153,40 @@ TEST_CASE("world: a map that is a device or a folder is refused, not read until 
   REQUIRE_THROWS_WITH(aplnav::parse_world("map: maps\n", dir.file("world.yaml")), Catch::Contains("is not a regular file"));
 }
 
+TEST_CASE("world: a map image that is a folder is named as one, not read as an empty image") {
+  TempDir dir;
+  write_map(dir);
+  std::filesystem::create_directories(dir.file("pictures"));
+  dir.write("map.yaml", "image: pictures\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
+                        "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  REQUIRE_THROWS_WITH(load_world(dir.file("map.yaml")),
+                      Catch::Contains(dir.file("map.yaml") + ": image '" + dir.file("pictures") + "' is a folder"));
+}
+
+TEST_CASE("world: a field given twice in world.yaml or map.yaml is refused, not read as its first value") {
+  TempDir dir;
+  // the world's own fields and an area's
+  REQUIRE_THROWS_WITH(load_world(world_dir(dir, std::string(kAreas) + "name: other\n")),
+                      Catch::Contains("world.yaml:") && Catch::Contains("field 'name' is given twice"));
+  REQUIRE_THROWS_WITH(load_world(world_dir(dir, edited("    kind: storage\n", "    kind: storage\n    kind: assembly_line\n"))),
+                      Catch::Contains("field 'kind' is given twice") && Catch::Contains("first at line 5"));
+  // the map's: a second resolution would have been ignored
+  TempDir dir2;
+  write_map(dir2);
+  dir2.write("map.yaml", "image: map.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
+                         "occupied_thresh: 0.65\nfree_thresh: 0.196\nresolution: 0.05\n");
+  REQUIRE_THROWS_WITH(load_world(dir2.file("map.yaml")),
+                      Catch::Contains("map.yaml:7:1: field 'resolution' is given twice (first at line 2)"));
+}
+
+TEST_CASE("world: a task listed twice is refused naming both, since it would count twice in every mean") {
+  TempDir dir;
+  REQUIRE_THROWS_WITH(load_world(world_dir(dir, std::string(kAreas) + "tasks:\n  - [a, c]\n  - [c, b]\n  - [a, c]\n")),
+                      Catch::Contains("task 3 a->c repeats task 1") && Catch::Contains("list each task once"));
+  // the reverse task is another task
+  CHECK(load_world(world_dir(dir, std::string(kAreas) + "tasks:\n  - [a, c]\n  - [c, a]\n")).tasks.size() == 2);
+}
+
 TEST_CASE("world: a map or image name too long for the file system is an input error (found by fuzzing)") {
   TempDir dir;
   const std::string name(300, 'm');

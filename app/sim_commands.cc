@@ -183,7 +183,7 @@ int run_sim(const RunFlags& f, const CLI::App& cmd) {
   std::optional<Scenario::Endpoint> from, to;  // planned tasks: where the endpoints snapped
   double lattice_time_s = 0;                   // planned tasks: the lattice path's time, without the legs
   if (!f.path_csv.empty()) {
-    require_input_file(f.path_csv, "--path file");
+    reject_non_regular_file(f.path_csv, "--path file");
     path = sim::load_planned_path_csv(f.path_csv);
     // the reader takes any numbers (nan included); a point off the map cannot be driven to
     for (std::size_t i = 0; i < path.points.size(); ++i) {

@@ -167,7 +167,7 @@ std::vector<json> parse_log_records(const std::string& text, const std::string& 
 }
 
 std::string read_text(const std::string& path) {
-  require_input_file(path, "session log");
+  reject_non_regular_file(path, "session log");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("session log " + path + ": cannot be read (missing file?)");
   std::stringstream buf;

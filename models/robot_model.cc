@@ -627,7 +627,7 @@ DiffDriveRobot parse_diffdrive_urdf(const std::string& xml, const std::string& f
 }
 
 DiffDriveRobot load_diffdrive_urdf(const std::string& path, const RobotLoadOptions& options) {
-  require_input_file(path, "robot description");
+  reject_non_regular_file(path, "robot description");
   std::ifstream in(path);
   if (!in) {
     throw InputError("robot description '" + path + "' does not exist or cannot be read; give a plain URDF file");

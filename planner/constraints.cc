@@ -296,8 +296,7 @@ Weights weights_from_spec(const ConstraintSet& constraints, const std::string& s
   if (spec == "base") return constraints.base_weights();
 
   // a weights file
-  std::error_code ec;
-  if (std::filesystem::exists(spec, ec)) require_input_file(spec, "weights file");
+  reject_non_regular_file(spec, "weights file");
   std::ifstream in(spec);
   if (!in) {
     throw InputError(spec + ": cannot open the weights file; give 'initial', 'base' or the path of a JSON file "

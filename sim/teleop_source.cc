@@ -147,7 +147,7 @@ CommandScript parse_command_script(const std::string& text, const std::string& n
 }
 
 CommandScript load_command_script(const std::string& path) {
-  require_input_file(path, "command script");
+  reject_non_regular_file(path, "command script");
   std::ifstream in(path);
   if (!in) throw InputError("command script '" + path + "' does not exist or cannot be read");
   std::stringstream text;

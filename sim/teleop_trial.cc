@@ -279,7 +279,7 @@ double num(const nlohmann::json& j, const char* key, const std::string& where) {
 }  // namespace
 
 std::vector<TrialLog> read_trial_log(const std::string& path) {
-  require_input_file(path, "trial log");
+  reject_non_regular_file(path, "trial log");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("trial log '" + path + "' does not exist or cannot be read");
   std::vector<std::string> lines;

@@ -2,28 +2,21 @@
 #include "worlds/input_file.h"
 
 #include <filesystem>
-#include <fstream>
 
 #include "worlds/errors.h"
 
 namespace aplnav {
 namespace fs = std::filesystem;
 
-void require_input_file(const std::string& path, const std::string& what) {
-  const std::string named = what + " '" + path + "'";
-  if (path.empty()) throw InputError(what + ": the file name is empty; give the path of a file");
+void reject_non_regular_file(const std::string& path, const std::string& what) {
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
-  if (!fs::exists(status)) {
-    throw InputError(named + " does not exist" + (ec && ec != std::errc::no_such_file_or_directory
-                                                       ? " (" + ec.message() + ")" : std::string()));
-  }
+  if (!fs::exists(status)) return;
+  const std::string named = what + " '" + path + "'";
   if (fs::is_directory(status)) throw InputError(named + " is a folder; give the path of a file in it");
   if (!fs::is_regular_file(status)) {
     throw InputError(named + " is not a regular file (a device, a pipe or a socket); give the path of a file");
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(named + " cannot be read (permission denied?)");
 }
 
 void require_output_file(const std::string& path, const std::string& what) {

@@ -89,6 +89,10 @@ TEST_CASE("aplnav plan, metrics: inputs that were taken silently or ended in an 
   r = run(aplnav_binary() + " plan --world " + tiny() + " --from west --to east --weights " + dir.path().string());
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("weights file '" + dir.path().string() + "' is a folder"));
+  // an eps whose rewarded edges keep a cost that rounds to zero: an internal error before
+  r = run(aplnav_binary() + " metrics --world " + tiny() + " --no-global --eps 1e-300");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("aplnav: error: eps 1e-300 is below 1e-09"));
   r = run(aplnav_binary() + " metrics --world " + tiny() + " --no-global --threads -3");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("--threads -3"));

@@ -164,6 +164,9 @@ TEST_CASE("aplnav sim run: a zero timestep, a path off the map and a negative wh
   auto r = run(aplnav_binary() + " sim run" + tiny + " --from west --to east --wheel-speed-limit -1");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Contains("--wheel-speed-limit -1"));
+  r = run(aplnav_binary() + " sim run" + tiny + " --from west --to east --max-accel inf");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains("--max-accel must be positive"));
   // a path to a point off the map, or through nan, was driven and failed as a drive
   TempDir dir;
   const std::string off = dir.write("off.csv", "1.5,3.5,1\n50,50,1\n");

@@ -179,6 +179,16 @@ TEST_CASE("world: a field given twice in world.yaml or map.yaml is refused, not 
                       Catch::Contains("map.yaml:7:1: field 'resolution' is given twice (first at line 2)"));
 }
 
+TEST_CASE("world: a misspelt map.yaml field is refused with the known ones, not ignored as map_server does") {
+  TempDir dir;
+  write_map(dir);
+  // `mdoe: scale` would have given a trinary grid without a word
+  dir.write("map.yaml", "image: map.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
+                        "occupied_thresh: 0.65\nfree_thresh: 0.196\nmdoe: scale\n");
+  REQUIRE_THROWS_WITH(load_world(dir.file("map.yaml")),
+                      Catch::Contains("map.yaml:7:1: the map has unknown field 'mdoe'") && Catch::Contains("mode"));
+}
+
 TEST_CASE("world: a task listed twice is refused naming both, since it would count twice in every mean") {
   TempDir dir;
   REQUIRE_THROWS_WITH(load_world(world_dir(dir, std::string(kAreas) + "tasks:\n  - [a, c]\n  - [c, b]\n  - [a, c]\n")),

@@ -44,6 +44,11 @@ TEST_CASE("yaml: nested aliases are checked once each, not once per use") {
   CHECK_THROWS_WITH(parse_yaml_text(text + "a: 1\n", "aliases.yaml"), Contains("'a' is given twice"));
 }
 
+TEST_CASE("yaml: binary data (an image given as YAML) is refused as such, not as a syntax error") {
+  CHECK_THROWS_WITH(parse_yaml_text(std::string("P5\n# x\n2 1\n255\n") + std::string(1, '\0') + "\xff", "map.pgm"),
+                    Contains("map.pgm:5: holds binary data (a NUL byte), not YAML text"));
+}
+
 TEST_CASE("yaml: a list of points longer than any outline is refused before it is checked") {
   std::string text = "polygon: [";
   for (std::size_t i = 0; i <= aplnav::kMaxPolygonPoints; ++i) text += std::string(i ? ", " : "") + "[0, 0]";

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -12,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "worlds/errors.h"
+#include "worlds/input_file.h"
 
 namespace aplnav::planner {
 namespace {
@@ -170,6 +172,12 @@ ConstraintSet build_constraints(const LatticeGraph& graph, const RuleSet& rules,
   if (!(options.eps > 0.0 && options.eps < 1.0)) {
     throw InputError("eps " + fmt(options.eps) + " is outside (0, 1); use a small positive number such as 0.01");
   }
+  // a reward edge's cost t(e) + w(e) is at least eps t(e): below about 1e-9 it rounds to zero next to t(e)
+  if (options.eps < kMinEps) {
+    throw InputError("eps " + fmt(options.eps) + " is below " + fmt(kMinEps) +
+                     ", where the cost eps t(e) left on a rewarded edge rounds to zero; use a small positive number "
+                     "such as 0.01");
+  }
   const double v_max = graph.options().v_max_mps;
 
   // every rule polygon must lie on the map
@@ -322,6 +330,7 @@ Weights weights_from_spec(const ConstraintSet& constraints, const std::string& s
   if (spec == "base") return constraints.base_weights();
 
   // a weights file
+  reject_non_regular_file(spec, "weights file");
   std::ifstream in(spec);
   if (!in) {
     throw InputError(spec + ": cannot open the weights file; give 'initial', 'base' or the path of a JSON file "

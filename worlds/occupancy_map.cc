@@ -76,6 +76,10 @@ namespace {
 MapMetadata map_metadata(const YamlDoc& doc) {
   const std::string& yaml_path = doc.path;
   const YAML::Node& root = require_map(doc, doc.root, "the map description");
+  // map_server reads these and ignores anything else, so a misspelt optional field (`mdoe: scale`) would
+  // silently give another grid
+  reject_unknown_keys(doc, root, {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"},
+                      "the map");
   MapMetadata meta;
   meta.yaml_path = yaml_path;
 
@@ -249,6 +253,11 @@ OccupancyGrid load_map(const std::string& yaml_path, MapMetadata* meta_out, MapC
   if (!std::filesystem::exists(meta.image_path, ec)) {
     throw InputError(yaml_path + ": image '" + meta.image_path + "' does not exist" +
                      (ec ? " (" + ec.message() + ")" : ""));
+  }
+  if (!std::filesystem::is_regular_file(meta.image_path, ec)) {
+    throw InputError(yaml_path + ": image '" + meta.image_path + "' is " +
+                     (std::filesystem::is_directory(meta.image_path, ec) ? "a folder" : "not a regular file") +
+                     "; 'image' names the map's picture (PGM, PNG, ...) relative to this file");
   }
   // row by row into the grid, so that the load holds the grid and a few rows, not the decoded image
   // as well (which has up to four bytes a cell)

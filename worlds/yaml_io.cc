@@ -9,9 +9,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "worlds/errors.h"
+#include "worlds/geometry.h"
 
 namespace aplnav {
 namespace {
@@ -26,9 +31,47 @@ std::string describe(const YAML::Node& node) {
   }
 }
 
+// Throws InputError if any mapping of `doc` gives a key twice. yaml-cpp keeps both entries and a lookup
+// finds the first, so `resolution: 0.1` followed by `resolution: 0.05` would silently mean 0.1.
+void reject_duplicate_keys(const YamlDoc& doc) {
+  // iteratively (no recursion on user input); a node reached again through an alias (`*a`) is checked
+  // once, so that nested aliases cannot make the walk exponential
+  std::vector<YAML::Node> stack{doc.root};
+  std::set<std::pair<int, int>> seen;
+  while (!stack.empty()) {
+    const YAML::Node node = stack.back();
+    stack.pop_back();
+    if (!node.IsMap() && !node.IsSequence()) continue;
+    const YAML::Mark mark = node.Mark();
+    if (mark.line >= 0 && !seen.insert({mark.line, mark.column}).second) continue;
+    if (node.IsSequence()) {
+      for (const YAML::Node& child : node) stack.push_back(child);
+      continue;
+    }
+    std::map<std::string, YAML::Node> first;
+    for (const auto& entry : node) {
+      stack.push_back(entry.second);
+      if (!entry.first.IsScalar()) continue;  // named by reject_unknown_keys where a field is read
+      const auto [it, inserted] = first.emplace(entry.first.Scalar(), entry.first);
+      if (!inserted) {
+        throw InputError(where(doc, entry.first) + ": field '" + entry.first.Scalar() + "' is given twice (first at line " +
+                         std::to_string(it->second.Mark().line + 1) +
+                         "); YAML would keep only the first, so remove one of them");
+      }
+    }
+  }
+}
+
 }  // namespace
 
 YamlDoc parse_yaml_text(const std::string& text, const std::string& name) {
+  // an image or another binary file given where a YAML file belongs (`--world map.pgm`) would otherwise
+  // be reported as whatever syntax error its bytes happen to make
+  if (const auto nul = text.find('\0'); nul != std::string::npos) {
+    const auto line = std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n') + 1;
+    throw InputError(name + ":" + std::to_string(line) + ": holds binary data (a NUL byte), not YAML text; is this "
+                     "an image or another binary file given where a YAML file belongs?");
+  }
   // yaml-cpp parses nesting by recursion and gives up on deep files with a bare "bad file": no file of
   // ours nests more than a few levels, so more than kMaxDepth flow or block openings is refused first
   constexpr int kMaxDepth = 64;
@@ -69,12 +112,22 @@ YamlDoc parse_yaml_text(const std::string& text, const std::string& name) {
       --depth;
     }
   }
+  std::vector<YAML::Node> documents;
   try {
-    return YamlDoc{name, YAML::Load(text)};
+    documents = YAML::LoadAll(text);
   } catch (const YAML::ParserException& e) {
     throw InputError(name + ":" + std::to_string(e.mark.line + 1) + ":" +
                      std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
   }
+  YamlDoc doc{name, documents.empty() ? YAML::Node() : documents.front()};
+  // a second document (after `---`) would be ignored without a word: two files pasted into one
+  for (std::size_t i = 1; i < documents.size(); ++i) {
+    if (documents[i].IsNull()) continue;
+    throw InputError(where(doc, documents[i]) + ": a second YAML document (after '---'); an aplnav YAML file holds "
+                     "one document: remove the '---' line and what follows, or merge the two");
+  }
+  reject_duplicate_keys(doc);
+  return doc;
 }
 
 YamlDoc load_yaml_file(const std::string& path) {
@@ -180,6 +233,10 @@ std::vector<Eigen::Vector2d> read_points(const YamlDoc& doc, const YAML::Node& n
   if (!node.IsSequence()) {
     throw InputError(where(doc, node) + ": " + what + " must be a list of points [[x, y], ...], found " +
                      describe(node));
+  }
+  if (node.size() > kMaxPolygonPoints) {
+    throw InputError(where(doc, node) + ": " + what + " has " + std::to_string(node.size()) + " points, more than the " +
+                     std::to_string(kMaxPolygonPoints) + " aplnav takes; simplify the outline");
   }
   std::vector<Eigen::Vector2d> points;
   points.reserve(node.size());

@@ -23,6 +23,7 @@ int run_check(const CheckOptions& opt) {
   wopt.unknown_is_obstacle = !opt.unknown_free;
   const std::string path = opt.path.empty() ? default_world_dir() : opt.path;
   const World world = load_world(path, wopt);
+  for (const std::string& w : world.map.warnings) std::fprintf(stderr, "aplnav: warning: %s\n", w.c_str());
   const OccupancyGrid& g = world.grid;
 
   // count cells by value class

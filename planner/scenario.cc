@@ -78,7 +78,8 @@ std::shared_ptr<const Scenario::Rules> Scenario::make_rules(RuleSet rules, std::
 }
 
 std::vector<std::string> Scenario::warnings() const {
-  std::vector<std::string> out = graph_->warnings();
+  std::vector<std::string> out = world().map.warnings;
+  out.insert(out.end(), graph_->warnings().begin(), graph_->warnings().end());
   out.insert(out.end(), rules_->warnings.begin(), rules_->warnings.end());
   const auto& c = rules_->constraints.warnings();
   out.insert(out.end(), c.begin(), c.end());

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 
@@ -73,14 +74,54 @@ const char* to_string(MapMode mode) {
 
 namespace {
 
+// Levenshtein distance (insertions, deletions, substitutions), for "did you mean"
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string lower_case(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
 MapMetadata map_metadata(const YamlDoc& doc) {
   const std::string& yaml_path = doc.path;
   const YAML::Node& root = require_map(doc, doc.root, "the map description");
-  // map_server reads these and ignores anything else, so a misspelt optional field (`mdoe: scale`) would
-  // silently give another grid
-  reject_unknown_keys(doc, root, {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"},
-                      "the map");
+  // map_server reads these seven and ignores anything else. A misspelt optional field (`mdoe: scale`)
+  // would silently give another grid, so a field within two edits of one of them (or equal but for
+  // case) is an error; other fields (a tool's own, `map_id: 3`) are ignored as map_server does, with
+  // a warning, since real maps carry them.
   MapMetadata meta;
+  static const std::vector<std::string> kFields = {"image",  "resolution",      "origin",     "negate",
+                                                   "occupied_thresh", "free_thresh", "mode"};
+  for (const auto& entry : root) {
+    if (!entry.first.IsScalar()) {
+      throw InputError(where(doc, entry.first) + ": the map has a list or mapping as a field name; fields are "
+                       "written `name: value`");
+    }
+    const std::string key = entry.first.Scalar();
+    if (std::find(kFields.begin(), kFields.end(), key) != kFields.end()) continue;
+    for (const std::string& f : kFields) {
+      if (edit_distance(lower_case(key), f) <= 2) {
+        throw InputError(where(doc, entry.first) + ": the map has unknown field '" + key + "'; did you mean '" + f +
+                         "'? (map_server's fields: image, resolution, origin, negate, occupied_thresh, free_thresh, "
+                         "mode)");
+      }
+    }
+    meta.warnings.push_back(where(doc, entry.first) + ": field '" + key +
+                            "' is not one of map_server's and is ignored");
+  }
   meta.yaml_path = yaml_path;
 
   // image, resolved against the folder of the YAML file as map_server does

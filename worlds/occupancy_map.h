@@ -24,6 +24,9 @@ struct MapMetadata {
   double occupied_thresh = 0.65;
   double free_thresh = 0.196;
   MapMode mode = MapMode::kTrinary;
+  // fields beside map_server's seven, which it and aplnav ignore ("file:line:col: ..."); a field that
+  // looks like a misspelt one of the seven is an error instead
+  std::vector<std::string> warnings;
 };
 
 // An occupancy grid in map_server's OccupancyGrid convention: 0 free, 100 occupied, -1 unknown,

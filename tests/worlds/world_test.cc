@@ -179,14 +179,24 @@ TEST_CASE("world: a field given twice in world.yaml or map.yaml is refused, not 
                       Catch::Contains("map.yaml:7:1: field 'resolution' is given twice (first at line 2)"));
 }
 
-TEST_CASE("world: a misspelt map.yaml field is refused with the known ones, not ignored as map_server does") {
+TEST_CASE("world: a misspelt map.yaml field is refused naming the one meant; another tool's field is ignored with a warning") {
   TempDir dir;
   write_map(dir);
   // `mdoe: scale` would have given a trinary grid without a word
   dir.write("map.yaml", "image: map.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
                         "occupied_thresh: 0.65\nfree_thresh: 0.196\nmdoe: scale\n");
   REQUIRE_THROWS_WITH(load_world(dir.file("map.yaml")),
-                      Catch::Contains("map.yaml:7:1: the map has unknown field 'mdoe'") && Catch::Contains("mode"));
+                      Catch::Contains("map.yaml:7:1: the map has unknown field 'mdoe'") &&
+                          Catch::Contains("did you mean 'mode'"));
+  dir.write("map.yaml", "image: map.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nNegate: 0\n"
+                        "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  REQUIRE_THROWS_WITH(load_world(dir.file("map.yaml")), Catch::Contains("did you mean 'negate'"));
+  // a field of another tool (real maps carry them) is ignored as map_server does, with a warning
+  dir.write("map.yaml", "image: map.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
+                        "occupied_thresh: 0.65\nfree_thresh: 0.196\nsaved_by: slam_toolbox\n");
+  const aplnav::World w = load_world(dir.file("map.yaml"));
+  REQUIRE(w.map.warnings.size() == 1);
+  CHECK_THAT(w.map.warnings[0], Catch::Contains("map.yaml:7:1: field 'saved_by'") && Catch::Contains("ignored"));
 }
 
 TEST_CASE("world: a task listed twice is refused naming both, since it would count twice in every mean") {

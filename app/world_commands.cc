@@ -5,6 +5,8 @@
 #include <string>
 
 #include "app/commands.h"
+#include "models/robot_model.h"
+#include "sim/props.h"
 #include "worlds/image_io.h"
 #include "worlds/layout.h"
 #include "worlds/world.h"
@@ -24,6 +26,8 @@ int run_check(const CheckOptions& opt) {
   const std::string path = opt.path.empty() ? default_world_dir() : opt.path;
   const World world = load_world(path, wopt);
   for (const std::string& w : world.map.warnings) std::fprintf(stderr, "aplnav: warning: %s\n", w.c_str());
+  // the props as the scene builder will read them (mesh paths resolved, fields checked; meshes not loaded)
+  const auto props = sim::load_props(world, models::PackagePath::with_defaults());
   const OccupancyGrid& g = world.grid;
 
   // count cells by value class
@@ -65,6 +69,7 @@ int run_check(const CheckOptions& opt) {
   for (const Area& a : world.areas) endpoints += a.endpoint;
   if (!world.areas.empty()) std::printf("    (* task endpoint, ! impassable)\n");
   std::printf("  tasks      %zu (between %d endpoint areas)\n", world.tasks.size(), endpoints);
+  if (!props.empty()) std::printf("  props      %zu\n", props.size());
 
   if (!opt.grid_csv.empty()) {
     write_grid_csv(g, opt.grid_csv);

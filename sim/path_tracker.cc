@@ -52,6 +52,8 @@ PlannedPath load_planned_path_csv(const std::string& path) {
   int line_no = 0;
   while (std::getline(in, line)) {
     ++line_no;
+    // a spreadsheet's UTF-8 byte-order mark before the first line is not part of it
+    if (line_no == 1 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.erase(0, 3);
     // skip blanks, comments and a header
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#' || line[first] == 'x') continue;
@@ -61,6 +63,10 @@ PlannedPath load_planned_path_csv(const std::string& path) {
     if (n != 3) {
       throw InputError(path + ":" + std::to_string(line_no) + ": expected x_m,y_m,speed_mps (three numbers), found '" +
                        line + "'");
+    }
+    if (!std::isfinite(x) || !std::isfinite(y)) {
+      throw InputError(path + ":" + std::to_string(line_no) + ": the point (" + line.substr(first) +
+                       ") is not finite; give x_m and y_m in metres");
     }
     p.points.emplace_back(x, y);
     p.segment_speed_mps.push_back(v);

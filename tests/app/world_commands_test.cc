@@ -24,6 +24,19 @@ TEST_CASE("aplnav world check: an invalid world exits 2 with the error") {
                            Catch::Contains("YAML syntax error"));
 }
 
+TEST_CASE("aplnav world check: props are checked as the scene builder reads them, not left for sim") {
+  TempDir dir;
+  const std::string map = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny/map.yaml";
+  dir.write("w/world.yaml", "name: p\nmap: " + map + "\nprops: 5\n");
+  auto r = run(aplnav_binary() + " world check " + dir.file("w"));
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("world.yaml:3:8: props must be a list") && !Catch::Contains("valid"));
+  dir.write("w/world.yaml", "name: p\nmap: " + map + "\nprops:\n  - {id: a, mesh: nothing.obj, position: [1, 1]}\n");
+  r = run(aplnav_binary() + " world check " + dir.file("w"));
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("nothing.obj"));
+}
+
 TEST_CASE("aplnav world check --grid writes the grid as loaded") {
   TempDir dir;
   const auto r = run(aplnav_binary() + " world check " + APLNAV_SOURCE_DIR + "/worlds/tiny --grid " + dir.file("g.csv"));

@@ -232,7 +232,7 @@ struct PngRead {
 };
 
 void read_png(const std::string& path, ByteSource& source, MapConvention convention, const ImageStart& start,
-              const ImageRow& emit) {
+              const ImageRow& emit, const PixelReducer& reduce = nullptr) {
   PngRead r;
   r.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   r.info = r.png ? png_create_info_struct(r.png) : nullptr;
@@ -250,6 +250,7 @@ void read_png(const std::string& path, ByteSource& source, MapConvention convent
                    [](png_structp, png_const_charp) {});
   // every object a longjmp may leave is made before setjmp, so that it is destroyed on the way out
   std::vector<std::uint8_t> pixels;
+  std::vector<std::uint8_t> reduced;
   std::vector<png_bytep> rows;
   ImageHeader header;
   if (setjmp(png_jmpbuf(png))) {
@@ -297,15 +298,50 @@ void read_png(const std::string& path, ByteSource& source, MapConvention convent
     if (color_type == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_gray_to_rgb(png);
   }
   if (bit_depth == 16) png_set_strip_16(png);
-  const int passes = png_set_interlace_handling(png);
+  const bool interlaced = png_get_interlace_type(png, info) != PNG_INTERLACE_NONE;
+  // with a reducer, the seven Adam7 sub-images are read as they are stored and each pixel reduced on
+  // arrival; otherwise libpng combines the passes into whole rows
+  const bool by_pass = interlaced && reduce;
+  const int passes = by_pass ? PNG_INTERLACE_ADAM7_PASSES : png_set_interlace_handling(png);
   png_read_update_info(png, info);
   header.width = static_cast<int>(png_get_image_width(png, info));
   header.height = static_cast<int>(png_get_image_height(png, info));
   header.channels = png_get_channels(png, info);
   header.has_alpha = header.channels == 2 || header.channels == 4;
   const std::size_t row_bytes = static_cast<std::size_t>(header.width) * header.channels;
+  header.reduced = by_pass;
   start(header);
-  if (passes == 1) {
+  if (by_pass) {
+    // Adam7's passes 1 to 6 hold the even rows, pass 7 the odd ones whole: the even rows are kept at
+    // one byte a pixel until pass 6 has completed them, each odd row is emitted as it arrives (with the
+    // even row above it first), so the image costs half a byte a pixel
+    pixels.resize(row_bytes);
+    const png_uint_32 w = static_cast<png_uint_32>(header.width), h = static_cast<png_uint_32>(header.height);
+    std::vector<std::uint8_t>& even = reduced;
+    even.resize(static_cast<std::size_t>(w) * ((h + 1) / 2));
+    std::vector<std::uint8_t> odd(w);
+    png_uint_32 emitted = 0;  // rows emitted so far, from the top
+    for (int pass = 0; pass < PNG_INTERLACE_ADAM7_PASSES; ++pass) {
+      const png_uint_32 cols = PNG_PASS_COLS(w, pass), rows_in_pass = PNG_PASS_ROWS(h, pass);
+      if (cols == 0 || rows_in_pass == 0) continue;  // libpng skips an empty pass
+      for (png_uint_32 r = 0; r < rows_in_pass; ++r) {
+        png_read_row(png, pixels.data(), nullptr);
+        const png_uint_32 y = PNG_ROW_FROM_PASS_ROW(r, pass);
+        std::uint8_t* out = y % 2 == 0 ? even.data() + static_cast<std::size_t>(y / 2) * w : odd.data();
+        for (png_uint_32 c = 0; c < cols; ++c) {
+          out[PNG_COL_FROM_PASS_COL(c, pass)] = reduce(pixels.data() + static_cast<std::size_t>(c) * header.channels);
+        }
+        if (y % 2 == 1) {
+          // pass 7: the row above is complete since pass 6, and this one now
+          emit(static_cast<int>(y - 1), even.data() + static_cast<std::size_t>((y - 1) / 2) * w);
+          emit(static_cast<int>(y), odd.data());
+          emitted = y + 1;
+        }
+      }
+    }
+    // an image of one row, or of an odd number of rows, ends with an even row
+    for (png_uint_32 y = emitted; y < h; y += 2) emit(static_cast<int>(y), even.data() + static_cast<std::size_t>(y / 2) * w);
+  } else if (passes == 1) {
     // one row at a time
     pixels.resize(row_bytes);
     for (int y = 0; y < header.height; ++y) {
@@ -351,7 +387,7 @@ bool is_pgm(const std::uint8_t* magic, std::size_t got) {
 }  // namespace
 
 void read_image_rows(const std::string& path, MapConvention convention, const ImageStart& start,
-                     const ImageRow& row) {
+                     const ImageRow& row, const PixelReducer& reduce) {
   std::uint8_t magic[8] = {0};
   std::size_t got = 0;
   {
@@ -363,7 +399,7 @@ void read_image_rows(const std::string& path, MapConvention convention, const Im
   if (is_png(magic, got) || is_pgm(magic, got)) {
     FileSource source(path);
     if (is_png(magic, got)) {
-      read_png(path, source, convention, start, row);
+      read_png(path, source, convention, start, row, reduce);
     } else {
       PgmReader(path, source).read(start, row);
     }

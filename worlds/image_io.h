@@ -46,17 +46,26 @@ struct ImageHeader {
   int height = 0;
   int channels = 1;
   bool has_alpha = false;
+  // the rows hold one byte per pixel, what the caller's PixelReducer made of it (read_image_rows)
+  bool reduced = false;
 };
 using ImageStart = std::function<void(const ImageHeader&)>;
-// Row y (0 is the top row) of width * channels bytes, valid only during the call.
+// Row y (0 is the top row) of width * channels bytes (width bytes when the header says `reduced`),
+// valid only during the call.
 using ImageRow = std::function<void(int y, const std::uint8_t* pixels)>;
+// What a caller keeps of a pixel (channels bytes as the header describes them), in one byte: an image
+// that cannot be read row by row is then held at one byte a pixel (see read_image_rows).
+using PixelReducer = std::function<std::uint8_t(const std::uint8_t* pixel)>;
 
 // read_image() a row at a time: `start` once with the size, after the checks and before any row, then
 // `row` for each row from the top. PGM and non-interlaced PNG are decoded through a buffer of a row (and
-// 64 KiB), so that a map load holds the grid it builds and little else; an interlaced PNG and the
-// GraphicsMagick formats are decoded whole first. @throws InputError as read_image().
+// 64 KiB), so that a map load holds the grid it builds and little else. An interlaced PNG is complete
+// only after its last pass: with a `reduce`, each pass's pixels are reduced as they arrive into one
+// byte a pixel, and `row` gets those bytes (ImageHeader::reduced); only the even rows wait for the last
+// pass, so the image costs half a byte a pixel whatever its channels. Without one it is decoded whole first. The GraphicsMagick formats are
+// decoded whole first. @throws InputError as read_image().
 void read_image_rows(const std::string& path, MapConvention convention, const ImageStart& start,
-                     const ImageRow& row);
+                     const ImageRow& row, const PixelReducer& reduce = nullptr);
 
 // read_image() and read_image_rows() from bytes in memory, PGM and PNG only; `name` stands for the file
 // in messages. @throws InputError as read_image(), or if the bytes are neither PGM nor PNG.

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <cctype>
 #include <filesystem>
 #include <fstream>
@@ -301,7 +302,7 @@ OccupancyGrid load_map(const std::string& yaml_path, MapMetadata* meta_out, MapC
                      "; 'image' names the map's picture (PGM, PNG, ...) relative to this file");
   }
   // row by row into the grid, so that the load holds the grid and a few rows, not the decoded image
-  // as well (which has up to four bytes a cell)
+  // as well (which has up to four bytes a cell); an interlaced PNG holds one byte a cell besides the grid
   ImageHeader header;
   std::vector<std::int8_t> data;
   read_image_rows(
@@ -310,7 +311,21 @@ OccupancyGrid load_map(const std::string& yaml_path, MapMetadata* meta_out, MapC
         header = h;
         data.resize(static_cast<std::size_t>(h.width) * h.height);
       },
-      [&](int j, const std::uint8_t* row) { convert_row(header, j, row, meta, convention, data); });
+      [&](int j, const std::uint8_t* row) {
+        if (header.reduced) {
+          // already cells (an interlaced PNG, reduced pixel by pixel below)
+          std::memcpy(data.data() + static_cast<std::size_t>(header.height - j - 1) * header.width, row,
+                      static_cast<std::size_t>(header.width));
+        } else {
+          convert_row(header, j, row, meta, convention, data);
+        }
+      },
+      // an interlaced PNG, held as cells rather than pixels until its last pass
+      [&](const std::uint8_t* p) {
+        const std::int8_t cell = convention == MapConvention::kNav2 ? nav2_cell(p, header.channels, header.has_alpha, meta)
+                                                                    : ros1_cell(p, header.channels, header.has_alpha, meta);
+        return static_cast<std::uint8_t>(cell);
+      });
   if (meta_out) *meta_out = meta;
   return OccupancyGrid(header.width, header.height, meta.resolution_m, meta.origin_m, std::move(data),
                        meta.origin_yaw_rad);

@@ -2,16 +2,21 @@
 // do not depend on the clock: the peak of the bytes live through operator new (this executable replaces
 // it), and the peak resident set (VmHWM, reset through /proc/self/clear_refs) over the resident set before.
 // A PGM and a non-interlaced PNG with four channels are read a row at a time into the grid; the decoded
-// image (up to four bytes a cell) is never held whole.
+// image (up to four bytes a cell) is never held whole. An interlaced PNG, complete only after its last
+// pass, is held as one byte a cell until then.
 #include <catch2/catch.hpp>
 
 #include <malloc.h>
+#include <png.h>
 
 #include <atomic>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <new>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "tests/test_util.h"
 #include "worlds/image_io.h"
@@ -129,4 +134,53 @@ TEST_CASE("an RGBA PNG map loads within twice its grid's memory, not the four by
     aplnav::write_png(dir.file("map.png"), w, h, 4, rgba);
   }
   check_load(write_map(dir, "map.png"), w, h);
+}
+
+namespace {
+
+// An RGBA PNG written by libpng directly, Adam7-interlaced or not.
+void write_rgba_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgba,
+                    bool interlaced) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  REQUIRE(f);
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  png_init_io(png, f);
+  png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_RGB_ALPHA,
+               interlaced ? PNG_INTERLACE_ADAM7 : PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  std::vector<png_bytep> rows(static_cast<std::size_t>(height));
+  for (int y = 0; y < height; ++y) {
+    rows[static_cast<std::size_t>(y)] = const_cast<png_bytep>(rgba.data() + static_cast<std::size_t>(y) * width * 4);
+  }
+  png_write_image(png, rows.data());  // all seven passes when interlaced
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  std::fclose(f);
+}
+
+// pixels of every class: free, occupied, unknown and, with alpha below 255, what the ROS 1 rules make of it
+std::vector<std::uint8_t> mixed_rgba(int width, int height) {
+  std::vector<std::uint8_t> rgba(static_cast<std::size_t>(width) * height * 4);
+  for (std::size_t i = 0; i < rgba.size(); ++i) rgba[i] = static_cast<std::uint8_t>((i * 2654435761u) >> 24);
+  return rgba;
+}
+
+}  // namespace
+
+TEST_CASE("an interlaced RGBA PNG loads cell for cell as its plain twin, within twice its grid's memory") {
+  aplnav::test::TempDir dir;
+  // small sizes where some of Adam7's seven passes are empty, then odd ones
+  for (const auto& [w, h] : std::vector<std::pair<int, int>>{{1, 1}, {2, 3}, {7, 5}, {9, 17}, {61, 33}}) {
+    const auto rgba = mixed_rgba(w, h);
+    write_rgba_png(dir.file("i.png"), w, h, rgba, true);
+    write_rgba_png(dir.file("p.png"), w, h, rgba, false);
+    const aplnav::OccupancyGrid a = aplnav::load_map(write_map(dir, "i.png"));
+    const aplnav::OccupancyGrid b = aplnav::load_map(write_map(dir, "p.png"));
+    INFO(w << " x " << h);
+    CHECK(a.data() == b.data());
+  }
+  const int w = 2001, h = 1499;
+  write_rgba_png(dir.file("big.png"), w, h, mixed_rgba(w, h), true);
+  check_load(write_map(dir, "big.png"), w, h);
 }

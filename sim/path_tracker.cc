@@ -64,10 +64,6 @@ PlannedPath load_planned_path_csv(const std::string& path) {
       throw InputError(path + ":" + std::to_string(line_no) + ": expected x_m,y_m,speed_mps (three numbers), found '" +
                        line + "'");
     }
-    if (!std::isfinite(x) || !std::isfinite(y)) {
-      throw InputError(path + ":" + std::to_string(line_no) + ": the point (" + line.substr(first) +
-                       ") is not finite; give x_m and y_m in metres");
-    }
     p.points.emplace_back(x, y);
     p.segment_speed_mps.push_back(v);
   }

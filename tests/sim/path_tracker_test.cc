@@ -185,13 +185,11 @@ TEST_CASE("path tracker: paths read from CSV take each line's speed for the segm
   std::ofstream((dir / "short.csv").string()) << "0,0,1\n";
   CHECK_THROWS_WITH(load_planned_path_csv((dir / "short.csv").string()), Contains("short.csv") && Contains("at least"));
   CHECK_THROWS_WITH(load_planned_path_csv((dir / "absent.csv").string()), Contains("does not exist"));
-  // a spreadsheet's byte-order mark is skipped; a point that is not finite names its line
+  // a spreadsheet's byte-order mark is skipped (`aplnav sim run` checks the points against the map)
   std::ofstream((dir / "bom.csv").string()) << "\xEF\xBB\xBFx_m,y_m,speed_mps\n0,0,1\n5,0,1\n";
   CHECK(load_planned_path_csv((dir / "bom.csv").string()).points.size() == 2);
   std::ofstream((dir / "bom_data.csv").string()) << "\xEF\xBB\xBF" "0,0,1\n5,0,1\n";
   CHECK(load_planned_path_csv((dir / "bom_data.csv").string()).points.size() == 2);
-  std::ofstream((dir / "nan.csv").string()) << "0,0,1\nnan,1,1\n5,0,1\n";
-  CHECK_THROWS_WITH(load_planned_path_csv((dir / "nan.csv").string()), Contains("nan.csv:2") && Contains("not finite"));
 }
 
 TEST_CASE("path tracker: a corner just before a stop-and-turn corner is not cut by steering at the held lookahead point") {

@@ -336,13 +336,16 @@ namespace {
 // (int32 rows, int32 columns, float32 values row by row from -y) in out_dir/meshes, and the geom at the
 // map's centre, turned with the map, its zero level kHeightFieldDepthFactor x the tallest obstacle below
 // the floor. MuJoCo scales the values to 0..1 itself (lowest to highest), so they are written so.
-void emit_height_field(Mjcf& x, const World& world, const SceneOptions& options, const std::string& out_dir,
+// False (and nothing emitted) when no corner is free: MuJoCo scales the elevation from its lowest to
+// its highest value, so a field all at the top would lie flat at the bottom; such a grid keeps its boxes.
+bool emit_height_field(Mjcf& x, const World& world, const SceneOptions& options, const std::string& out_dir,
                        SceneInfo& info) {
   const OccupancyGrid& g = world.grid;
   const double wall_h = options.wall_height_m > 0 ? options.wall_height_m : options.obstacle_height_m;
   const std::vector<double> z = obstacle_elevation(world, options.obstacle_height_m, wall_h);
   const double top = std::max(options.obstacle_height_m, wall_h);
   const double depth = kHeightFieldDepthFactor * top;
+  if (*std::min_element(z.begin(), z.end()) > -depth) return false;
   const std::int32_t rows = g.height() + 1, cols = g.width() + 1;
   std::vector<float> data(z.size());
   for (std::size_t i = 0; i < z.size(); ++i) data[i] = static_cast<float>((z[i] + depth) / (top + depth));
@@ -375,6 +378,7 @@ void emit_height_field(Mjcf& x, const World& world, const SceneOptions& options,
   info.height_field_rows = rows;
   info.height_field_cols = cols;
   info.height_field_dilation_m = std::sqrt(2.0) * g.resolution() / (kHeightFieldDepthFactor + 1.0);
+  return true;
 }
 
 }  // namespace
@@ -411,10 +415,9 @@ std::string build_mjcf(const World& world, const DiffDriveRobot& robot, const Sc
       !rects.empty() && (options.obstacle_geometry == ObstacleGeometry::kHeightField ||
                          (options.obstacle_geometry == ObstacleGeometry::kAuto &&
                           static_cast<int>(rects.size()) > options.max_obstacle_boxes));
-  if (height_field) {
+  if (height_field && emit_height_field(x, world, options, out_dir, info)) {
     rects.clear();
     info.filled_cells = 0;
-    emit_height_field(x, world, options, out_dir, info);
   }
   for (std::size_t i = 0; i < rects.size(); ++i) {
     const CellRect& r = rects[i];

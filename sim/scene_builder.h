@@ -51,7 +51,8 @@ enum class ObstacleGeometry {
   // steep that above the floor they reach at most sqrt(2) x resolution / (kHeightFieldDepthFactor + 1)
   // beyond the blocked cells (1.4 mm at 0.05 m cells), and nowhere short of them: the obstacles are
   // the grid's exactly (no filled cells), dilated by that sliver. MuJoCo's collision tests only the
-  // faces near the chassis that reach above its bottom, so free floor costs next to nothing.
+  // faces near the chassis that reach above its bottom, so free floor costs next to nothing. A grid
+  // without a single free corner keeps its boxes (MuJoCo would flatten a field with one height).
   kHeightField,
 };
 // The free corners' depth below the floor, in multiples of the tallest obstacle (see kHeightField).

@@ -348,3 +348,20 @@ TEST_CASE("scene builder: a speckled scan gets one height field instead of hundr
   CHECK(write_scene(world, robot, opt, dir.file("boxes")).obstacle_boxes > opt.max_obstacle_boxes);
   CHECK(guard.warnings().empty());
 }
+
+TEST_CASE("scene builder: a grid without a free corner keeps its boxes (a height field of one height would lie flat)") {
+  MujocoMessageGuard guard;
+  TempDir dir;
+  dir.write("full/map.pgm", std::string("P5\n4 3\n255\n") + std::string(12, '\0'));
+  dir.write("full/map.yaml", "image: map.pgm\nresolution: 0.5\norigin: [0, 0, 0]\nnegate: 0\n"
+                             "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  const World world = load_world(dir.file("full/map.yaml"));
+  const auto robot = models::load_diffdrive_urdf(models::default_robot_urdf());
+  SceneOptions opt;
+  opt.obstacle_geometry = ObstacleGeometry::kHeightField;
+  const SceneInfo info = write_scene(world, robot, opt, dir.file("scene"));
+  CHECK_FALSE(info.height_field);
+  CHECK(info.obstacle_boxes == 1);
+  CHECK(load_mjcf(info.xml_path)->nhfield == 0);
+  CHECK(guard.warnings().empty());
+}

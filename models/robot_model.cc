@@ -359,6 +359,18 @@ DiffDriveRobot parse_diffdrive_urdf(const std::string& xml, const std::string& f
   // any error urdfdom reports is fatal, even when it hands back a model
   UrdfdomMessages messages;
   const urdf::ModelInterfaceSharedPtr model = parse_urdf_capturing(xml, messages);
+  // urdfdom's links hold their children by shared_ptr, so joints closing a loop (refused below) make a
+  // cycle that would outlive the model: the children are let go when this function is done with it
+  struct LinkCycleBreaker {
+    const urdf::ModelInterfaceSharedPtr& model;
+    ~LinkCycleBreaker() {
+      if (!model) return;
+      for (auto& entry : model->links_) {
+        entry.second->child_links.clear();
+        entry.second->child_joints.clear();
+      }
+    }
+  } const break_cycles{model};
   if (!messages.errors.empty()) {
     std::string text;
     for (const auto& e : messages.errors) text += (text.empty() ? "" : "; ") + e;

@@ -24,7 +24,7 @@ TEST_CASE("teleop window: arrow keys sent to the window drive the robot, and Esc
   const std::string log = dir.file("trial.jsonl");
   const std::string binary = APLNAV_BINARY;
   const std::string world = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny";
-  // the driver: start the window, wait for it, hold Up for 1.5 s, then left for 0.5 s, then Esc
+  // the driver: start the window, wait for it and its first states, hold Up for 1.5 s, then left for 0.5 s, then Esc
   const std::string script = dir.write("drive.sh",
       "#!/bin/sh\n"
       "'" + binary + "' teleop --world " + world + " --from west --to east --keyboard --participant kb "
@@ -34,6 +34,9 @@ TEST_CASE("teleop window: arrow keys sent to the window drive the robot, and Esc
       "for i in $(seq 1 200); do W=$(xdotool search --name 'aplnav teleop' 2>/dev/null | head -1); "
       "[ -n \"$W\" ] && break; sleep 0.1; done\n"
       "[ -n \"$W\" ] || { kill $P; echo 'no window'; exit 3; }\n"
+      // and for the simulation to step (states in the log): on a loaded machine, or under a sanitizer,
+      // the first frames can take seconds, and keys sent before would all be read in one step
+      "for i in $(seq 1 300); do [ -f '" + log + "' ] && [ $(wc -l < '" + log + "') -ge 4 ] && break; sleep 0.1; done\n"
       "sleep 0.5\n"
       "xdotool keydown --window $W Up; sleep 1.5; xdotool keydown --window $W Left; sleep 0.5\n"
       "xdotool keyup --window $W Left; xdotool keyup --window $W Up; sleep 0.3\n"

@@ -97,7 +97,9 @@ void check_load(const std::string& yaml, int width, int height) {
   if (rss && rss_before > 0) {
     const long long hwm = status_kib("VmHWM:");
     INFO("peak resident set " << hwm << " KiB, " << rss_before << " KiB before the load");
-    CHECK((hwm - rss_before) * 1024 <= 2 * grid_bytes);
+    // under AddressSanitizer each 8 bytes of memory also take a byte of shadow memory
+    const double bound = (APLNAV_COUNT_ALLOCATIONS ? 2.0 : 2.0 * 9.0 / 8.0) * static_cast<double>(grid_bytes);
+    CHECK(static_cast<double>((hwm - rss_before) * 1024) <= bound);
   } else {
     WARN("/proc/self/clear_refs cannot be written here: only the allocations are counted");
   }

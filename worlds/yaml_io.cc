@@ -112,19 +112,37 @@ YamlDoc parse_yaml_text(const std::string& text, const std::string& name) {
       --depth;
     }
   }
-  std::vector<YAML::Node> documents;
+  // a second document (after a `---` line) would be ignored without a word: two files pasted into one.
+  // Found in the text, not with YAML::LoadAll, which yaml-cpp 0.7 can loop in without end (and without
+  // bound on memory) on a stray closing bracket, as fuzzing found
+  {
+    bool content = false, marker = false;
+    int line_no = 0;
+    for (std::size_t pos = 0; pos < text.size();) {
+      std::size_t end = text.find('\n', pos);
+      if (end == std::string::npos) end = text.size();
+      std::string l = text.substr(pos, end - pos);
+      pos = end + 1;
+      ++line_no;
+      if (!l.empty() && l.back() == '\r') l.pop_back();
+      const bool is_marker = l.compare(0, 3, "---") == 0 && (l.size() == 3 || l[3] == ' ' || l[3] == '\t');
+      std::string rest = is_marker ? l.substr(3) : l;
+      const auto first = rest.find_first_not_of(" \t");
+      const bool has_content = first != std::string::npos && rest[first] != '#' && !(l.compare(0, 3, "...") == 0);
+      if (is_marker && content) marker = true;
+      if (has_content && marker) {
+        throw InputError(name + ":" + std::to_string(line_no) + ":1: a second YAML document (after '---'); an aplnav "
+                         "YAML file holds one document: remove the '---' line and what follows, or merge the two");
+      }
+      if (has_content) content = true;
+    }
+  }
+  YamlDoc doc{name, YAML::Node()};
   try {
-    documents = YAML::LoadAll(text);
+    doc.root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw InputError(name + ":" + std::to_string(e.mark.line + 1) + ":" +
                      std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
-  }
-  YamlDoc doc{name, documents.empty() ? YAML::Node() : documents.front()};
-  // a second document (after `---`) would be ignored without a word: two files pasted into one
-  for (std::size_t i = 1; i < documents.size(); ++i) {
-    if (documents[i].IsNull()) continue;
-    throw InputError(where(doc, documents[i]) + ": a second YAML document (after '---'); an aplnav YAML file holds "
-                     "one document: remove the '---' line and what follows, or merge the two");
   }
   reject_duplicate_keys(doc);
   return doc;

@@ -128,7 +128,9 @@ YamlDoc parse_yaml_text(const std::string& text, const std::string& name) {
       const bool is_marker = l.compare(0, 3, "---") == 0 && (l.size() == 3 || l[3] == ' ' || l[3] == '\t');
       std::string rest = is_marker ? l.substr(3) : l;
       const auto first = rest.find_first_not_of(" \t");
-      const bool has_content = first != std::string::npos && rest[first] != '#' && !(l.compare(0, 3, "...") == 0);
+      // comments, document end markers and directives (`%YAML 1.2`, before a `---`) are not content
+      const bool has_content = first != std::string::npos && rest[first] != '#' && !(l.compare(0, 3, "...") == 0) &&
+                               !(!is_marker && l[0] == '%');
       if (is_marker && content) marker = true;
       if (has_content && marker) {
         throw InputError(name + ":" + std::to_string(line_no) + ":1: a second YAML document (after '---'); an aplnav "

@@ -29,6 +29,7 @@ TEST_CASE("yaml: a second document after '---' is refused, a leading or trailing
                     Contains("map.yaml:3:1") && Contains("a second YAML document"));
   CHECK(parse_yaml_text("---\nimage: a.pgm\n", "map.yaml").root["image"].Scalar() == "a.pgm");
   CHECK(parse_yaml_text("image: a.pgm\n---\n", "map.yaml").root["image"].Scalar() == "a.pgm");
+  CHECK(parse_yaml_text("%YAML 1.2\n---\nimage: a.pgm\n", "map.yaml").root["image"].Scalar() == "a.pgm");
   // found by fuzzing: yaml-cpp's LoadAll never ended on a stray closing bracket (memory without bound);
   // the one document is parsed, the marker found in the text
   CHECK_FALSE(parse_yaml_text(", 0, 5]\nnegate: false\nimage: \"m.pgm\"\n", "map.yaml").root.IsMap());

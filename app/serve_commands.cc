@@ -1,6 +1,7 @@
 // `aplnav serve` (the study interface for real participants) and `aplnav study export` (its database as files).
 #include <csignal>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -41,6 +42,8 @@ struct ServeOptions {
   std::vector<std::string> allow_origins;
   std::string participants;  // allow-list file ("": anyone may register)
   std::string consent;       // consent text file ("": the built-in text)
+  std::string design;        // study design file ("": one condition from the flags above)
+  std::string export_dir;    // the experimenter's exports ("": <db>.exports beside the database)
 };
 
 study::StudyServer* g_server = nullptr;  // for the signal handler only
@@ -62,28 +65,41 @@ int run_serve(const ServeOptions& opt) {
   sopt.allowed_origins = opt.allow_origins;
   if (!opt.participants.empty()) sopt.allowed_participants = study::load_participant_list(opt.participants);
   if (!opt.consent.empty()) sopt.consent_text = study::load_consent_text(opt.consent);
+  // the conditions: the design file's, or one ("default") from the flags
+  if (!opt.design.empty()) {
+    sopt.design = study::load_design(opt.design);
+  } else {
+    study::StudyCondition c;
+    c.policy = learning::checked_policy_name(opt.policy);
+    c.learner = opt.learner;
+    learning::parse_learner_model(opt.learner, "--learner");
+    c.sample = parse_sample(opt.sample);
+    c.iterations = opt.iterations;
+    // the same checks as for one session (e.g. volume and infogain need the bayes learner)
+    learning::SessionOptions check;
+    check.policy.name = c.policy;
+    check.learner.model = learning::parse_learner_model(opt.learner, "--learner");
+    learning::check_session_options(check);
+    sopt.design = study::single_condition_design(c);
+  }
   // the preview on the planner, the interaction on the learning session with OSMesa query images
   study::PlannerPreview preview(base);
   std::unique_ptr<study::OsmesaQueryRenderer> renderer;
   if (opt.images) renderer = std::make_unique<study::OsmesaQueryRenderer>(world);
-  study::LearnerSettings learner;
-  learner.policy.name = learning::checked_policy_name(opt.policy);
-  learner.learner.model = learning::parse_learner_model(opt.learner, "--learner");
-  learner.sample = parse_sample(opt.sample);
-  learner.iterations = opt.iterations;
-  learner.workers = opt.workers;
-  {
-    // the same checks as for one session (e.g. volume and infogain need the bayes learner)
-    learning::SessionOptions check;
-    check.policy = learner.policy;
-    check.learner = learner.learner;
-    learning::check_session_options(check);
-  }
-  study::LearnerInteraction interaction(base, learner, renderer.get());
+  study::LearnerSettings threads;
+  threads.workers = opt.workers;
+  std::map<std::string, study::LearnerSettings> conditions;
+  for (const study::StudyCondition& c : sopt.design.conditions) conditions[c.name] = study::condition_settings(c, threads);
+  study::LearnerInteraction interaction(base, threads, conditions, renderer.get());
   // finished participants measured for the export in the background, at the lowest priority
   study::BackgroundMeasurer measurer(db, base);
   sopt.on_interaction_end = [&measurer](std::int64_t id) { measurer.add(id); };
   for (const study::ParticipantRecord& p : db.participants()) measurer.add(p.id);
+  // the experimenter's view: its token, its exports, and a withdrawal's session forgotten
+  sopt.admin_token = study::random_token();
+  study::BackgroundExport exporter(db, base, opt.export_dir.empty() ? opt.db + ".exports" : opt.export_dir);
+  sopt.exporter = &exporter;
+  sopt.on_withdraw = [&interaction](std::int64_t id) { interaction.forget(id); };
   study::StudyServer server(world, db, &interaction, &preview, sopt);
   const int port = server.bind(opt.host, opt.port);
   std::printf("aplnav serve: world %s, database %s, %zu participant(s) so far\n", world.name.c_str(),
@@ -94,6 +110,14 @@ int run_serve(const ServeOptions& opt) {
     std::printf("aplnav serve: only the %zu participant id(s) listed in %s may register\n",
                 sopt.allowed_participants.size(), opt.participants.c_str());
   }
+  std::printf("aplnav serve: %zu condition(s)", sopt.design.conditions.size());
+  for (const study::StudyCondition& c : sopt.design.conditions) {
+    std::printf(" %s (%s, %s, %d iterations)", c.name.c_str(), c.policy.c_str(), c.learner.c_str(), c.iterations);
+  }
+  std::printf(", assignment %s\n", study::to_string(sopt.design.assignment).c_str());
+  std::printf("aplnav serve: experimenter's view http://%s:%d/admin#token=%s (the token changes at each start; "
+              "keep it from participants)\n",
+              opt.host.c_str(), port, sopt.admin_token.c_str());
   std::printf("listening on http://%s:%d/\n", opt.host.c_str(), port);
   std::fflush(stdout);
   g_server = &server;
@@ -116,15 +140,16 @@ void add_serve_commands(CLI::App& app, Action& action) {
   s->add_option("--db", serve->db, "SQLite study database, created if missing (default: study.db)");
   s->add_option("--host", serve->host, "Address to listen on (default: 127.0.0.1, this machine only)");
   s->add_option("--port", serve->port, "TCP port (default: 8080; 0 picks a free one)");
-  s->add_option("--iterations", serve->iterations, "Iteration budget of the interaction phase (1..20, default 20)");
+  CLI::Option* iterations =
+      s->add_option("--iterations", serve->iterations, "Iteration budget of the interaction phase (1..20, default 20)");
   s->add_option("--seed", serve->seed, "Study seed; each participant's session seed derives from it and their id");
   s->add_option("--web", serve->web_dir, "Folder of the page's files (default: study/web of aplnav's data folder)");
-  s->add_option("--policy", serve->policy, "Query policy of the learner: " +
+  CLI::Option* policy = s->add_option("--policy", serve->policy, "Query policy of the learner: " +
                                                learning::name_list(learning::policy_names()) +
                                                " (default minvertex, as in the study)");
-  s->add_option("--learner", serve->learner, "Learner model: feasible (the paper's, default) or bayes (a posterior; "
+  CLI::Option* learner = s->add_option("--learner", serve->learner, "Learner model: feasible (the paper's, default) or bayes (a posterior; "
                                              "needed by volume and infogain)");
-  s->add_option("--sample", serve->sample, "Tasks sampled per query by Algorithm 3: a number (default 5, as "
+  CLI::Option* sample = s->add_option("--sample", serve->sample, "Tasks sampled per query by Algorithm 3: a number (default 5, as "
                                            "in the study) or all");
   s->add_option("--allow-origin", serve->allow_origins,
                  "An origin besides the served address that participants' pages come from, e.g. "
@@ -138,6 +163,17 @@ void add_serve_commands(CLI::App& app, Action& action) {
   s->add_option("--workers", serve->workers, "Threads running participants' learning sessions in parallel "
                                              "(default 2; each participant stays on one)");
   s->add_flag("!--no-images", serve->images, "Show no rendered query images (the page draws the paths itself)");
+  s->add_option("--design", serve->design,
+                "Study design file: conditions (policy, learner, sample, iterations, seed rule) and how "
+                "participants are assigned to them (balanced, latin_square or a table); instead of --policy, "
+                "--learner, --sample and --iterations")
+      ->excludes(iterations)
+      ->excludes(policy)
+      ->excludes(learner)
+      ->excludes(sample);
+  s->add_option("--export-dir", serve->export_dir,
+                "Folder of the exports started from the experimenter's view (default: DB.exports beside the "
+                "database)");
   s->callback([serve, &action] { action = [serve] { return run_serve(*serve); }; });
 
   // export

@@ -4,6 +4,7 @@
 aplnav_library(aplnav_study
   SOURCES
     db.cc
+    design.cc
     flow.cc
     export.cc
     planner_preview.cc

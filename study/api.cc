@@ -69,21 +69,6 @@ std::string new_token() {
   return out;
 }
 
-// splitmix64 of x: spreads a study seed and a participant code into a session seed.
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-// The session seed of a participant: a function of the study seed and the participant id alone.
-std::uint64_t participant_seed(std::uint64_t study_seed, const std::string& code) {
-  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a of the code
-  for (const unsigned char c : code) h = (h ^ c) * 1099511628211ULL;
-  return mix(study_seed ^ h) & 0x7fffffffffffffffULL;  // fits SQLite's signed integers
-}
-
 // The occupancy grid as a grey PNG, top row first: free white, obstacles dark, unknown grey.
 std::string map_png(const World& world) {
   const OccupancyGrid& g = world.grid;
@@ -307,6 +292,8 @@ std::set<std::string> load_participant_list(const std::string& path) {
   return ids;
 }
 
+std::string random_token() { return new_token(); }
+
 std::string normalised_participant_id(const std::string& id) {
   // without the spaces, tabs and line breaks around it, letters in upper case
   const auto space = [](char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; };
@@ -351,6 +338,33 @@ StudyApi::StudyApi(const World& world, StudyDb& db, InteractionEngine* interacti
 
   if (options_.consent_text.empty()) throw InputError("the consent text is empty");
 
+  // the design: one condition from the options unless there are conditions; each kept in the
+  // database, and every participant's condition one of them
+  if (options_.design.conditions.empty()) {
+    StudyCondition c;
+    c.iterations = options_.iterations;
+    options_.design = single_condition_design(c);
+  } else {
+    options_.iterations = 1;
+    for (const StudyCondition& c : options_.design.conditions) options_.iterations = std::max(options_.iterations, c.iterations);
+  }
+  const std::string design_name = options_.design.source.empty() ? "the server's flags" : options_.design.source;
+  for (const StudyCondition& c : options_.design.conditions) {
+    if (c.iterations < 1 || c.iterations > 20) {
+      throw InputError(design_name + ": condition '" + c.name + "' has " + std::to_string(c.iterations) +
+                       " iterations; the study allows 1 to 20");
+    }
+    db_.define_condition(c.name, c.settings_json());
+  }
+  for (const ParticipantRecord& p : db_.participants()) {
+    const std::string name = p.condition.empty() ? "default" : p.condition;
+    if (!options_.design.find(name)) {
+      throw InputError(db_.path() + ": participant " + p.code + " is in condition '" + name + "', which " +
+                       design_name + " does not name; serve this database with the design its study began with, "
+                       "or give --db a new file");
+    }
+  }
+
   // what every participant gets alike, made once; the consent text kept under its version
   consent_version_ = db_.store_consent_text(options_.consent_text);
   map_png_ = map_png(world_);
@@ -358,6 +372,26 @@ StudyApi::StudyApi(const World& world, StudyDb& db, InteractionEngine* interacti
 }
 
 // --- helpers
+
+void StudyApi::authenticate_admin(const ApiRequest& request) const {
+  if (options_.admin_token.empty()) throw ApiError{404, "this server has no experimenter view"};
+  // compared in constant time: the token is the experimenter's secret
+  const std::string& want = options_.admin_token;
+  unsigned diff = request.token.size() == want.size() ? 0u : 1u;
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    diff |= static_cast<unsigned char>(want[i]) ^ static_cast<unsigned char>(i < request.token.size() ? request.token[i] : 0);
+  }
+  if (request.token.empty()) {
+    throw ApiError{401, "missing experimenter token: send 'Authorization: Bearer <token>' (aplnav serve prints it)"};
+  }
+  if (diff != 0) throw ApiError{401, "wrong experimenter token"};
+}
+
+const StudyCondition& StudyApi::condition_of(const ParticipantRecord& p) const {
+  const StudyCondition* c = options_.design.find(p.condition.empty() ? "default" : p.condition);
+  if (!c) throw ApiError{500, "participant " + p.code + " is in condition '" + p.condition + "', which the design does not name"};
+  return *c;
+}
 
 ParticipantRecord StudyApi::authenticate(const ApiRequest& request) {
   static const std::regex token_pattern("[0-9a-f]{32}");
@@ -451,7 +485,7 @@ std::optional<QueryRecord> StudyApi::current_query(ParticipantRecord& p) {
     tx.commit();
     if (options_.on_interaction_end) options_.on_interaction_end(p.id);
   };
-  if (static_cast<int>(answers.size()) >= options_.iterations) {
+  if (static_cast<int>(answers.size()) >= condition_of(p).iterations) {
     end_phase();
     return std::nullopt;
   }
@@ -490,7 +524,7 @@ std::optional<QueryRecord> StudyApi::current_query(ParticipantRecord& p) {
 // Where the participant is, as the page shows it. Call with the participant's lock held.
 json StudyApi::state_json(ParticipantRecord& p) {
   // the phase and the latest rules
-  json s = {{"participant_id", p.code}, {"phase", p.phase}, {"iterations", options_.iterations}};
+  json s = {{"participant_id", p.code}, {"phase", p.phase}, {"iterations", condition_of(p).iterations}};
   if (const auto rules = db_.latest_rules(p.id)) {
     s["rules"] = json::parse(rules->rules_json)["rules"];
     s["revision"] = rules->revision;
@@ -563,8 +597,19 @@ ApiReply StudyApi::join(const ApiRequest& request) {
       throw ApiError{403, "participant id " + code + " is not on this study's list of participants; check the id "
                           "with the researcher"};
     }
-    auto p = db_.create_participant(code, new_token(), world_.name, participant_seed(options_.seed, code),
-                                    to_string(Phase::kTrust), consent_version_);
+    if (const auto w = db_.withdrawal(code)) {
+      throw ApiError{409, "participant id " + code + " withdrew from the study (" + w->withdrawn_at +
+                              ") and their data was deleted; ask the researcher for a new id"};
+    }
+    // the condition by the order of arrival (or the design's table), one registration at a time
+    std::lock_guard join_guard(join_mutex_);
+    const StudyCondition* condition = options_.design.assign(db_.arrivals(), code, options_.seed);
+    if (!condition) {
+      throw ApiError{403, "participant id " + code + " is not in the study design's table of participants; check the "
+                          "id with the researcher"};
+    }
+    auto p = db_.create_participant(code, new_token(), world_.name, session_seed(*condition, options_.seed, code),
+                                    to_string(Phase::kTrust), consent_version_, condition->name);
     if (!p) {
       throw ApiError{409, "participant id " + code + " is registered already; continue in the browser that "
                           "registered it, or ask the researcher for a new id"};
@@ -705,10 +750,126 @@ ApiReply StudyApi::answer(const ApiRequest& request) {
     if (!current) throw ApiError{409, "no query is open: the interaction phase is over"};
 
     // the answer committed, then the next query made by state_json
-    AnswerRecord a = read_answer(body, p, *current, options_.iterations);
+    AnswerRecord a = read_answer(body, p, *current, condition_of(p).iterations);
     a.answered_at = utc_now();
     if (!db_.save_answer(a)) throw ApiError{409, "query " + std::to_string(a.iteration) + " was answered already"};
     return json_reply(200, state_json(p));
+  });
+}
+
+// --- the experimenter's routes
+
+ApiReply StudyApi::admin_participants(const ApiRequest& request) {
+  return guarded([&] {
+    authenticate_admin(request);
+    const std::string now = utc_now();
+    const auto seconds_since = [&now](const std::string& then) -> json {
+      const auto a = utc_seconds(then), b = utc_seconds(now);
+      if (!a || !b) return nullptr;
+      return std::max(0.0, *b - *a);
+    };
+    json participants = json::array();
+    for (const ParticipantActivity& a : db_.activity()) {
+      const ParticipantRecord& p = a.participant;
+      participants.push_back({{"participant_id", p.code},
+                              {"phase", p.phase},
+                              {"condition", p.condition.empty() ? "default" : p.condition},
+                              {"answered", a.answers},
+                              {"iterations", condition_of(p).iterations},
+                              {"registered_at", p.created_at},
+                              {"phase_since", p.updated_at},
+                              {"time_in_phase_s", seconds_since(p.updated_at)},
+                              {"last_activity_at", a.last_activity_at},
+                              {"idle_s", seconds_since(a.last_activity_at)}});
+    }
+    json withdrawn = json::array();
+    for (const WithdrawalRecord& w : db_.withdrawals()) {
+      withdrawn.push_back({{"participant_id", w.code},
+                           {"condition", w.condition},
+                           {"phase", w.phase},
+                           {"registered_at", w.registered_at},
+                           {"withdrawn_at", w.withdrawn_at}});
+    }
+    json conditions = json::array();
+    for (const ConditionRecord& c : db_.conditions()) {
+      if (!options_.design.find(c.name)) continue;  // kept from an earlier design, with no participant
+      conditions.push_back({{"name", c.name}, {"settings", json::parse(c.settings)}, {"participants", c.participants}});
+    }
+    return json_reply(200, {{"now", now},
+                            {"world", world_.name},
+                            {"design", {{"assignment", to_string(options_.design.assignment)},
+                                        {"source", options_.design.source},
+                                        {"conditions", conditions}}},
+                            {"participants", participants},
+                            {"withdrawn", withdrawn},
+                            {"export", options_.exporter ? options_.exporter->status() : json{{"state", "unavailable"}}}});
+  });
+}
+
+ApiReply StudyApi::admin_reissue(const ApiRequest& request, const std::string& participant_id) {
+  return guarded([&] {
+    authenticate_admin(request);
+    if (!request.body.empty()) parse_body(request, {});
+    const std::string code = normalised_participant_id(participant_id);
+    const auto p = db_.participant_by_code(code);
+    if (!p) throw ApiError{404, "no participant " + code};
+    // under the participant's lock, so that no step of theirs is half done with the old token
+    const auto mutex = lock_for(p->id);
+    std::lock_guard guard(*mutex);
+    std::string token = new_token();
+    while (!db_.replace_token(p->id, token)) {
+      if (!db_.participant(p->id)) throw ApiError{404, "no participant " + code};
+      token = new_token();  // taken (2^-128): draw again
+    }
+    return json_reply(200, {{"participant_id", code}, {"token", token}, {"link", "/#token=" + token}});
+  });
+}
+
+ApiReply StudyApi::admin_withdraw(const ApiRequest& request, const std::string& participant_id) {
+  return guarded([&] {
+    authenticate_admin(request);
+    const json body = parse_body(request, {"confirm"});
+    const std::string code = normalised_participant_id(participant_id);
+    if (!body.contains("confirm") || !body["confirm"].is_string() ||
+        normalised_participant_id(body["confirm"].get<std::string>()) != code) {
+      throw ApiError{400, "a withdrawal deletes the participant's data: send {\"confirm\": \"" + code +
+                              "\"} to confirm it"};
+    }
+    const auto p = db_.participant_by_code(code);
+    if (!p) {
+      if (db_.withdrawal(code)) throw ApiError{409, "participant " + code + " has withdrawn already"};
+      throw ApiError{404, "no participant " + code};
+    }
+    // under the participant's lock: an answer in flight is stored before, or refused after
+    {
+      const auto mutex = lock_for(p->id);
+      std::lock_guard guard(*mutex);
+      if (!db_.withdraw(p->id)) throw ApiError{404, "no participant " + code};
+    }
+    {
+      std::lock_guard guard(locks_mutex_);
+      locks_.erase(p->id);
+    }
+    if (options_.on_withdraw) options_.on_withdraw(p->id);
+    const auto w = db_.withdrawal(code);
+    APLNAV_DEMAND(w.has_value());
+    return json_reply(200, {{"participant_id", code}, {"withdrawn_at", w->withdrawn_at}});
+  });
+}
+
+ApiReply StudyApi::admin_export(const ApiRequest& request) {
+  return guarded([&] {
+    authenticate_admin(request);
+    if (!request.body.empty()) parse_body(request, {});
+    if (!options_.exporter) throw ApiError{503, "this server has no export folder wired in"};
+    return json_reply(202, options_.exporter->start());
+  });
+}
+
+ApiReply StudyApi::admin_export_status(const ApiRequest& request) {
+  return guarded([&] {
+    authenticate_admin(request);
+    return json_reply(200, options_.exporter ? options_.exporter->status() : json{{"state", "unavailable"}});
   });
 }
 

@@ -17,6 +17,16 @@
 //   GET  /api/query                query(): the current query (interaction phase)
 //   GET  /api/query/N/image        query_image(): its rendered image (PNG)
 //   POST /api/answer               answer(): {"iteration", "choice": "A"|"B", "rating_a", "rating_b", "reason"}
+// The experimenter's routes take the experimenter token (ApiOptions::admin_token) instead:
+//   GET  /api/admin/participants            admin_participants(): every participant's phase, iteration,
+//                                           condition, time in phase and last activity; the withdrawn;
+//                                           the design; the latest export
+//   POST /api/admin/participants/ID/token   admin_reissue(): a new token for the participant (the old one
+//                                           stops working), e.g. when their registration's reply was lost
+//   POST /api/admin/participants/ID/withdraw admin_withdraw(): {"confirm": ID} deletes the participant's
+//                                           data and records the withdrawal
+//   POST /api/admin/export                  admin_export(): starts an export in the background
+//   GET  /api/admin/export                  admin_export_status(): the latest export's state
 // Errors: {"error": message} with 400 (bad input: malformed JSON, an unknown field, a value out of
 // range, each named), 401 (no or unknown token), 404, 409 (wrong phase or already answered), 413
 // (body too large), 500 (a bug), 503 (engine missing). Each step that depends on the phase checks it
@@ -48,6 +58,7 @@
 #include <nlohmann/json.hpp>
 
 #include "study/db.h"
+#include "study/design.h"
 #include "study/engine.h"
 #include "worlds/world.h"
 
@@ -65,9 +76,30 @@ inline constexpr const char* kDefaultConsentText =
 // @throws InputError naming the file if it is missing, not a regular file, larger, empty or not UTF-8.
 std::string load_consent_text(const std::string& path);
 
+// The experimenter's exports, run in the background (study/export.h BackgroundExport).
+class ExportService {
+ public:
+  virtual ~ExportService() = default;
+  // Starts an export unless one is running; its status() after.
+  virtual nlohmann::json start() = 0;
+  // The latest export: {"state": "none"|"running"|"done"|"failed", "folder", "started_at",
+  // "finished_at", "files", "left_out", "error"}.
+  virtual nlohmann::json status() = 0;
+};
+
 struct ApiOptions {
   int iterations = 20;                      // iteration budget of the interaction phase (1..20)
   std::uint64_t seed = 1;                   // study seed: participant k's session seed derives from it
+  // the conditions and their assignment (`aplnav serve --design`); without conditions, one condition
+  // "default" with `iterations` and the participant seed rule
+  StudyDesign design;
+  // the experimenter's bearer token for the /api/admin routes ("": no experimenter view, 404)
+  std::string admin_token;
+  // the experimenter's exports (may be null: POST /api/admin/export then answers 503)
+  ExportService* exporter = nullptr;
+  // called (with the participant's row id) after a withdrawal was committed, e.g.
+  // LearnerInteraction::forget; must not block for long
+  std::function<void(std::int64_t)> on_withdraw;
   std::size_t max_body_bytes = 256 * 1024;  // larger requests get 400 (at least 1024)
   // when not empty, the only participant ids that may register (normalised as
   // normalised_participant_id; `aplnav serve --participants FILE`); others get 403
@@ -122,6 +154,12 @@ class StudyApi {
   ApiReply query(const ApiRequest& request);
   ApiReply query_image(const ApiRequest& request, int iteration);
   ApiReply answer(const ApiRequest& request);
+  // The experimenter's routes (the token is the experimenter's).
+  ApiReply admin_participants(const ApiRequest& request);
+  ApiReply admin_reissue(const ApiRequest& request, const std::string& participant_id);
+  ApiReply admin_withdraw(const ApiRequest& request, const std::string& participant_id);
+  ApiReply admin_export(const ApiRequest& request);
+  ApiReply admin_export_status(const ApiRequest& request);
 
   const ApiOptions& options() const { return options_; }
 
@@ -144,6 +182,11 @@ class StudyApi {
   //   where it can), a number beyond double's range, or an unknown field (named).
   nlohmann::json parse_body(const ApiRequest& request, std::initializer_list<const char*> fields) const;
   std::shared_ptr<std::mutex> lock_for(std::int64_t participant);
+  // @throws ApiError 401 unless the request carries the experimenter token, 404 without one.
+  void authenticate_admin(const ApiRequest& request) const;
+  // The participant's condition of the design.
+  // @throws ApiError 500 for a condition the design does not name (the server checks this at start).
+  const StudyCondition& condition_of(const ParticipantRecord& p) const;
   std::optional<QueryRecord> current_query(ParticipantRecord& p);
   nlohmann::json state_json(ParticipantRecord& p);
 
@@ -159,6 +202,8 @@ class StudyApi {
   // one lock per participant: their answer and the next query are computed one at a time
   std::mutex locks_mutex_;
   std::map<std::int64_t, std::shared_ptr<std::mutex>> locks_;
+  // registrations one at a time: a participant's place in the order of arrival picks their condition
+  std::mutex join_mutex_;
 };
 
 // A participant id as registered: without the white space around it, ASCII letters in upper case
@@ -170,6 +215,9 @@ std::string normalised_participant_id(const std::string& id);
 // @throws InputError naming file:line for an id that is not 1 to 32 letters, digits, '_' or '-', a
 //   repeated id, or a file that cannot be read or holds no id.
 std::set<std::string> load_participant_list(const std::string& path);
+
+// 128 random bits as 32 hex digits (std::random_device): a participant's or the experimenter's token.
+std::string random_token();
 
 // The rule kinds of worlds/rules.h as the page reads them ("rule_kinds" of world(), above).
 nlohmann::json rule_kinds_json();

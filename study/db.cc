@@ -19,7 +19,8 @@ namespace {
 
 // Bump when the schema changes; an existing database of another version is refused. Tables added
 // with CREATE TABLE IF NOT EXISTS that older servers need not read keep the version (the consent
-// tables came so: a version-1 database made before them opens and gains them).
+// tables came so, and the condition and withdrawal tables: a version-1 database made before them opens
+// and gains them).
 constexpr int kSchemaVersion = 1;
 
 constexpr const char* kSchema = R"sql(
@@ -44,6 +45,19 @@ CREATE TABLE IF NOT EXISTS participant_consent(
   participant_id INTEGER PRIMARY KEY REFERENCES participants(id),
   version TEXT NOT NULL REFERENCES consent_texts(version),
   consented_at TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS conditions(
+  name TEXT PRIMARY KEY,
+  settings TEXT NOT NULL,
+  defined_at TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS participant_condition(
+  participant_id INTEGER PRIMARY KEY REFERENCES participants(id),
+  condition TEXT NOT NULL REFERENCES conditions(name));
+CREATE TABLE IF NOT EXISTS withdrawals(
+  code TEXT PRIMARY KEY,
+  condition TEXT NOT NULL,
+  phase TEXT NOT NULL,
+  registered_at TEXT NOT NULL,
+  withdrawn_at TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS rule_sets(
   participant_id INTEGER NOT NULL REFERENCES participants(id),
   revision INTEGER NOT NULL,
@@ -98,6 +112,19 @@ std::string utc_now() {
   std::snprintf(buf, sizeof(buf), "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1,
                 tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms % 1000));
   return buf;
+}
+
+std::optional<double> utc_seconds(const std::string& iso) {
+  std::tm tm{};
+  int ms = 0;
+  char z = 0;
+  if (std::sscanf(iso.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d.%3d%c", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour,
+                  &tm.tm_min, &tm.tm_sec, &ms, &z) != 8 || z != 'Z') {
+    return std::nullopt;
+  }
+  tm.tm_year -= 1900;
+  tm.tm_mon -= 1;
+  return static_cast<double>(timegm(&tm)) + ms / 1000.0;
 }
 
 // A prepared statement with positional binding and column reading; finalised on destruction.
@@ -239,6 +266,8 @@ StudyDb::StudyDb(const std::string& path) : path_(path) {
     exec("PRAGMA foreign_keys = ON");
     exec("PRAGMA journal_mode = WAL");
     exec("PRAGMA synchronous = FULL");
+    // a withdrawn participant's rows are overwritten where they lay, not only unlinked
+    exec("PRAGMA secure_delete = ON");
     exec("BEGIN IMMEDIATE");
     exec(kSchema);
     Statement get(db_, "SELECT value FROM meta WHERE key = 'schema_version'");
@@ -302,7 +331,8 @@ void StudyDb::Transaction::commit() {
 namespace {
 constexpr const char* kParticipantColumns =
     "id, code, token, world, seed, phase, created_at, consent_at, updated_at, "
-    "(SELECT version FROM participant_consent WHERE participant_id = participants.id)";
+    "(SELECT version FROM participant_consent WHERE participant_id = participants.id), "
+    "(SELECT condition FROM participant_condition WHERE participant_id = participants.id)";
 }
 
 std::string consent_version(const std::string& text) {
@@ -335,13 +365,14 @@ std::vector<ConsentText> StudyDb::consent_texts() {
 #define APLNAV_READ_PARTICIPANT(s)                                                                        \
   ParticipantRecord {                                                                                     \
     (s).int64(0), (s).text(1), (s).text(2), (s).text(3), static_cast<std::uint64_t>((s).int64(4)), (s).text(5), \
-        (s).text(6), (s).text(7), (s).text(8), (s).text(9)                                                \
+        (s).text(6), (s).text(7), (s).text(8), (s).text(9), (s).text(10)                                  \
   }
 
 std::optional<ParticipantRecord> StudyDb::create_participant(const std::string& code, const std::string& token,
                                                              const std::string& world, std::uint64_t seed,
                                                              const std::string& phase,
-                                                             const std::string& consent_version) {
+                                                             const std::string& consent_version,
+                                                             const std::string& condition) {
   Transaction tx(*this);
   const std::string now = utc_now();
   Statement s(db_,
@@ -354,6 +385,10 @@ std::optional<ParticipantRecord> StudyDb::create_participant(const std::string& 
   if (!consent_version.empty()) {
     Statement c(db_, "INSERT INTO participant_consent(participant_id, version, consented_at) VALUES(?, ?, ?)");
     c.bind(1, id).bind(2, consent_version).bind(3, now).step();
+  }
+  if (!condition.empty()) {
+    Statement c(db_, "INSERT INTO participant_condition(participant_id, condition) VALUES(?, ?)");
+    c.bind(1, id).bind(2, condition).step();
   }
   tx.commit();
   return participant(id);
@@ -533,6 +568,123 @@ std::vector<std::string> StudyDb::session_records(std::int64_t participant_id) {
   s.bind(1, participant_id);
   std::vector<std::string> out;
   while (s.step()) out.push_back(s.text(0));
+  return out;
+}
+
+// --- conditions, withdrawals and the experimenter's view
+
+void StudyDb::define_condition(const std::string& name, const std::string& settings) {
+  Transaction tx(*this);
+  Statement get(db_, "SELECT settings, (SELECT COUNT(*) FROM participant_condition WHERE condition = ?1) "
+                     "FROM conditions WHERE name = ?1");
+  get.bind(1, name);
+  if (get.step()) {
+    const std::string stored = get.text(0);
+    const std::int64_t in_it = get.int64(1);
+    if (stored == settings) return;
+    if (in_it > 0) {
+      throw InputError(path_ + ": condition '" + name + "' has " + std::to_string(in_it) +
+                       " participant(s) who ran with " + stored + ", not " + settings +
+                       "; a condition's settings cannot change during a study (give the new settings a new name)");
+    }
+    Statement put(db_, "UPDATE conditions SET settings = ?, defined_at = ? WHERE name = ?");
+    put.bind(1, settings).bind(2, utc_now()).bind(3, name).step();
+  } else {
+    Statement put(db_, "INSERT INTO conditions(name, settings, defined_at) VALUES(?, ?, ?)");
+    put.bind(1, name).bind(2, settings).bind(3, utc_now()).step();
+  }
+  tx.commit();
+}
+
+std::vector<ConditionRecord> StudyDb::conditions() {
+  std::lock_guard lock(mutex_);
+  Statement s(db_, "SELECT name, settings, defined_at, "
+                   "(SELECT COUNT(*) FROM participant_condition WHERE condition = conditions.name) "
+                   "FROM conditions ORDER BY rowid");
+  std::vector<ConditionRecord> out;
+  while (s.step()) out.push_back({s.text(0), s.text(1), s.text(2), static_cast<int>(s.int64(3))});
+  return out;
+}
+
+std::int64_t StudyDb::arrivals() {
+  std::lock_guard lock(mutex_);
+  Statement s(db_, "SELECT (SELECT COUNT(*) FROM participants) + (SELECT COUNT(*) FROM withdrawals)");
+  APLNAV_DEMAND(s.step());
+  return s.int64(0);
+}
+
+std::optional<WithdrawalRecord> StudyDb::withdrawal(const std::string& code) {
+  std::lock_guard lock(mutex_);
+  Statement s(db_, "SELECT code, condition, phase, registered_at, withdrawn_at FROM withdrawals WHERE code = ?");
+  s.bind(1, code);
+  if (!s.step()) return std::nullopt;
+  return WithdrawalRecord{s.text(0), s.text(1), s.text(2), s.text(3), s.text(4)};
+}
+
+std::vector<WithdrawalRecord> StudyDb::withdrawals() {
+  std::lock_guard lock(mutex_);
+  Statement s(db_, "SELECT code, condition, phase, registered_at, withdrawn_at FROM withdrawals ORDER BY rowid");
+  std::vector<WithdrawalRecord> out;
+  while (s.step()) out.push_back({s.text(0), s.text(1), s.text(2), s.text(3), s.text(4)});
+  return out;
+}
+
+bool StudyDb::replace_token(std::int64_t participant_id, const std::string& token) {
+  std::lock_guard lock(mutex_);
+  Statement s(db_, "UPDATE participants SET token = ? WHERE id = ?");
+  s.bind(1, token).bind(2, participant_id);
+  if (!s.step_insert()) return false;
+  return sqlite3_changes(db_) == 1;
+}
+
+bool StudyDb::withdraw(std::int64_t participant_id) {
+  {
+    Transaction tx(*this);
+    const auto p = participant(participant_id);
+    if (!p) return false;
+    Statement w(db_, "INSERT OR REPLACE INTO withdrawals(code, condition, phase, registered_at, withdrawn_at) "
+                     "VALUES(?, ?, ?, ?, ?)");
+    w.bind(1, p->code).bind(2, p->condition).bind(3, p->phase).bind(4, p->created_at).bind(5, utc_now()).step();
+    // children before the participant (foreign keys)
+    for (const char* sql : {"DELETE FROM answers WHERE participant_id = ?", "DELETE FROM queries WHERE participant_id = ?",
+                            "DELETE FROM rule_sets WHERE participant_id = ?",
+                            "DELETE FROM questionnaire_answers WHERE participant_id = ?",
+                            "DELETE FROM session_records WHERE participant_id = ?",
+                            "DELETE FROM participant_consent WHERE participant_id = ?",
+                            "DELETE FROM participant_condition WHERE participant_id = ?",
+                            "DELETE FROM participants WHERE id = ?"}) {
+      Statement d(db_, sql);
+      d.bind(1, participant_id).step();
+    }
+    tx.commit();
+  }
+  // the deleted pages out of the write-ahead log too (secure_delete overwrote them in the file)
+  std::lock_guard lock(mutex_);
+  sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
+  return true;
+}
+
+std::vector<ParticipantActivity> StudyDb::activity() {
+  std::lock_guard lock(mutex_);
+  Statement s(db_, (std::string("SELECT ") + kParticipantColumns +
+                    ", (SELECT COUNT(*) FROM answers WHERE participant_id = participants.id), "
+                    "MAX(updated_at, "
+                    "  IFNULL((SELECT MAX(answered_at) FROM answers WHERE participant_id = participants.id), ''), "
+                    "  IFNULL((SELECT MAX(created_at) FROM rule_sets WHERE participant_id = participants.id), ''), "
+                    "  IFNULL((SELECT MAX(answered_at) FROM questionnaire_answers "
+                    "          WHERE participant_id = participants.id), '')) "
+                    "FROM participants ORDER BY id")
+                       .c_str());
+  std::vector<ParticipantActivity> out;
+  while (s.step()) {
+    ParticipantActivity a;
+    a.participant = ParticipantRecord{s.int64(0), s.text(1), s.text(2), s.text(3),
+                                      static_cast<std::uint64_t>(s.int64(4)), s.text(5), s.text(6), s.text(7),
+                                      s.text(8), s.text(9), s.text(10)};
+    a.answers = static_cast<int>(s.int64(11));
+    a.last_activity_at = s.text(12);
+    out.push_back(std::move(a));
+  }
   return out;
 }
 

@@ -22,6 +22,8 @@ namespace aplnav::study {
 
 // The current time as ISO 8601 UTC with milliseconds, e.g. "2026-12-12T07:40:01.123Z".
 std::string utc_now();
+// Seconds since 1970 of a time utc_now() wrote, or nullopt for other text.
+std::optional<double> utc_seconds(const std::string& iso);
 
 struct ParticipantRecord {
   std::int64_t id = 0;       // row id
@@ -34,6 +36,32 @@ struct ParticipantRecord {
   std::string consent_at;
   std::string updated_at;
   std::string consent_version;  // the consent text agreed to (store_consent_text); "" before versions were kept
+  std::string condition;        // the study design's condition (study/design.h); "" before conditions were kept
+};
+
+// A condition of the study design as the database keeps it.
+struct ConditionRecord {
+  std::string name;
+  std::string settings;    // StudyCondition::settings_json()
+  std::string defined_at;
+  int participants = 0;    // registered in it (withdrawn ones not counted)
+};
+
+// A participant who withdrew: their data is deleted, this stays (so that the id is not given again and
+// the study's report can count them).
+struct WithdrawalRecord {
+  std::string code;
+  std::string condition;
+  std::string phase;          // where they were when they withdrew
+  std::string registered_at;
+  std::string withdrawn_at;
+};
+
+// A participant as the experimenter's view lists them.
+struct ParticipantActivity {
+  ParticipantRecord participant;  // updated_at: when the phase began
+  int answers = 0;                // queries answered
+  std::string last_activity_at;   // the latest of the phase's start, answers, rule drafts, questionnaire items
 };
 
 // A consent text as participants were shown it.
@@ -132,11 +160,13 @@ class StudyDb {
   };
 
   // Adds a participant; nullopt if the code or token is taken. With a `consent_version` (of a text
-  // stored by store_consent_text), the consent to that text is stored with it, in one transaction.
+  // stored by store_consent_text), the consent to that text is stored with it, and with a `condition`
+  // (one define_condition() stored) the participant's condition, in one transaction.
   std::optional<ParticipantRecord> create_participant(const std::string& code, const std::string& token,
                                                       const std::string& world, std::uint64_t seed,
                                                       const std::string& phase,
-                                                      const std::string& consent_version = "");
+                                                      const std::string& consent_version = "",
+                                                      const std::string& condition = "");
 
   // Keeps a consent text under its version (consent_version(text)), once; returns the version.
   std::string store_consent_text(const std::string& text);
@@ -167,6 +197,26 @@ class StudyDb {
   bool save_questionnaire(std::int64_t participant_id, const std::string& questionnaire,
                           const std::vector<std::pair<std::string, int>>& items);
   std::vector<QuestionnaireItem> questionnaire(std::int64_t participant_id);  // all, in answer order
+
+  // Keeps a condition of the study design under its name.
+  // @throws InputError if the name is kept with other settings and participants are in it.
+  void define_condition(const std::string& name, const std::string& settings);
+  std::vector<ConditionRecord> conditions();  // in order of definition
+  // Participants registered so far, withdrawn ones included: the next one's place in the order of
+  // arrival (0-based).
+  std::int64_t arrivals();
+  // Gives the participant a new token (the old one stops working); false if there is no such
+  // participant or the token is taken.
+  bool replace_token(std::int64_t participant_id, const std::string& token);
+  // Deletes every row of the participant (rules, queries, answers, questionnaires, session records,
+  // consent, condition and the participant) and records the withdrawal, in one transaction, with the
+  // deleted content overwritten in the file (secure_delete) and the write-ahead log truncated;
+  // false if there is no such participant.
+  bool withdraw(std::int64_t participant_id);
+  std::optional<WithdrawalRecord> withdrawal(const std::string& code);
+  std::vector<WithdrawalRecord> withdrawals();  // in order of withdrawal
+  // Every participant with their progress, by id.
+  std::vector<ParticipantActivity> activity();
 
   // The learning session's records (e.g. its log lines), appended in order.
   void append_session_record(std::int64_t participant_id, const std::string& record);

@@ -1,6 +1,8 @@
 // Writing a study database out as CSV files and rules.yaml files (study/export.h).
 #include "study/export.h"
 
+#include <sys/resource.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -60,6 +62,9 @@ std::string with_participant_ids(const std::string& csv, const std::vector<learn
   return out;
 }
 
+// A participant's condition as exported ("default" for a database made before conditions were kept).
+std::string condition_name(const ParticipantRecord& p) { return p.condition.empty() ? "default" : p.condition; }
+
 }  // namespace
 
 std::string csv_field(const std::string& s) {
@@ -105,16 +110,17 @@ ExportSummary export_study(StudyDb& db, const std::string& out_dir) {
     if (q.name == "sus") continue;  // the SUS enters as its score
     for (const QuestionItem& it : q.items) q_columns.emplace_back(q.name, it.key);
   }
-  responses_csv << "participant_id,world,seed,phase,created_at,rules,rules_submitted_at,answers,"
+  responses_csv << "participant_id,condition,world,seed,phase,created_at,rules,rules_submitted_at,answers,"
                       "alternatives_chosen,alpha_all,tasks_shown,alpha_tasks";
   for (const auto& [q, item] : q_columns) responses_csv << "," << q << "." << item;
   responses_csv << ",sus_score,consent_version,consent_at\n";
-  answers_csv << "participant_id,iteration,task,alternative,choice,chose_alternative,time_a_s,time_b_s,"
+  answers_csv << "participant_id,condition,iteration,task,alternative,choice,chose_alternative,time_a_s,time_b_s,"
                  "violated_a,violated_b,rating_a,rating_b,reason,query_at,answered_at,response_s,compute_ms\n";
   questionnaires_csv << "participant_id,questionnaire,item,value,answered_at\n";
 
   for (const ParticipantRecord& p : db.participants()) {
     ++summary.participants;
+    const std::string condition = csv_field(condition_name(p));
 
     // the specification
     const auto rules = db.submitted_rules(p.id);
@@ -161,7 +167,7 @@ ExportSummary export_study(StudyDb& db, const std::string& out_dir) {
           response = fixed(dt, 3);
         }
       }
-      answers_csv << csv_field(p.code) << "," << a.iteration << "," << csv_field(q.task) << "," << csv_field(alternative)
+      answers_csv << csv_field(p.code) << "," << condition << "," << a.iteration << "," << csv_field(q.task) << "," << csv_field(alternative)
                   << "," << a.choice << "," << (chose_alternative ? 1 : 0) << "," << time_of("A") << ","
                   << time_of("B") << "," << csv_field(violated_of("A")) << "," << csv_field(violated_of("B")) << ","
                   << a.rating_a << "," << a.rating_b << "," << csv_field(a.reason) << "," << q.created_at << ","
@@ -181,7 +187,7 @@ ExportSummary export_study(StudyDb& db, const std::string& out_dir) {
     // alpha_all: share of answers choosing the alternative; alpha_tasks: share of the tasks shown in
     // which an alternative was chosen at least once (paper section 5.1)
     const std::size_t n = answers.size();
-    responses_csv << csv_field(p.code) << "," << csv_field(p.world) << "," << p.seed << "," << csv_field(p.phase) << ","
+    responses_csv << csv_field(p.code) << "," << condition << "," << csv_field(p.world) << "," << p.seed << "," << csv_field(p.phase) << ","
                      << p.created_at << "," << rule_count << "," << (rules ? rules->created_at : "") << "," << n
                      << "," << chosen_alternatives << ","
                      << (n ? fixed(static_cast<double>(chosen_alternatives) / n, 4) : "") << "," << tasks_shown.size()
@@ -195,6 +201,20 @@ ExportSummary export_study(StudyDb& db, const std::string& out_dir) {
     }
     responses_csv << "," << (sus.size() == 10 ? fixed(sus_score(sus), 1) : "") << "," << csv_field(p.consent_version)
                   << "," << p.consent_at << "\n";
+  }
+
+  // the design's conditions, and who withdrew (nothing else of theirs is kept)
+  auto conditions_csv = open_out(fs::path(out_dir) / "conditions.csv", summary.files);
+  conditions_csv << "condition,settings,participants,defined_at\n";
+  for (const ConditionRecord& c : db.conditions()) {
+    conditions_csv << csv_field(c.name) << "," << csv_field(c.settings) << "," << c.participants << ","
+                   << c.defined_at << "\n";
+  }
+  auto withdrawals_csv = open_out(fs::path(out_dir) / "withdrawals.csv", summary.files);
+  withdrawals_csv << "participant_id,condition,phase,registered_at,withdrawn_at\n";
+  for (const WithdrawalRecord& w : db.withdrawals()) {
+    withdrawals_csv << csv_field(w.code) << "," << csv_field(w.condition.empty() ? "default" : w.condition) << ","
+                    << csv_field(w.phase) << "," << w.registered_at << "," << w.withdrawn_at << "\n";
   }
 
   // the consent texts participants agreed to, each under its version
@@ -223,13 +243,101 @@ ExportSummary export_study(StudyDb& db, const planner::Scenario& base, const std
     if (!out) throw InputError(path + ": cannot write; give --out a writable folder");
     summary.files.push_back(path);
   };
-  write((dir / "participants.csv").string(), with_participant_ids(learning::participants_csv(results.rows), results.rows,
-                                                                 db.participants()));
+  const std::vector<ParticipantRecord> participants = db.participants();
+  write((dir / "participants.csv").string(),
+        with_participant_ids(learning::participants_csv(results.rows), results.rows, participants));
   write((dir / "results.txt").string(),
         learning::results_table(results.rows, "Study interface: " + std::to_string(results.rows.size()) +
                                                   " participant(s) on " + base.world().name));
+
+  // the same per condition (a row's participant number is its place among `participants`, 1-based)
+  for (const ConditionRecord& c : db.conditions()) {
+    std::vector<learning::ParticipantRow> rows;
+    for (const learning::ParticipantRow& row : results.rows) {
+      const auto index = static_cast<std::size_t>(row.participant);
+      APLNAV_DEMAND(index >= 1 && index <= participants.size());
+      if (condition_name(participants[index - 1]) == c.name) rows.push_back(row);
+    }
+    const std::filesystem::path cdir = dir / "conditions" / c.name;
+    std::error_code ec;
+    std::filesystem::create_directories(cdir, ec);
+    if (ec) throw InputError(cdir.string() + ": cannot create the folder (" + ec.message() + ")");
+    write((cdir / "participants.csv").string(),
+          with_participant_ids(learning::participants_csv(rows), rows, participants));
+    write((cdir / "results.txt").string(),
+          learning::results_table(rows, "Study interface, condition " + c.name + " (" + c.settings + "): " +
+                                            std::to_string(rows.size()) + " participant(s) on " + base.world().name));
+  }
   summary.left_out = results.left_out;
   return summary;
+}
+
+// --- the experimenter's exports
+
+BackgroundExport::BackgroundExport(StudyDb& db, const planner::Scenario& base, std::string root,
+                                   StudyResultsOptions options)
+    : db_(db), base_(base), root_(std::move(root)), options_(options) {}
+
+BackgroundExport::~BackgroundExport() {
+  if (thread_.joinable()) thread_.join();
+}
+
+nlohmann::json BackgroundExport::status_locked() const {
+  nlohmann::json j = {{"state", state_}};
+  if (state_ == "none") return j;
+  j["folder"] = folder_;
+  j["started_at"] = started_at_;
+  if (!finished_at_.empty()) j["finished_at"] = finished_at_;
+  j["files"] = files_.size();
+  j["left_out"] = left_out_;
+  if (!error_.empty()) j["error"] = error_;
+  return j;
+}
+
+nlohmann::json BackgroundExport::status() {
+  std::lock_guard lock(mutex_);
+  return status_locked();
+}
+
+nlohmann::json BackgroundExport::start() {
+  std::lock_guard lock(mutex_);
+  if (state_ == "running") return status_locked();
+  if (thread_.joinable()) thread_.join();  // the last one is over
+  started_at_ = utc_now();
+  std::string stamp = started_at_;
+  for (char& c : stamp) {
+    if (c == ':' || c == '.') c = '-';
+  }
+  folder_ = (std::filesystem::path(root_) / ("export-" + stamp)).string();
+  finished_at_.clear();
+  error_.clear();
+  files_.clear();
+  left_out_.clear();
+  state_ = "running";
+  thread_ = std::thread([this] {
+    // the lowest priority (per thread on Linux; the export's own threads inherit it)
+    setpriority(PRIO_PROCESS, 0, 19);
+    std::string error;
+    ExportSummary summary;
+    try {
+      summary = export_study(db_, base_, folder_, options_);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    std::lock_guard done(mutex_);
+    files_ = std::move(summary.files);
+    left_out_ = std::move(summary.left_out);
+    error_ = error;
+    finished_at_ = utc_now();
+    state_ = error.empty() ? "done" : "failed";
+    done_cv_.notify_all();
+  });
+  return status_locked();
+}
+
+void BackgroundExport::wait() {
+  std::unique_lock lock(mutex_);
+  done_cv_.wait(lock, [this] { return state_ != "running"; });
 }
 
 }  // namespace aplnav::study

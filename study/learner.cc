@@ -175,8 +175,33 @@ void LearnerInteraction::Worker::work() {
   learning::release_thread_lp_memory();
 }
 
+LearnerSettings condition_settings(const StudyCondition& condition, const LearnerSettings& threads) {
+  LearnerSettings s = threads;
+  s.policy = learning::PolicyOptions{};
+  s.policy.name = learning::checked_policy_name(condition.policy);
+  s.learner = learning::LearnerOptions{};
+  s.learner.model = learning::parse_learner_model(condition.learner, "condition " + condition.name + " learner");
+  s.sample = condition.sample;
+  s.iterations = condition.iterations;
+  return s;
+}
+
 LearnerInteraction::LearnerInteraction(planner::Scenario base, LearnerSettings settings, QueryImageRenderer* renderer)
-    : base_(std::move(base)), settings_(std::move(settings)), renderer_(renderer) {
+    : LearnerInteraction(std::move(base), settings, {{"default", settings}}, renderer) {}
+
+const LearnerSettings& LearnerInteraction::settings_for(const ParticipantRecord& p) const {
+  const auto it = conditions_.find(p.condition.empty() ? "default" : p.condition);
+  if (it == conditions_.end()) {
+    throw InputError("participant " + p.code + " is in condition '" + p.condition +
+                     "', which this server's design does not have");
+  }
+  return it->second;
+}
+
+LearnerInteraction::LearnerInteraction(planner::Scenario base, LearnerSettings settings,
+                                       std::map<std::string, LearnerSettings> conditions, QueryImageRenderer* renderer)
+    : base_(std::move(base)), settings_(std::move(settings)), conditions_(std::move(conditions)), renderer_(renderer) {
+  if (conditions_.empty()) throw InputError("the learner needs at least one condition");
   if (settings_.workers < 1) {
     throw InputError("the learner needs at least one worker thread, not " + std::to_string(settings_.workers));
   }
@@ -251,7 +276,7 @@ ReplayedSession& LearnerInteraction::up_to_date(Slot& slot_ref, const Participan
   }
   if (!fits && !pending_fits) {
     slot.reset();  // the old session's memory first, on this thread
-    slot = replay_session(base_, baseline_, settings_, p, rules_yaml, queries, answers);
+    slot = replay_session(base_, baseline_, settings_for(p), p, rules_yaml, queries, answers);
   }
   return *slot;
 }
@@ -302,7 +327,7 @@ std::optional<PreparedQuery> LearnerInteraction::next_query(const ParticipantRec
                      {"paths", {{"A", path_json(*s.problem, *s.scenario, path_a)}, {"B", path_json(*s.problem, *s.scenario, path_b)}}},
                      {"time_saving_s", q->time_saving_s},
                      {"image", renderer_ != nullptr}};
-    if (iteration == 1) prepared.session_records.push_back(session_header_record(settings_, p.seed, world.name));
+    if (iteration == 1) prepared.session_records.push_back(session_header_record(settings_for(p), p.seed, world.name));
     prepared.session_records.push_back(json{{"type", "query"},
                                             {"iteration", iteration},
                                             {"task", task.name},

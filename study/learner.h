@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "study/design.h"
 #include "study/engine.h"
 #include "learning/learner.h"
 #include "learning/planner_problem.h"
@@ -47,6 +48,10 @@ struct LearnerSettings {
   int jobs = 2;                    // threads for Algorithm 3 within one query
   int workers = 2;                 // threads that run sessions (LearnerInteraction), >= 1
 };
+
+// The settings of a condition of the study design, with the threads of `threads` (workers, jobs).
+// @throws InputError as learning::checked_policy_name and parse_learner_model.
+LearnerSettings condition_settings(const StudyCondition& condition, const LearnerSettings& threads);
 
 // The learning session's options for these settings and a participant's seed.
 learning::SessionOptions session_options(const LearnerSettings& settings, std::uint64_t seed);
@@ -104,6 +109,12 @@ class LearnerInteraction : public InteractionEngine {
   // image and say so) must outlive it.
   // @throws InputError if settings.workers < 1.
   LearnerInteraction(planner::Scenario base, LearnerSettings settings, QueryImageRenderer* renderer);
+  // Sessions in several conditions (study/design.h): each participant's session runs with the
+  // settings of their record's condition (a record without one is in "default"); `settings` gives
+  // the threads (workers, jobs).
+  // @throws InputError if settings.workers < 1 or there is no condition.
+  LearnerInteraction(planner::Scenario base, LearnerSettings settings,
+                     std::map<std::string, LearnerSettings> conditions, QueryImageRenderer* renderer);
   ~LearnerInteraction() override;
   LearnerInteraction(const LearnerInteraction&) = delete;
   LearnerInteraction& operator=(const LearnerInteraction&) = delete;
@@ -153,8 +164,13 @@ class LearnerInteraction : public InteractionEngine {
   // The participant's slot, placed on the least loaded worker if new.
   Slot& slot_for(std::int64_t participant_id, int& worker);
 
+  // The settings of the participant's condition.
+  // @throws InputError for a condition this engine was not given.
+  const LearnerSettings& settings_for(const ParticipantRecord& p) const;
+
   planner::Scenario base_;
   LearnerSettings settings_;
+  std::map<std::string, LearnerSettings> conditions_;
   QueryImageRenderer* renderer_;
   planner::MetricsBaseline baseline_;
   std::mutex slots_mutex_;  // guards the map and each slot's worker, not the sessions

@@ -50,6 +50,8 @@ const std::vector<std::pair<std::string, std::pair<std::string, std::string>>>& 
       {"/index.html", {"index.html", "text/html; charset=utf-8"}},
       {"/app.js", {"app.js", "text/javascript; charset=utf-8"}},
       {"/style.css", {"style.css", "text/css; charset=utf-8"}},
+      {"/admin", {"admin.html", "text/html; charset=utf-8"}},
+      {"/admin.js", {"admin.js", "text/javascript; charset=utf-8"}},
   };
   return files;
 }
@@ -57,7 +59,7 @@ const std::vector<std::pair<std::string, std::pair<std::string, std::string>>>& 
 // @throws InputError if the page file is missing.
 std::string read_page_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": page file missing; --web DIR must hold index.html, app.js and style.css");
+  if (!in) throw InputError(path + ": page file missing; --web DIR must hold index.html, app.js, style.css, admin.html and admin.js");
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
@@ -487,6 +489,16 @@ struct StudyServer::Impl {
                return api.query_image(r, std::stoi(req.matches[1]));
              }));
     http.Post("/api/answer", body_handler([this](const ApiRequest& r, const Req&) { return api.answer(r); }));
+
+    // the experimenter's view
+    http.Get("/api/admin/participants",
+             handler([this](const ApiRequest& r, const Req&) { return api.admin_participants(r); }));
+    http.Post(R"(/api/admin/participants/([A-Za-z0-9_-]{1,32})/token)",
+              body_handler([this](const ApiRequest& r, const Req& req) { return api.admin_reissue(r, req.matches[1]); }));
+    http.Post(R"(/api/admin/participants/([A-Za-z0-9_-]{1,32})/withdraw)",
+              body_handler([this](const ApiRequest& r, const Req& req) { return api.admin_withdraw(r, req.matches[1]); }));
+    http.Post("/api/admin/export", body_handler([this](const ApiRequest& r, const Req&) { return api.admin_export(r); }));
+    http.Get("/api/admin/export", handler([this](const ApiRequest& r, const Req&) { return api.admin_export_status(r); }));
 
     // errors httplib made itself (no body yet): a JSON message, and malformed requests end the
     // connection

@@ -24,7 +24,7 @@
 namespace aplnav::study {
 
 struct ServerOptions : ApiOptions {
-  std::string web_dir;  // folder of the page's files (index.html, app.js, style.css)
+  std::string web_dir;  // folder of the page's files (index.html, app.js, style.css, admin.html, admin.js)
   // origins besides the served address that pages may come from, e.g. "https://study.example.org"
   // (a reverse proxy's or a DNS name's; `aplnav serve --allow-origin`); their host[:port] is also
   // accepted as Host

@@ -10,6 +10,15 @@ const SVG_NS = 'http://www.w3.org/2000/svg';
 const TOKEN_KEY = 'aplnav_token';
 const PREVIEW_COLOURS = ['#6a1b9a', '#00838f', '#ad1457', '#4e342e', '#283593'];
 
+// A token handed over in the address (the experimenter's view re-issues one as /#token=...): kept like
+// a registration's, and taken out of the address bar and the history at once.
+(function takeTokenFromAddress() {
+  const m = location.hash.match(/^#token=([0-9a-f]{32})$/);
+  if (!m) return;
+  localStorage.setItem(TOKEN_KEY, m[1]);
+  history.replaceState(null, '', location.pathname + location.search);
+})();
+
 const app = {
   world: null,
   token: localStorage.getItem(TOKEN_KEY),

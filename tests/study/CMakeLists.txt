@@ -2,6 +2,7 @@
 aplnav_test(db_test.cc DEPS aplnav_study)
 aplnav_test(flow_test.cc DEPS aplnav_study)
 aplnav_test(api_test.cc DEPS aplnav_study)
+aplnav_test(design_test.cc DEPS aplnav_study)
 aplnav_test(server_test.cc DEPS aplnav_study)
 aplnav_test(export_test.cc DEPS aplnav_study)
 aplnav_test(query_renderer_test.cc DEPS aplnav_study)

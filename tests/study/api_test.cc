@@ -4,7 +4,10 @@
 #include <catch2/catch.hpp>
 #include <set>
 
+#include <fstream>
+#include <iterator>
 #include <latch>
+#include <map>
 #include <stdexcept>
 #include <thread>
 
@@ -509,4 +512,242 @@ TEST_CASE("study api: the consent text is versioned, offered with the world, and
   dir.write("latin1.txt", "Gr\xfc\xdf" "e");
   CHECK_THROWS_WITH(load_consent_text(dir.file("latin1.txt")), Catch::Contains("not UTF-8"));
   CHECK_THROWS_WITH(load_consent_text(dir.file("none.txt")), Catch::Contains("not found"));
+}
+
+// --- conditions and the experimenter's routes
+
+namespace {
+
+const std::string kAdmin = "0123456789abcdef0123456789abcdef";
+
+ApiOptions two_conditions(AssignmentRule rule = AssignmentRule::kBalanced) {
+  ApiOptions o;
+  StudyCondition a;
+  a.name = "short";
+  a.iterations = 2;
+  StudyCondition b;
+  b.name = "long";
+  b.iterations = 3;
+  b.policy = "random";
+  b.seed_rule = SeedRule::kCondition;
+  o.design.conditions = {a, b};
+  o.design.assignment = rule;
+  o.admin_token = kAdmin;
+  return o;
+}
+
+json admin_row(StudyApi& api, const std::string& code) {
+  const ApiReply r = api.admin_participants(with(kAdmin));
+  REQUIRE(r.status == 200);
+  const json all = r.json();
+  for (const json& p : all["participants"]) {
+    if (p["participant_id"] == code) return p;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+TEST_CASE("study api: participants are assigned to the design's conditions, each with its own budget and seed") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  CountingEngine engine;
+  StudyApi api(tiny(), db, &engine, nullptr, two_conditions());
+
+  // four arrivals: two blocks, each holding both conditions
+  std::map<std::string, int> count;
+  std::vector<std::string> tokens;
+  for (const char* code : {"P1", "P2", "P3", "P4"}) {
+    tokens.push_back(to_interaction(api, code));
+    ++count[db.participant_by_code(code)->condition];
+  }
+  CHECK(count == std::map<std::string, int>{{"long", 2}, {"short", 2}});
+
+  // each participant's budget is their condition's; the seed rule "condition" gives one seed to all
+  std::set<std::uint64_t> long_seeds, short_seeds;
+  for (std::size_t i = 0; i < tokens.size(); ++i) {
+    const ParticipantRecord p = *db.participant_by_token(tokens[i]);
+    const ApiReply s = api.state(with(tokens[i]));
+    CHECK(s.json()["iterations"] == (p.condition == "long" ? 3 : 2));
+    (p.condition == "long" ? long_seeds : short_seeds).insert(p.seed);
+    int k = 1;
+    std::string phase = "interaction";
+    while (phase == "interaction") {
+      const ApiReply r = api.answer(with(tokens[i], answer(k, reason_asked(k) ? "why" : "")));
+      REQUIRE(r.status == 200);
+      phase = r.json()["phase"];
+      ++k;
+    }
+    CHECK(k - 1 == (p.condition == "long" ? 3 : 2));
+  }
+  CHECK(long_seeds.size() == 1);
+  CHECK(short_seeds.size() == 2);
+
+  // the experimenter sees the conditions
+  const json row = admin_row(api, "P1");
+  CHECK((row["condition"] == "long" || row["condition"] == "short"));
+  CHECK(row["phase"] == "interaction_assessment");
+  CHECK(row["answered"] == row["iterations"]);
+  const json design = api.admin_participants(with(kAdmin)).json()["design"];
+  CHECK(design["assignment"] == "balanced");
+  CHECK(design["conditions"].size() == 2);
+  CHECK(design["conditions"][1]["settings"]["policy"] == "random");
+}
+
+TEST_CASE("study api: a table assigns by id and refuses ids it does not list; the latin square rotates blocks") {
+  TempDir dir;
+  {
+    StudyDb db(dir.file("t.db"));
+    ApiOptions o = two_conditions(AssignmentRule::kTable);
+    o.design.table = {{"P1", "long"}, {"P2", "short"}};
+    StudyApi api(tiny(), db, nullptr, nullptr, o);
+    join(api, "p2");
+    join(api, "P1");
+    CHECK(db.participant_by_code("P1")->condition == "long");
+    CHECK(db.participant_by_code("P2")->condition == "short");
+    const ApiReply r = api.join(with("", {{"participant_id", "P3"}, {"consent", true}}));
+    CHECK(r.status == 403);
+    CHECK_THAT(error_of(r), Catch::Contains("not in the study design's table"));
+  }
+  StudyDb db(dir.file("l.db"));
+  StudyApi api(tiny(), db, nullptr, nullptr, two_conditions(AssignmentRule::kLatinSquare));
+  std::string order;
+  for (int i = 1; i <= 6; ++i) {
+    join(api, "Q" + std::to_string(i));
+    order += db.participant_by_code("Q" + std::to_string(i))->condition.substr(0, 1);
+  }
+  CHECK(order == "slls" "sl");
+}
+
+TEST_CASE("study api: a condition's settings cannot change while participants are in it") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  {
+    StudyApi api(tiny(), db, nullptr, nullptr, two_conditions());
+    join(api, "P1");
+  }
+  const std::string in = db.participant_by_code("P1")->condition;
+  ApiOptions changed = two_conditions();
+  for (StudyCondition& c : changed.design.conditions) {
+    if (c.name == in) c.sample = 7;
+  }
+  CHECK_THROWS_WITH(StudyApi(tiny(), db, nullptr, nullptr, changed),
+                    Catch::Contains("condition '" + in + "' has 1 participant(s)") &&
+                        Catch::Contains("cannot change during a study"));
+  // the other condition, empty, may change; a design without the participant's condition is refused
+  ApiOptions other = two_conditions();
+  for (StudyCondition& c : other.design.conditions) {
+    if (c.name != in) c.sample = 7;
+  }
+  CHECK_NOTHROW(StudyApi(tiny(), db, nullptr, nullptr, other));
+  ApiOptions without;
+  without.design.conditions = {StudyCondition{}};
+  CHECK_THROWS_WITH(StudyApi(tiny(), db, nullptr, nullptr, without),
+                    Catch::Contains("participant P1 is in condition '" + in + "'"));
+}
+
+TEST_CASE("study api: the experimenter's routes need the experimenter token") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  {
+    StudyApi none(tiny(), db, nullptr, nullptr, {});
+    CHECK(none.admin_participants(with(kAdmin)).status == 404);
+  }
+  StudyApi api(tiny(), db, nullptr, nullptr, two_conditions());
+  const std::string t = join(api, "P1");
+  CHECK(api.admin_participants(with("")).status == 401);
+  CHECK(api.admin_participants(with(t)).status == 401);  // a participant's token is not the experimenter's
+  CHECK(api.admin_participants(with(kAdmin.substr(1) + "0")).status == 401);
+  CHECK(api.admin_reissue(with(t), "P1").status == 401);
+  CHECK(api.admin_withdraw(with(t, {{"confirm", "P1"}}), "P1").status == 401);
+  CHECK(api.admin_export(with(t)).status == 401);
+  CHECK(api.admin_export(with(kAdmin)).status == 503);  // no export folder wired in
+  const ApiReply ok = api.admin_participants(with(kAdmin));
+  CHECK(ok.status == 200);
+  CHECK(ok.json()["participants"].size() == 1);
+  CHECK(ok.json()["participants"][0]["phase"] == "trust");
+  CHECK(ok.json()["participants"][0]["time_in_phase_s"].is_number());
+  CHECK(ok.json()["participants"][0]["last_activity_at"].is_string());
+}
+
+TEST_CASE("study api: a re-issued token replaces the old one and continues where the participant was") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  CountingEngine engine;
+  StudyApi api(tiny(), db, &engine, nullptr, two_conditions());
+  const std::string old = to_interaction(api, "P1");
+  CHECK(api.answer(with(old, answer(1))).status == 200);
+  // the registration's reply was lost, say: the id cannot register again, the experimenter re-issues
+  CHECK(api.join(with("", {{"participant_id", "P1"}, {"consent", true}})).status == 409);
+  CHECK(api.admin_reissue(with(kAdmin), "nobody").status == 404);
+  const ApiReply r = api.admin_reissue(with(kAdmin), "p1");
+  REQUIRE(r.status == 200);
+  const std::string fresh = r.json()["token"];
+  CHECK(fresh != old);
+  CHECK(r.json()["link"] == "/#token=" + fresh);
+  CHECK(api.state(with(old)).status == 401);
+  const json s = api.state(with(fresh)).json();
+  CHECK(s["phase"] == "interaction");
+  CHECK(s["query"]["iteration"] == 2);
+}
+
+TEST_CASE("study api: a withdrawal deletes every row of the participant and records it") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  CountingEngine engine;
+  std::vector<std::int64_t> forgotten;
+  ApiOptions o;
+  o.iterations = 5;
+  o.admin_token = kAdmin;
+  o.on_withdraw = [&forgotten](std::int64_t id) { forgotten.push_back(id); };
+  StudyApi api(tiny(), db, &engine, nullptr, o);
+  const std::string t1 = to_interaction(api, "P1");
+  CHECK(api.answer(with(t1, answer(1))).status == 200);
+  CHECK(api.answer(with(t1, answer(2))).status == 200);
+  CHECK(api.answer(with(t1, answer(3, "a reason to forget"))).status == 200);
+  const std::string t2 = to_interaction(api, "P2");
+  const ParticipantRecord p1 = *db.participant_by_code("P1");
+
+  // confirmed by naming the participant
+  CHECK(api.admin_withdraw(with(kAdmin), "P1").status == 400);
+  const ApiReply wrong = api.admin_withdraw(with(kAdmin, {{"confirm", "P2"}}), "P1");
+  CHECK(wrong.status == 400);
+  CHECK_THAT(error_of(wrong), Catch::Contains("{\"confirm\": \"P1\"}"));
+  CHECK(api.admin_withdraw(with(kAdmin, {{"confirm", "P9"}}), "P9").status == 404);
+  const ApiReply done = api.admin_withdraw(with(kAdmin, {{"confirm", "p1"}}), "P1");
+  REQUIRE(done.status == 200);
+  CHECK(forgotten == std::vector<std::int64_t>{p1.id});
+  CHECK(api.admin_withdraw(with(kAdmin, {{"confirm", "P1"}}), "P1").status == 409);
+
+  // nothing of P1 is left; P2 is untouched
+  CHECK_FALSE(db.participant_by_code("P1"));
+  CHECK(db.answers(p1.id).empty());
+  CHECK(db.queries(p1.id).empty());
+  CHECK_FALSE(db.latest_rules(p1.id));
+  CHECK(db.questionnaire(p1.id).empty());
+  CHECK(db.session_records(p1.id).empty());
+  CHECK(api.state(with(t1)).status == 401);
+  CHECK(api.state(with(t2)).json()["phase"] == "interaction");
+  // the raw file holds none of P1's text (secure_delete, the log truncated)
+  {
+    std::ifstream in(dir.file("s.db"), std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    CHECK(bytes.find("a reason to forget") == std::string::npos);
+    CHECK(bytes.find(t1) == std::string::npos);
+  }
+
+  // recorded, shown, and the id cannot come back
+  const auto w = db.withdrawal("P1");
+  REQUIRE(w);
+  CHECK(w->condition == p1.condition);
+  CHECK(w->phase == "interaction");
+  const json overview = api.admin_participants(with(kAdmin)).json();
+  CHECK(overview["participants"].size() == 1);
+  CHECK(overview["withdrawn"].size() == 1);
+  CHECK(overview["withdrawn"][0]["participant_id"] == "P1");
+  const ApiReply again = api.join(with("", {{"participant_id", "P1"}, {"consent", true}}));
+  CHECK(again.status == 409);
+  CHECK_THAT(error_of(again), Catch::Contains("withdrew"));
+  // a withdrawal still counts as an arrival: the next block of the balanced order is not disturbed
+  CHECK(db.arrivals() == 2);
 }

@@ -52,21 +52,21 @@ TEST_CASE("export: participants, answers, questionnaires and rules are written")
 
   const std::string participants = read_file(dir.file("out/responses.csv"));
   CHECK_THAT(participants,
-             Catch::StartsWith("participant_id,world,seed,phase,created_at,rules,rules_submitted_at,answers,"
+             Catch::StartsWith("participant_id,condition,world,seed,phase,created_at,rules,rules_submitted_at,answers,"
                                "alternatives_chosen,alpha_all,tasks_shown,alpha_tasks,trust.trust,"
                                "specification_assessment.how_well,specification_assessment.confidence,"
                                "interaction_assessment.how_well,interaction_assessment.confidence,sus_score,"
                                "consent_version,consent_at\n"));
   // alpha_all = 2 / 3; alpha_tasks = 1 task with an accepted alternative / 2 tasks shown; P01 consented
   // before consent versions were kept (no version), P02 to the stored text
-  CHECK_THAT(participants, Catch::Contains("P01,tiny,9,done,") && Catch::Contains(",3,2,0.6667,2,0.5000,6,7,8,5,9,100.0,,"));
-  CHECK_THAT(participants, Catch::Contains("P02,tiny,10,trust,") &&
+  CHECK_THAT(participants, Catch::Contains("P01,default,tiny,9,done,") && Catch::Contains(",3,2,0.6667,2,0.5000,6,7,8,5,9,100.0,,"));
+  CHECK_THAT(participants, Catch::Contains("P02,default,tiny,10,trust,") &&
                                Catch::Contains(",0,,0,0,,0,,,,,,,," + consent_version("We ask you, p\u00e4rticipant.") + ","));
 
   const std::string answers = read_file(dir.file("out/answers.csv"));
-  CHECK_THAT(answers, Catch::Contains("P01,1,west->east,B,B,1,10.500,8.000,z;y,,3,4,,2026-12-12T08:00:00.000Z,"
+  CHECK_THAT(answers, Catch::Contains("P01,default,1,west->east,B,B,1,10.500,8.000,z;y,,3,4,,2026-12-12T08:00:00.000Z,"
                                       "2026-12-12T08:00:02.500Z,2.500,42.0\n"));
-  CHECK_THAT(answers, Catch::Contains("P01,2,east->west,A,B,0,"));
+  CHECK_THAT(answers, Catch::Contains("P01,default,2,east->west,A,B,0,"));
   CHECK_THAT(answers, Catch::Contains(",3,4,\"shorter, \"\"safer\"\"\","));
 
   const std::string questionnaires = read_file(dir.file("out/questionnaires.csv"));

@@ -474,10 +474,12 @@ TEST_CASE("study server: a converged session ends the interaction phase early") 
 TEST_CASE("study server: after a restart every participant resumes where they were, through to the SUS") {
   TempDir dir;
   std::string t1, t2;
+  ServerOptions options;
+  options.iterations = 2;  // both servers: a condition's settings do not change during a study
   {
     StudyDb db(dir.file("s.db"));
     ScriptedEngine engine(dir.file("s.db"));
-    Running s(db, &engine, nullptr);
+    Running s(db, &engine, nullptr, options);
     t1 = to_interaction(s, "P1");
     CHECK(call(s, "POST", "/api/answer", t1, answer(1, "A")).body["query"]["iteration"] == 2);
     t2 = join(s, "P2");
@@ -486,8 +488,6 @@ TEST_CASE("study server: after a restart every participant resumes where they we
   }
   StudyDb db(dir.file("s.db"));
   ScriptedEngine engine(dir.file("s.db"));
-  ServerOptions options;
-  options.iterations = 2;
   Running s(db, &engine, nullptr, options);
   const Reply s1 = call(s, "GET", "/api/state", t1);
   CHECK(s1.body["phase"] == "interaction");

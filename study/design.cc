@@ -1,0 +1,257 @@
+// Reading a study design and assigning participants to its conditions (study/design.h).
+#include "study/design.h"
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+#include <regex>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "learning/learner.h"
+#include "learning/policy.h"
+#include "learning/session.h"
+#include "worlds/errors.h"
+#include "worlds/yaml_io.h"
+
+namespace aplnav::study {
+namespace {
+
+// splitmix64 of x: spreads a study seed and a name into a seed.
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+std::uint64_t fnv1a(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (const unsigned char c : text) h = (h ^ c) * 1099511628211ULL;
+  return h;
+}
+
+const std::regex& name_pattern() {
+  static const std::regex pattern("[A-Za-z0-9_-]{1,32}");
+  return pattern;
+}
+
+// A participant id of the table, normalised as the server registers it (study/api.h).
+std::string normalised(const std::string& id) {
+  std::string out = id;
+  for (char& c : out) {
+    if (c >= 'a' && c <= 'z') c = static_cast<char>(c - 'a' + 'A');
+  }
+  return out;
+}
+
+StudyCondition read_condition(const YamlDoc& doc, const YAML::Node& node, std::size_t index) {
+  const std::string context = "condition " + std::to_string(index + 1);
+  require_map(doc, node, context);
+  reject_unknown_keys(doc, node, {"name", "policy", "learner", "sample", "iterations", "seed"}, context);
+  StudyCondition c;
+  const YAML::Node name = require_field(doc, node, "name", context);
+  c.name = read_string(doc, name, context + " name");
+  if (!std::regex_match(c.name, name_pattern())) {
+    throw InputError(where(doc, name) + ": condition name '" + c.name +
+                     "' must be 1 to 32 letters, digits, '_' or '-'");
+  }
+  const std::string at = "condition '" + c.name + "'";
+
+  // the learner's settings, checked as `aplnav learn` checks them
+  if (node["policy"]) {
+    c.policy = read_string(doc, node["policy"], at + " policy");
+    try {
+      c.policy = learning::checked_policy_name(c.policy);
+    } catch (const InputError& e) {
+      throw InputError(where(doc, node["policy"]) + ": " + at + ": " + e.what());
+    }
+  }
+  learning::SessionOptions check;
+  check.policy.name = c.policy;
+  if (node["learner"]) {
+    c.learner = read_string(doc, node["learner"], at + " learner");
+    try {
+      check.learner.model = learning::parse_learner_model(c.learner, "learner");
+    } catch (const InputError& e) {
+      throw InputError(where(doc, node["learner"]) + ": " + at + ": " + e.what());
+    }
+  }
+  try {
+    learning::check_session_options(check);
+  } catch (const InputError& e) {
+    throw InputError(where(doc, node) + ": " + at + ": " + e.what());
+  }
+  if (node["sample"]) {
+    const YAML::Node s = node["sample"];
+    if (s.IsScalar() && s.Scalar() == "all") {
+      c.sample = 0;
+    } else {
+      c.sample = read_int(doc, s, at + " sample");
+      if (c.sample < 1) throw InputError(where(doc, s) + ": " + at + ": sample must be a positive number of tasks or all");
+    }
+  }
+  if (node["iterations"]) {
+    c.iterations = read_int(doc, node["iterations"], at + " iterations");
+    if (c.iterations < 1 || c.iterations > 20) {
+      throw InputError(where(doc, node["iterations"]) + ": " + at + ": iterations is " + std::to_string(c.iterations) +
+                       "; the study allows 1 to 20");
+    }
+  }
+  if (node["seed"]) {
+    const YAML::Node s = node["seed"];
+    const std::string text = s.IsScalar() ? s.Scalar() : std::string();
+    if (text == "participant") {
+      c.seed_rule = SeedRule::kParticipant;
+    } else if (text == "condition") {
+      c.seed_rule = SeedRule::kCondition;
+    } else {
+      static const std::regex number("[0-9]{1,18}");
+      if (!std::regex_match(text, number)) {
+        throw InputError(where(doc, s) + ": " + at + ": seed must be participant, condition or a number of at most "
+                         "18 digits, not '" + text + "'");
+      }
+      c.seed_rule = SeedRule::kFixed;
+      c.fixed_seed = std::stoull(text);
+    }
+  }
+  return c;
+}
+
+}  // namespace
+
+std::string StudyCondition::settings_json() const {
+  nlohmann::json j = {{"policy", policy}, {"learner", learner}, {"sample", sample}, {"iterations", iterations}};
+  j["seed"] = seed_rule == SeedRule::kParticipant ? nlohmann::json("participant")
+              : seed_rule == SeedRule::kCondition ? nlohmann::json("condition")
+                                                  : nlohmann::json(std::to_string(fixed_seed));
+  return j.dump();
+}
+
+const StudyCondition* StudyDesign::find(const std::string& name) const {
+  for (const StudyCondition& c : conditions) {
+    if (c.name == name) return &c;
+  }
+  return nullptr;
+}
+
+const StudyCondition* StudyDesign::assign(std::int64_t arrival, const std::string& code,
+                                          std::uint64_t study_seed) const {
+  APLNAV_DEMAND(!conditions.empty() && arrival >= 0);
+  if (assignment == AssignmentRule::kTable) {
+    const auto it = table.find(code);
+    return it == table.end() ? nullptr : find(it->second);
+  }
+  const auto k = static_cast<std::int64_t>(conditions.size());
+  const std::int64_t block = arrival / k;
+  const std::int64_t place = arrival % k;
+  if (assignment == AssignmentRule::kLatinSquare) {
+    return &conditions[static_cast<std::size_t>((block + place) % k)];
+  }
+  // the block's order: a shuffle seeded by the study seed and the block alone, so that a restarted
+  // server continues the same sequence
+  std::vector<std::size_t> order(conditions.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::mt19937_64 rng(mix(study_seed ^ mix(static_cast<std::uint64_t>(block) + 0x5eed)));
+  for (std::size_t i = order.size(); i > 1; --i) {
+    // Fisher-Yates with our own bounded draw (std::uniform_int_distribution differs between libraries)
+    const std::size_t j = static_cast<std::size_t>(rng() % i);
+    std::swap(order[i - 1], order[j]);
+  }
+  return &conditions[order[static_cast<std::size_t>(place)]];
+}
+
+StudyDesign single_condition_design(StudyCondition condition) {
+  StudyDesign d;
+  d.conditions.push_back(std::move(condition));
+  return d;
+}
+
+StudyDesign load_design(const std::string& path) {
+  const YamlDoc doc = load_yaml_file(path);
+  require_map(doc, doc.root, "study design");
+  reject_unknown_keys(doc, doc.root, {"conditions", "assignment", "table"}, "study design");
+  StudyDesign d;
+  d.source = path;
+
+  // the conditions
+  const YAML::Node list = require_field(doc, doc.root, "conditions", "study design");
+  if (!list.IsSequence() || list.size() == 0) {
+    throw InputError(where(doc, list) + ": conditions must be a list of one or more conditions, each with a name");
+  }
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    StudyCondition c = read_condition(doc, list[i], i);
+    if (!names.insert(c.name).second) {
+      throw InputError(where(doc, list[i]) + ": condition '" + c.name + "' is named twice");
+    }
+    d.conditions.push_back(std::move(c));
+  }
+
+  // the assignment
+  if (doc.root["assignment"]) {
+    const std::string a = read_string(doc, doc.root["assignment"], "assignment");
+    if (a == "balanced") {
+      d.assignment = AssignmentRule::kBalanced;
+    } else if (a == "latin_square") {
+      d.assignment = AssignmentRule::kLatinSquare;
+    } else if (a == "table") {
+      d.assignment = AssignmentRule::kTable;
+    } else {
+      throw InputError(where(doc, doc.root["assignment"]) + ": assignment '" + a +
+                       "' is not one of balanced, latin_square, table");
+    }
+  }
+  if (doc.root["table"] && d.assignment != AssignmentRule::kTable) {
+    throw InputError(where(doc, doc.root["table"]) + ": a table is only read with 'assignment: table'");
+  }
+  if (d.assignment == AssignmentRule::kTable) {
+    const YAML::Node t = require_field(doc, doc.root, "table", "study design with assignment: table");
+    require_map(doc, t, "table");
+    if (t.size() == 0) throw InputError(where(doc, t) + ": the table lists no participant");
+    for (const auto& entry : t) {
+      const std::string id = read_string(doc, entry.first, "table participant id");
+      if (!std::regex_match(id, name_pattern())) {
+        throw InputError(where(doc, entry.first) + ": participant id '" + id +
+                         "' must be 1 to 32 letters, digits, '_' or '-'");
+      }
+      const std::string condition = read_string(doc, entry.second, "table condition of " + id);
+      if (!d.find(condition)) {
+        throw InputError(where(doc, entry.second) + ": participant " + id + ": no condition is named '" + condition +
+                         "'");
+      }
+      if (!d.table.emplace(normalised(id), condition).second) {
+        throw InputError(where(doc, entry.first) + ": participant id " + normalised(id) +
+                         " is listed twice (ids are compared in upper case)");
+      }
+    }
+  }
+  return d;
+}
+
+std::uint64_t session_seed(const StudyCondition& condition, std::uint64_t study_seed, const std::string& code) {
+  switch (condition.seed_rule) {
+    case SeedRule::kParticipant:
+      return mix(study_seed ^ fnv1a(code)) & 0x7fffffffffffffffULL;
+    case SeedRule::kCondition:
+      return mix(study_seed ^ mix(fnv1a(condition.name))) & 0x7fffffffffffffffULL;
+    case SeedRule::kFixed:
+      return condition.fixed_seed & 0x7fffffffffffffffULL;
+  }
+  APLNAV_FAIL("unknown seed rule");
+}
+
+std::string to_string(AssignmentRule rule) {
+  switch (rule) {
+    case AssignmentRule::kBalanced:
+      return "balanced";
+    case AssignmentRule::kLatinSquare:
+      return "latin_square";
+    case AssignmentRule::kTable:
+      return "table";
+  }
+  APLNAV_FAIL("unknown assignment rule");
+}
+
+}  // namespace aplnav::study

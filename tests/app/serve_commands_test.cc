@@ -3,6 +3,7 @@
 
 #include <csignal>
 #include <cstdio>
+#include <fstream>
 
 #include "study/db.h"
 #include "tests/test_util.h"
@@ -29,6 +30,9 @@ TEST_CASE("aplnav serve: starts on a free loopback port, answers, and stops on S
     out = read_file(log);
   }
   REQUIRE_THAT(out, Catch::Contains("listening on http://127.0.0.1:") && Catch::Contains("world tiny"));
+  // the experimenter's view and its token, and the one condition made from the flags
+  CHECK_THAT(out, Catch::Matches("(.|\\n)*experimenter's view http://127\\.0\\.0\\.1:[0-9]+/admin#token=[0-9a-f]{32} (.|\\n)*"));
+  CHECK_THAT(out, Catch::Contains("1 condition(s) default (minvertex, feasible, 20 iterations), assignment balanced"));
   const std::string port = out.substr(out.find("127.0.0.1:") + 10, out.find('/', out.find("127.0.0.1:")) -
                                                                          out.find("127.0.0.1:") - 10);
   httplib::Client client("127.0.0.1", std::stoi(port));
@@ -78,4 +82,24 @@ TEST_CASE("aplnav serve: --learner is checked with the policy before the server 
   const auto volume = run(base + " --policy volume");
   CHECK(volume.exit_code == 2);
   CHECK_THAT(volume.output, Catch::Contains("volume") && Catch::Contains("bayes"));
+}
+
+TEST_CASE("aplnav serve: --design is read before the server starts and excludes the one-condition flags") {
+  TempDir dir;
+  const std::string base = aplnav_binary() + " serve --world " + APLNAV_SOURCE_DIR + "/worlds/tiny --db " +
+                           dir.file("s.db") + " --port 0";
+  {
+    std::ofstream(dir.file("bad.yaml")) << "conditions:\n  - name: a\n    policy: psychic\n";
+  }
+  const auto bad = run(base + " --design " + dir.file("bad.yaml"));
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.output, Catch::Contains("aplnav: error:") && Catch::Contains("bad.yaml:3:") &&
+                             Catch::Contains("psychic"));
+  {
+    std::ofstream(dir.file("good.yaml")) << "conditions:\n  - name: a\n  - name: b\n    policy: random\n";
+  }
+  const auto both = run(base + " --design " + dir.file("good.yaml") + " --policy random");
+  CHECK(both.exit_code == 2);
+  CHECK_THAT(both.output, Catch::Contains("--design") && Catch::Contains("--policy"));
+  CHECK(run(base + " --design " + dir.file("missing.yaml")).exit_code == 2);
 }

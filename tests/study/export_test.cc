@@ -1,6 +1,7 @@
 // `aplnav study export`: the CSV files and rules.yaml files written from a study database.
 #include <catch2/catch.hpp>
 
+#include <filesystem>
 #include <fstream>
 
 #include "study/export.h"
@@ -154,4 +155,95 @@ TEST_CASE("export: participants.csv names each participant by id, not by row num
   CHECK_THAT(csv, Catch::Contains("\nP-07,11,"));
   CHECK_THAT(csv, Catch::Contains("\n'=cmd,11,"));  // neutralised like every exported text field
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 3);
+}
+
+TEST_CASE("export: each condition gets its own tables; withdrawals and conditions are listed") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  std::ifstream in(std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny/rules.yaml");
+  const std::string rules((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  StudyCondition a, b;
+  a.name = "minv";
+  a.iterations = 2;
+  b.name = "rand";
+  b.policy = "random";
+  b.iterations = 2;
+  db.define_condition(a.name, a.settings_json());
+  db.define_condition(b.name, b.settings_json());
+  {
+    LearnerSettings threads;
+    LearnerInteraction engine(aplnav::study::testing::tiny_base(), threads,
+                              {{"minv", condition_settings(a, threads)}, {"rand", condition_settings(b, threads)}},
+                              nullptr);
+    int n = 0;
+    for (const char* code : {"A1", "B1", "A2", "GONE"}) {
+      const std::string condition = code[0] == 'B' ? "rand" : "minv";
+      auto p = *db.create_participant(code, std::string("token-") + code, "tiny", 20 + n++, "interaction", "",
+                                      condition);
+      db.save_rules(p.id, rules, "{\"rules\":[]}", true);
+      for (int k = 1; k <= 2; ++k) {
+        const auto q = engine.next_query(p, rules, db.queries(p.id), db.answers(p.id));
+        REQUIRE(q);
+        for (const std::string& r : q->session_records) db.append_session_record(p.id, r);
+        REQUIRE(db.save_query({p.id, k, q->task, q->info.dump(), {}, 1.0, ""}));
+        REQUIRE(db.save_answer({p.id, k, "A", 3, 3, "", ""}));
+      }
+      db.set_phase(p.id, "interaction_assessment");
+    }
+    // the rand participant's session header names its condition's policy
+    const auto b1 = db.participant_by_code("B1");
+    CHECK(settings_from_header(db.session_records(b1->id).at(0), "B1").policy.name == "random");
+  }
+  REQUIRE(db.withdraw(db.participant_by_code("GONE")->id));
+
+  StudyResultsOptions options;
+  options.global_metrics = false;
+  const auto summary = export_study(db, aplnav::study::testing::tiny_base(), dir.file("out"), options);
+  CHECK(summary.participants == 3);
+  const std::string all = read_file(dir.file("out/participants.csv"));
+  CHECK(std::count(all.begin(), all.end(), '\n') == 4);
+  const std::string minv = read_file(dir.file("out/conditions/minv/participants.csv"));
+  CHECK_THAT(minv, Catch::Contains("\nA1,") && Catch::Contains("\nA2,") && !Catch::Contains("\nB1,"));
+  const std::string rand = read_file(dir.file("out/conditions/rand/participants.csv"));
+  CHECK_THAT(rand, Catch::Contains("\nB1,") && !Catch::Contains("\nA1,"));
+  CHECK(std::count(rand.begin(), rand.end(), '\n') == 2);
+  CHECK_THAT(read_file(dir.file("out/conditions/rand/results.txt")),
+             Catch::Contains("condition rand") && Catch::Contains("\"policy\":\"random\""));
+  CHECK_THAT(read_file(dir.file("out/responses.csv")), Catch::Contains("\nB1,rand,tiny,") && !Catch::Contains("GONE"));
+  CHECK_THAT(read_file(dir.file("out/answers.csv")), Catch::Contains("\nA1,minv,1,") && !Catch::Contains("GONE"));
+  CHECK_THAT(read_file(dir.file("out/conditions.csv")),
+             Catch::StartsWith("condition,settings,participants,defined_at\n") && Catch::Contains("\nminv,") &&
+                 Catch::Contains("\nrand,"));
+  CHECK_THAT(read_file(dir.file("out/withdrawals.csv")),
+             Catch::StartsWith("participant_id,condition,phase,registered_at,withdrawn_at\nGONE,minv,interaction,"));
+  CHECK_FALSE(std::filesystem::exists(dir.file("out/rules/GONE.yaml")));
+}
+
+TEST_CASE("export: the experimenter's background export writes a new folder each time and reports it") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  fill(db);
+  BackgroundExport exporter(db, aplnav::study::testing::tiny_base(), dir.file("exports"));
+  CHECK(exporter.status()["state"] == "none");
+  const auto first = exporter.start();
+  CHECK((first["state"] == "running" || first["state"] == "done"));
+  exporter.wait();
+  const auto done = exporter.status();
+  REQUIRE(done["state"] == "done");
+  const std::string folder = done["folder"];
+  CHECK_THAT(folder, Catch::StartsWith(dir.file("exports") + "/export-"));
+  CHECK(std::filesystem::exists(folder + "/responses.csv"));
+  CHECK(std::filesystem::exists(folder + "/participants.csv"));
+  CHECK(done["files"].get<int>() > 5);
+  CHECK(done["left_out"].size() == 2);  // neither participant has a session to measure
+  // a second export goes to a folder of its own
+  exporter.start();
+  exporter.wait();
+  CHECK(exporter.status()["folder"] != folder);
+  // a folder that cannot be made: failed, with the reason
+  BackgroundExport blocked(db, aplnav::study::testing::tiny_base(), dir.file("s.db") + "/sub");
+  blocked.start();
+  blocked.wait();
+  CHECK(blocked.status()["state"] == "failed");
+  CHECK_THAT(blocked.status()["error"].get<std::string>(), Catch::Contains("s.db/sub"));
 }

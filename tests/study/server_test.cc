@@ -716,3 +716,51 @@ TEST_CASE("study server: on every address, the machine's own addresses are its H
   CHECK(get({{"Origin", "http://192.0.2.7:" + port}}) == 403);
   CHECK(get({{"Origin", "http://127.0.0.1:1"}}) == 403);
 }
+
+TEST_CASE("study server: the experimenter's view is a page and token-guarded routes under the same checks") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  ServerOptions options;
+  options.admin_token = "00112233445566778899aabbccddeeff";
+  Running s(db, nullptr, nullptr, options);
+  const std::string t = join(s, "P1");
+
+  // the page and its script, without a token (they hold no data)
+  const Reply page = call(s, "GET", "/admin");
+  CHECK(page.status == 200);
+  CHECK_THAT(page.raw, Catch::Contains("<script src=\"/admin.js\">"));
+  CHECK(call(s, "GET", "/admin.js").status == 200);
+
+  // the data only with the experimenter token
+  CHECK(call(s, "GET", "/api/admin/participants").status == 401);
+  CHECK(call(s, "GET", "/api/admin/participants", t).status == 401);
+  const Reply list = call(s, "GET", "/api/admin/participants", options.admin_token);
+  REQUIRE(list.status == 200);
+  CHECK(list.body["participants"][0]["participant_id"] == "P1");
+  CHECK(list.body["participants"][0]["condition"] == "default");
+
+  // the same Origin and body checks as the participants' routes
+  auto c = s.client();
+  const auto evil = c.Post("/api/admin/participants/P1/withdraw",
+                           {{"Authorization", "Bearer " + options.admin_token}, {"Origin", "http://evil.example"}},
+                           json{{"confirm", "P1"}}.dump(), "application/json");
+  REQUIRE(evil);
+  CHECK(evil->status == 403);
+  const auto form = c.Post("/api/admin/participants/P1/withdraw", {{"Authorization", "Bearer " + options.admin_token}},
+                           json{{"confirm", "P1"}}.dump(), "text/plain");
+  REQUIRE(form);
+  CHECK(form->status == 415);
+  CHECK(db.participant_by_code("P1"));
+  CHECK(call(s, "POST", "/api/admin/participants/P1/withdraw", options.admin_token, json{{"evil", 1}}).status == 400);
+
+  // re-issue and withdrawal over HTTP
+  const Reply fresh = call(s, "POST", "/api/admin/participants/P1/token", options.admin_token);
+  REQUIRE(fresh.status == 200);
+  CHECK(call(s, "GET", "/api/state", t).status == 401);
+  CHECK(call(s, "GET", "/api/state", fresh.body["token"]).status == 200);
+  CHECK(call(s, "POST", "/api/admin/participants/P1/withdraw", options.admin_token, json{{"confirm", "P1"}}).status ==
+        200);
+  CHECK(call(s, "GET", "/api/state", fresh.body["token"]).status == 401);
+  CHECK(call(s, "POST", "/api/admin/export", options.admin_token).status == 503);
+  CHECK(call(s, "GET", "/api/admin/participants/../../etc", options.admin_token).status == 404);
+}

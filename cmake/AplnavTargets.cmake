@@ -38,5 +38,9 @@ function(aplnav_test source)
   if(props)
     set(props PROPERTIES ${props})
   endif()
-  catch_discover_tests(${target} TEST_PREFIX "${folder}/" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} ${props})
+  # --warn NoTests: a CTest entry whose filter matches no test case fails instead of passing empty
+  # (CatchAddTests splits a test name at a semicolon into two entries that each match nothing: such a
+  # name now fails the suite rather than never running)
+  catch_discover_tests(${target} TEST_PREFIX "${folder}/" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                       EXTRA_ARGS --warn NoTests ${props})
 endfunction()

@@ -126,6 +126,7 @@ class RegretPool {
   // Adds a vertex whose path is known (no point check, no search).
   void add(Candidate c) {
     c.score = regret_of(c.path, c.vertex.w);
+    if (reference_ && stats_) ++stats_->scored;  // a pair (P_best, this path) scored
     tried_.push_back(Tried{std::move(c), false});
   }
 

@@ -11,13 +11,19 @@ const REFRESH_MS = 3000;
 
 const admin = { token: sessionStorage.getItem(ADMIN_KEY), timer: null, busy: false };
 
-(function takeTokenFromAddress() {
+// The token of the address, kept for this tab and taken out of the address bar and the history; true
+// if there was one.
+function takeTokenFromAddress() {
   const m = location.hash.match(/^#token=([0-9a-f]{32})$/);
-  if (!m) return;
+  if (!m) return false;
   admin.token = m[1];
   sessionStorage.setItem(ADMIN_KEY, m[1]);
   history.replaceState(null, '', location.pathname + location.search);
-})();
+  return true;
+}
+takeTokenFromAddress();
+// the printed address pasted into a tab that shows this page already
+window.addEventListener('hashchange', () => { if (takeTokenFromAddress()) refresh(); });
 
 async function call(method, path, body) {
   const headers = { Authorization: 'Bearer ' + admin.token };
@@ -137,7 +143,7 @@ async function refresh() {
 async function reissue(id) {
   if (!confirm(`Give ${id} a new token? The browser they use now will need the new link.`)) return;
   try {
-    const r = await call('POST', `/api/admin/participants/${encodeURIComponent(id)}/token`);
+    const r = await call('POST', `/api/admin/participants/${encodeURIComponent(id)}/token`, {});
     const box = document.getElementById('handover');
     box.hidden = false;
     box.replaceChildren();
@@ -173,7 +179,7 @@ document.getElementById('login-form').addEventListener('submit', (ev) => {
 
 document.getElementById('export').addEventListener('click', async () => {
   try {
-    renderExport(await call('POST', '/api/admin/export'));
+    renderExport(await call('POST', '/api/admin/export', {}));
   } catch (e) {
     showError(e.message);
   }

@@ -26,7 +26,7 @@ aplnav::test::RunResult run_aplnav(const std::string& args) { return run(aplnav_
 
 }  // namespace
 
-TEST_CASE("aplnav export nav2: masks, parameters and a picture; import nav2 takes the keepout zone back") {
+TEST_CASE("aplnav export nav2: masks, parameters and a picture, import nav2 takes the keepout zone back") {
   TempDir dir;
   auto r = run_aplnav("export nav2 --world " + tiny() + " -o " + dir.file("nav2") + " --picture " + dir.file("m.png"));
   INFO(r.output);

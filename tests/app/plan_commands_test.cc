@@ -168,7 +168,7 @@ TEST_CASE("aplnav metrics: a world without tasks has no task time ratio (n/a, JS
   CHECK_THAT(text.output, Contains("time_ratio_task    n/a"));
 }
 
-TEST_CASE("aplnav plan: where the endpoints snapped is printed; a start in an obstacle is refused") {
+TEST_CASE("aplnav plan: where the endpoints snapped is printed, a start in an obstacle is refused") {
   const auto text = run(aplnav_binary() + " plan --world " + tiny() + " --from west --to 10.9,3.1");
   REQUIRE(text.exit_code == 0);
   CHECK_THAT(text.output, Contains("from      point of interest (") && Contains("to        (10.900, 3.100) -> vertex"));

@@ -46,7 +46,7 @@ TEST_CASE("enforcement: a rule is enforced when w / u reaches the threshold", "[
   CHECK(enforcement(s, w, 0.26).rule[static_cast<std::size_t>(s.rules().find("dock_slow"))]);
 }
 
-TEST_CASE("enforcement: a threshold outside (0, 1] is refused naming the flag", "[deploy]") {
+TEST_CASE("enforcement: a threshold outside 0 < t <= 1 is refused naming the flag", "[deploy]") {
   const planner::Scenario s = testing::tiny_scenario();
   const planner::Weights w = s.constraints().initial_weights();
   REQUIRE_THROWS_WITH(enforcement(s, w, 0.0), Contains("--threshold"));

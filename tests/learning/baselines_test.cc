@@ -63,7 +63,7 @@ SessionOptions options(std::uint64_t seed) {
 
 }  // namespace
 
-TEST_CASE("baselines: no-learning is the box's argmax of 1.w; its metrics and excesses match a brute-force recomputation") {
+TEST_CASE("baselines: no-learning is the box's argmax of 1.w, its metrics and excesses match a brute-force recomputation") {
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     for (const char* kind : {"sim", "noisy"}) {
       INFO("seed " << seed << ", user " << kind);

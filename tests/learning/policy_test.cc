@@ -142,7 +142,7 @@ TEST_CASE("policy battery: a policy that needs a posterior says so without one, 
   }
 }
 
-TEST_CASE("policy battery: proposals are at most k vertices of F with new, distinct, optimal paths; searches are counted") {
+TEST_CASE("policy battery: proposals are at most k vertices of F with new, distinct, optimal paths, searches are counted") {
   for (const std::string& name : policy_names()) {
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
       for (const int answers : {0, 2}) {

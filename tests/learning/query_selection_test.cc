@@ -195,7 +195,7 @@ TEST_CASE("task choice: the paper's rule takes the most time saved, ties to the 
   CHECK(rule.choose({alternative(0, -4.0), alternative(1, -2.0)}) == std::optional<std::size_t>(1));
 }
 
-TEST_CASE("task choice: registered by name; the default is the paper's rule") {
+TEST_CASE("task choice: registered by name, the default is the paper's rule") {
   CHECK(task_choice_names() == std::vector<std::string>{"maxtimesaving", "maxscore"});
   CHECK(make_task_choice("maxtimesaving")->name() == "maxtimesaving");
   CHECK(make_task_choice("maxscore")->name() == "maxscore");

@@ -128,7 +128,7 @@ TEST_CASE("constraints: avoid zones take every touching edge, speed limits the e
   REQUIRE(!sl.edges.empty());
 }
 
-TEST_CASE("constraints: bounds are [0, sum of t(e)] for penalties and [-(1 - eps) t_min, 0] for rewards") {
+TEST_CASE("constraints: bounds are 0 to the sum of t(e) for penalties and -(1 - eps) t_min to 0 for rewards") {
   const World world = box_world(10.0, 6.0);
   const LatticeGraph g = build_lattice_graph(world, {});
   ConstraintOptions opt;

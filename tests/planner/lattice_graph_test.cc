@@ -138,7 +138,7 @@ TEST_CASE("lattice graph: only the largest strongly connected component is kept,
   REQUIRE_THAT(g.warnings()[0], Contains("drops 4 vertices"));
 }
 
-TEST_CASE("lattice graph: endpoints snap to the nearest vertex; one too far away is an error naming it") {
+TEST_CASE("lattice graph: endpoints snap to the nearest vertex, one too far away is an error naming it") {
   World world = box_world(8.0, 6.0, {{0.0, 2.5, 6.0, 6.0}});  // free: a strip y < 2.5 and x > 6
   add_endpoint(world, "near", Vec2(1.4, 1.6));
   add_all_tasks(world);

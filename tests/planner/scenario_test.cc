@@ -91,7 +91,7 @@ TEST_CASE("scenario: 'none' means no rules, a world without default rules is war
   CHECK_THAT(bare.warnings()[0], Contains("no rules.yaml and no --rules"));
 }
 
-TEST_CASE("scenario: other rules share the world and the graph; rules given as text keep their name") {
+TEST_CASE("scenario: other rules share the world and the graph, rules given as text keep their name") {
   const Scenario base = Scenario::load(tiny("none"));
   const std::string text = "rules:\n  - {id: z, type: avoid, polygon: [[4, 6.5], [5.5, 6.5], [5, 7.5]]}\n";
   const Scenario mine = base.with_rules(text, "participant P1 rules");
@@ -133,7 +133,7 @@ TEST_CASE("scenario: bad worlds and rules files are input errors naming the file
   CHECK_THROWS_WITH(Scenario::load(tiny("/nonexistent/rules.yaml")), Contains("/nonexistent/rules.yaml"));
 }
 
-TEST_CASE("scenario: a point endpoint is the point itself, an area its vertex; a route runs point to point") {
+TEST_CASE("scenario: a point endpoint is the point itself, an area its vertex, a route runs point to point") {
   const Scenario s = Scenario::load(tiny());
   CHECK(s.point("1.5,2.25", "--from") == Vec2(1.5, 2.25));
   CHECK(s.point("west", "--from") == s.graph().position(s.vertex("west", "--from")));

@@ -143,7 +143,7 @@ TEST_CASE("batch: the workers share one compiled model, and each result equals a
   }
 }
 
-TEST_CASE("batch: no worker is an input error; no path gives no summary") {
+TEST_CASE("batch: no worker is an input error, no path gives no summary") {
   Tiny t;
   BatchOptions none;
   none.jobs = 0;

@@ -116,7 +116,7 @@ TEST_CASE("path tracker: a 16-connected lattice path with jogs and 45-degree tur
   CHECK(d.max_cross_track <= default_tracker_params(robot).cross_track_bound_m);
 }
 
-TEST_CASE("path tracker: reached only within the goal tolerance; a robot pushed off its goal drives back") {
+TEST_CASE("path tracker: reached only within the goal tolerance, a robot pushed off its goal drives back") {
   const auto robot = test_robot();
   PlannedPath p;
   p.points = {{0, 0}, {2, 0}};

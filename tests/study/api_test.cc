@@ -447,7 +447,7 @@ TEST_CASE("study api: participant ids are registered without surrounding white s
   CHECK(api.join(with("", {{"participant_id", "   "}, {"consent", true}})).status == 400);
 }
 
-TEST_CASE("study api: with an allow-list only the listed ids register, in any case; the list's errors name file:line") {
+TEST_CASE("study api: with an allow-list only the listed ids register, in any case, the list's errors name file:line") {
   TempDir dir;
   dir.write("ids.txt", "# study 3, session 1\n  p001\nP002   # second\n\np-03\n");
   const auto ids = load_participant_list(dir.file("ids.txt"));
@@ -594,7 +594,7 @@ TEST_CASE("study api: participants are assigned to the design's conditions, each
   CHECK(design["conditions"][1]["settings"]["policy"] == "random");
 }
 
-TEST_CASE("study api: a table assigns by id and refuses ids it does not list; the latin square rotates blocks") {
+TEST_CASE("study api: a table assigns by id and refuses ids it does not list, the latin square rotates blocks") {
   TempDir dir;
   {
     StudyDb db(dir.file("t.db"));

@@ -106,7 +106,7 @@ TEST_CASE("study db: a file that is not a study database is refused with its nam
   CHECK_THROWS_AS(StudyDb(dir.file("no/such/dir/s.db")), aplnav::InputError);
 }
 
-TEST_CASE("study db: a second server on the same database is refused, naming the first; the lock dies with it") {
+TEST_CASE("study db: a second server on the same database is refused, naming the first, the lock dies with it") {
   using aplnav::study::ServeLock;
   TempDir dir;
   const std::string db = dir.file("s.db");

@@ -157,7 +157,7 @@ TEST_CASE("export: participants.csv names each participant by id, not by row num
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 3);
 }
 
-TEST_CASE("export: each condition gets its own tables; withdrawals and conditions are listed") {
+TEST_CASE("export: each condition gets its own tables, and withdrawals and conditions are listed") {
   TempDir dir;
   StudyDb db(dir.file("s.db"));
   std::ifstream in(std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny/rules.yaml");
@@ -215,7 +215,7 @@ TEST_CASE("export: each condition gets its own tables; withdrawals and condition
              Catch::StartsWith("condition,settings,participants,defined_at\n") && Catch::Contains("\nminv,") &&
                  Catch::Contains("\nrand,"));
   CHECK_THAT(read_file(dir.file("out/withdrawals.csv")),
-             Catch::StartsWith("participant_id,condition,phase,registered_at,withdrawn_at\nGONE,minv,interaction,"));
+             Catch::StartsWith("participant_id,condition,phase,registered_at,withdrawn_at\nGONE,minv,interaction_assessment,"));
   CHECK_FALSE(std::filesystem::exists(dir.file("out/rules/GONE.yaml")));
 }
 

@@ -12,7 +12,7 @@ using aplnav::require_output_file;
 using aplnav::test::TempDir;
 using Catch::Matchers::Contains;
 
-TEST_CASE("input file: a folder or a device is named as such; a missing file is left to its reader") {
+TEST_CASE("input file: a folder or a device is named as such, a missing file is left to its reader") {
   TempDir dir;
   CHECK_NOTHROW(reject_non_regular_file(dir.write("script.txt", "0 end\n"), "command script"));
   // an empty file is a file: what it lacks is for its reader to say

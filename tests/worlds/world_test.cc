@@ -179,7 +179,7 @@ TEST_CASE("world: a field given twice in world.yaml or map.yaml is refused, not 
                       Catch::Contains("map.yaml:7:1: field 'resolution' is given twice (first at line 2)"));
 }
 
-TEST_CASE("world: a misspelt map.yaml field is refused naming the one meant; another tool's field is ignored with a warning") {
+TEST_CASE("world: a misspelt map.yaml field is refused naming the one meant, another tool's field is ignored with a warning") {
   TempDir dir;
   write_map(dir);
   // `mdoe: scale` would have given a trinary grid without a word

@@ -3,7 +3,7 @@
 #   share/aplnav/worlds/{facility,tiny}/  the embedded worlds (world.yaml, map.yaml, map.pgm, layout.yaml,
 #                                         rules.yaml or rules/*.yaml)
 #   share/aplnav/models/diffdrive/        the robot (package.xml, urdf/, meshes/)
-#   share/aplnav/study/web/               the study page (index.html, app.js, style.css)
+#   share/aplnav/study/web/               the study page (index.html, app.js, style.css) and the experimenter's (admin.html, admin.js)
 # which worlds/data_dir.cc finds at run time from the executable's folder. Tests and benchmarks are not
 # installed.
 

@@ -450,7 +450,8 @@ StudyApi::LockedParticipant StudyApi::lock(const ApiRequest& request) {
   out.guard = std::unique_lock<std::mutex>(*out.mutex);
   // read again under the lock: another request of the participant may have changed the phase
   auto now = db_.participant(first.id);
-  APLNAV_DEMAND(now.has_value());
+  // withdrawn while this request waited for the lock
+  if (!now) throw ApiError{401, "unknown participant token"};
   out.p = std::move(*now);
   return out;
 }

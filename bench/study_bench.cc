@@ -61,13 +61,17 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 // A study server on the facility with the real engines and a fresh database, serving on a thread.
 class FacilityServer {
  public:
-  FacilityServer() {
+  // On a fresh database, or (`db_path`) on a copy of that one.
+  explicit FacilityServer(const std::string& db_path = "") {
     if (!mkdtemp(dir_)) throw std::runtime_error("mkdtemp failed");
+    if (!db_path.empty()) std::filesystem::copy_file(db_path, std::string(dir_) + "/study.db");
     db_ = std::make_unique<study::StudyDb>(std::string(dir_) + "/study.db");
     preview_ = std::make_unique<study::PlannerPreview>(base());
     if (!std::getenv("APLNAV_BENCH_NO_IMAGES")) renderer_ = std::make_unique<study::OsmesaQueryRenderer>(base().world());
     engine_ = std::make_unique<study::LearnerInteraction>(base(), study::LearnerSettings{}, renderer_.get());
+    exporter_ = std::make_unique<study::BackgroundExport>(*db_, base(), std::string(dir_) + "/exports");
     study::ServerOptions options;
+    options.exporter = exporter_.get();
     options.web_dir = std::string(APLNAV_SOURCE_DIR) + "/study/web";
     server_ = std::make_unique<study::StudyServer>(base().world(), *db_, engine_.get(), preview_.get(), options);
     port_ = server_->bind("127.0.0.1", 0);
@@ -77,10 +81,14 @@ class FacilityServer {
     server_->stop();
     serving_.join();
     server_.reset();
+    exporter_->wait();
+    exporter_.reset();
     engine_.reset();
     std::filesystem::remove_all(dir_);
   }
   int port() const { return port_; }
+  // The experimenter's exports, as /api/admin/export starts them.
+  study::BackgroundExport& exporter() { return *exporter_; }
 
   static const planner::Scenario& base() {
     static const planner::Scenario s = planner::Scenario::load([] {
@@ -97,6 +105,7 @@ class FacilityServer {
   std::unique_ptr<study::PlannerPreview> preview_;
   std::unique_ptr<study::OsmesaQueryRenderer> renderer_;
   std::unique_ptr<study::LearnerInteraction> engine_;
+  std::unique_ptr<study::BackgroundExport> exporter_;
   std::unique_ptr<study::StudyServer> server_;
   int port_ = 0;
   std::thread serving_;
@@ -198,11 +207,28 @@ BENCHMARK(BM_StudyNextQueryFacility)->Unit(benchmark::kMillisecond)->UseRealTime
 
 // `n` participants at once, each on its own connection and thread, arriving over the first 5 s and
 // thinking uniformly 3-8 s before each answer when `think` (else not at all), until their sessions end.
-void run_concurrent(benchmark::State& state, bool think) {
+// With `db_path`, on a copy of that database, and the experimenter's exports run one after another
+// in the background (BackgroundExport at nice 19, as /admin starts them) from the first answer until
+// the last participant is done.
+void run_concurrent(benchmark::State& state, bool think, const std::string& db_path = "") {
   const int n = static_cast<int>(state.range(0));
   for (auto _ : state) {
     try {
-      FacilityServer server;
+      FacilityServer server(db_path);
+      std::atomic<int> running{n};
+      std::thread exports;
+      int exports_done = 0;
+      if (!db_path.empty()) {
+        exports = std::thread([&] {
+          std::this_thread::sleep_for(std::chrono::seconds(10));
+          while (running.load() > 0) {
+            server.exporter().start();
+            server.exporter().wait();
+            if (server.exporter().status()["state"] != "done") break;
+            if (running.load() > 0) ++exports_done;  // finished while participants were live
+          }
+        });
+      }
       std::mutex mutex;
       std::vector<double> answers_ms, first_ms;
       std::string error;
@@ -229,9 +255,16 @@ void run_concurrent(benchmark::State& state, bool think) {
             std::lock_guard lock(mutex);
             error = e.what();
           }
+          --running;
         });
       }
       for (std::thread& t : threads) t.join();
+      if (exports.joinable()) exports.join();
+      if (!db_path.empty()) {
+        state.counters["exports_done"] = exports_done;
+        const json last = server.exporter().status();
+        if (last["state"] == "failed") throw std::runtime_error("export failed: " + last.value("error", std::string()));
+      }
       if (!error.empty()) throw std::runtime_error(error);
       std::sort(answers_ms.begin(), answers_ms.end());
       std::sort(first_ms.begin(), first_ms.end());
@@ -352,5 +385,27 @@ void BM_StudyExport(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_StudyExport)->ArgName("global")->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+}  // namespace
+
+namespace {
+
+// Issue 16 item 3: 50 participants thinking 3-8 s, as BM_StudyThinkTime/50, while the experimenter's
+// exports of a study holding 31 finished participants (none measured yet, so the first export
+// measures every session with the global ratio, the slow case) run one after another at nice 19;
+// the live participants' p95 and max are to stay within item 2's.
+void BM_StudyThinkTimeExporting(benchmark::State& state) {
+  try {
+    static FinishedStudy study;
+    // closed while it is copied: the last connection's close moves the write-ahead log into the file
+    const std::string path = std::string(study.dir) + "/study.db";
+    study.db.reset();
+    run_concurrent(state, true, path);
+    study.db = std::make_unique<study::StudyDb>(path);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+  }
+}
+BENCHMARK(BM_StudyThinkTimeExporting)->Arg(50)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 }  // namespace

@@ -52,8 +52,9 @@ aplnav_require(Boost libboost-math-dev 1.74)
 aplnav_require_pc(OSMESA osmesa libosmesa6-dev)
 # map images in every format Nav2's map_server reads (it reads them through GraphicsMagick)
 aplnav_require_pc(GRAPHICSMAGICK GraphicsMagick libgraphicsmagick1-dev)
-# the study interface: HTTP server and its SQLite store
+# the study interface: HTTP server, its HTTPS (OpenSSL 3) and its SQLite store
 aplnav_require_pc(HTTPLIB cpp-httplib libcpp-httplib-dev)
+aplnav_require(OpenSSL libssl-dev 3)
 aplnav_require_pc(SQLITE3 sqlite3 libsqlite3-dev)
 # the teleoperation window
 aplnav_require_pc(GLFW glfw3 libglfw3-dev)

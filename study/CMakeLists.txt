@@ -1,6 +1,6 @@
 # aplnav_study: the study interface for real participants (paper section 4.2): the SQLite store, the
 # phases and questionnaires, the planner preview, the learning sessions of the interaction phase, the
-# query images, the export, and the HTTP server with its page (web/).
+# query images, the export, and the HTTP(S) server with its page (web/).
 aplnav_library(aplnav_study
   SOURCES
     db.cc
@@ -14,4 +14,4 @@ aplnav_library(aplnav_study
     api.cc
     server.cc
   DEPS aplnav_worlds aplnav_planner aplnav_learning aplnav_render nlohmann_json::nlohmann_json PkgConfig::SQLITE3
-       PkgConfig::HTTPLIB)
+       PkgConfig::HTTPLIB OpenSSL::SSL OpenSSL::Crypto)

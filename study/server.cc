@@ -1,5 +1,5 @@
 // The study interface's HTTP binding: page files, routes onto study/api.h, connection handling with
-// its limits, Host and Origin checks, headers and JSON errors (study/server.h).
+// its limits (and TLS), Host and Origin checks, headers and JSON errors (study/server.h).
 #include "study/server.h"
 
 // after Eigen (through study/server.h): glibc's <resolv.h>, which httplib includes, defines a macro
@@ -7,6 +7,7 @@
 #include <httplib.h>
 
 #include <arpa/inet.h>
+#include <fcntl.h>
 #include <netdb.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -29,6 +30,11 @@
 #include <set>
 #include <utility>
 #include <vector>
+
+#include <openssl/err.h>
+#include <openssl/pem.h>
+#include <openssl/ssl.h>
+#include <openssl/x509.h>
 
 #include "worlds/errors.h"
 
@@ -72,7 +78,97 @@ std::string error_body(const std::string& message) {
   return json{{"error", message}}.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
+// --- TLS
+
+struct SslContextFree {
+  void operator()(SSL_CTX* c) const { SSL_CTX_free(c); }
+};
+struct SslFree {
+  void operator()(SSL* s) const { SSL_free(s); }
+};
+using SslContext = std::unique_ptr<SSL_CTX, SslContextFree>;
+using SslConnection = std::unique_ptr<SSL, SslFree>;
+
+// The reason of the first error OpenSSL queued on this thread ("" without one); the queue is cleared.
+std::string openssl_reason() {
+  const unsigned long e = ERR_peek_error();
+  const char* reason = e ? ERR_reason_error_string(e) : nullptr;
+  std::string out = reason ? reason : e ? "error " + std::to_string(e) : "";
+  ERR_clear_error();
+  return out;
+}
+
+// A TLS file's text: a regular file of at most 1 MiB (PEM files are a few KiB; a device or a pipe
+// would be read without end).
+// @throws InputError naming the flag and file.
+std::string read_tls_file(const std::string& flag, const std::string& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) throw InputError(flag + " " + path + ": no such file");
+  if (!std::filesystem::is_regular_file(status)) throw InputError(flag + " " + path + ": not a regular file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(flag + " " + path + ": cannot be read (" + std::strerror(errno) + ")");
+  std::string text;
+  text.resize(1024 * 1024 + 1);
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > 1024 * 1024) throw InputError(flag + " " + path + ": larger than 1 MiB; not a PEM file");
+  return text;
+}
+
+// The server's TLS context: TLS 1.2 or later, the certificate chain of `cert_file` and the private
+// key of `key_file` (PEM, unencrypted), checked to belong together and the certificate to be valid now.
+// @throws InputError naming the file and what is wrong, with OpenSSL's reason where it has one.
+SslContext load_tls_context(const std::string& cert_file, const std::string& key_file) {
+  const auto fail = [](const std::string& flag, const std::string& file, const std::string& what) {
+    const std::string reason = openssl_reason();
+    throw InputError(flag + " " + file + ": " + what + (reason.empty() ? "" : " (OpenSSL: " + reason + ")"));
+  };
+  // both files there and readable
+  read_tls_file("--tls-cert", cert_file);
+  const std::string key_text = read_tls_file("--tls-key", key_file);
+
+  // the context: no renegotiation (a client's way to make the server compute), no compression
+  ERR_clear_error();
+  SslContext ctx(SSL_CTX_new(TLS_server_method()));
+  if (!ctx) throw InputError("cannot make a TLS context (OpenSSL: " + openssl_reason() + ")");
+  SSL_CTX_set_min_proto_version(ctx.get(), TLS1_2_VERSION);
+  SSL_CTX_set_options(ctx.get(), SSL_OP_NO_RENEGOTIATION | SSL_OP_NO_COMPRESSION | SSL_OP_CIPHER_SERVER_PREFERENCE);
+  SSL_CTX_set_mode(ctx.get(), SSL_MODE_ENABLE_PARTIAL_WRITE | SSL_MODE_ACCEPT_MOVING_WRITE_BUFFER);
+  // an encrypted key fails instead of asking for its passphrase on the terminal
+  pem_password_cb* no_passphrase = [](char*, int, int, void*) { return 0; };
+  SSL_CTX_set_default_passwd_cb(ctx.get(), no_passphrase);
+
+  // the certificate chain, and the certificate valid now
+  if (SSL_CTX_use_certificate_chain_file(ctx.get(), cert_file.c_str()) != 1) {
+    fail("--tls-cert", cert_file, "not a certificate chain in PEM (-----BEGIN CERTIFICATE-----, the server's first)");
+  }
+  X509* cert = SSL_CTX_get0_certificate(ctx.get());
+  if (X509_cmp_current_time(X509_get0_notAfter(cert)) < 0) fail("--tls-cert", cert_file, "the certificate has expired");
+  if (X509_cmp_current_time(X509_get0_notBefore(cert)) > 0) fail("--tls-cert", cert_file, "the certificate is not valid yet");
+
+  // the key, read here so that a malformed key and another certificate's key are told apart
+  std::unique_ptr<BIO, decltype(&BIO_free)> bio(BIO_new_mem_buf(key_text.data(), static_cast<int>(key_text.size())),
+                                                &BIO_free);
+  std::unique_ptr<EVP_PKEY, decltype(&EVP_PKEY_free)> key(
+      bio ? PEM_read_bio_PrivateKey(bio.get(), nullptr, no_passphrase, nullptr) : nullptr, &EVP_PKEY_free);
+  if (!key && key_text.find("ENCRYPTED") != std::string::npos) {
+    fail("--tls-key", key_file, "the key is encrypted; give it without a passphrase (and readable only by this user)");
+  }
+  if (!key) fail("--tls-key", key_file, "not a private key in PEM (-----BEGIN PRIVATE KEY-----)");
+  if (X509_check_private_key(cert, key.get()) != 1) {
+    fail("--tls-key", key_file, "not the private key of the certificate in --tls-cert " + cert_file);
+  }
+  if (SSL_CTX_use_PrivateKey(ctx.get(), key.get()) != 1 || SSL_CTX_check_private_key(ctx.get()) != 1) {
+    fail("--tls-key", key_file, "OpenSSL does not take this key with the certificate in --tls-cert " + cert_file);
+  }
+  ERR_clear_error();
+  return ctx;
+}
+
 // --- connections
+
+void close_socket(int sock, Clock::duration linger);
 
 // Why a connection's stream stopped reading.
 enum class StreamFailure { kNone, kTimeout, kHeaderTooLarge, kTooMuchData, kStopped, kClosed };
@@ -82,7 +178,9 @@ enum class StreamFailure { kNone, kTimeout, kHeaderTooLarge, kTooMuchData, kStop
 // at most `max_body_wire_bytes`, the whole request within `request_timeout` of its start, each wait
 // at most `io_timeout`, and every wait ended when the server stops. A read past a limit fails, which
 // httplib answers as a bad request; failure() says which limit it was. One stream serves all the
-// requests of a connection (begin_request() starts each), so that bytes read ahead are kept.
+// requests of a connection (begin_request() starts each), so that bytes read ahead are kept. With TLS
+// (`ssl` given, on a non-blocking socket) it reads and writes through OpenSSL under the same limits,
+// after handshake().
 class BoundedStream : public httplib::Stream {
  public:
   struct Limits {
@@ -92,8 +190,32 @@ class BoundedStream : public httplib::Stream {
     Clock::duration io_timeout;
   };
 
-  BoundedStream(int sock, const Limits& limits, const std::atomic<int>& listening)
-      : sock_(sock), limits_(limits), listening_(listening) {}
+  BoundedStream(int sock, SSL* ssl, const Limits& limits, const std::atomic<int>& listening)
+      : sock_(sock), ssl_(ssl), limits_(limits), listening_(listening) {}
+
+  // The TLS handshake of a new connection, finished by `until` with each wait at most io_timeout:
+  // false if it failed, timed out or the server stops (plain_http() then says whether a plain HTTP
+  // request came instead).
+  bool handshake(Clock::time_point until) {
+    for (;;) {
+      ERR_clear_error();
+      const int r = SSL_accept(ssl_);
+      if (r == 1) {
+        tls_open_ = true;
+        return true;
+      }
+      const int e = SSL_get_error(ssl_, r);
+      if (e != SSL_ERROR_WANT_READ && e != SSL_ERROR_WANT_WRITE) {
+        plain_http_ = e == SSL_ERROR_SSL && ERR_GET_REASON(ERR_peek_error()) == SSL_R_HTTP_REQUEST;
+        ERR_clear_error();
+        return false;
+      }
+      if (wait(e == SSL_ERROR_WANT_READ ? POLLIN : POLLOUT, std::min(until, Clock::now() + limits_.io_timeout)) <= 0) {
+        return false;
+      }
+    }
+  }
+  bool plain_http() const { return plain_http_; }
 
   void begin_request() {
     deadline_ = Clock::now() + limits_.request_timeout;
@@ -106,28 +228,19 @@ class BoundedStream : public httplib::Stream {
   // Waits up to `timeout` for the next request's first byte; false when none comes, the peer closed
   // or the server stops.
   bool wait_for_request(Clock::duration timeout) {
-    if (pos_ < len_) return true;
+    if (buffered()) return true;
     return wait(POLLIN, Clock::now() + timeout) > 0;
   }
 
-  bool is_readable() const override { return pos_ < len_ || wait(POLLIN, Clock::now() + limits_.io_timeout) > 0; }
+  bool is_readable() const override { return buffered() || wait(POLLIN, Clock::now() + limits_.io_timeout) > 0; }
   bool is_writable() const override { return wait(POLLOUT, Clock::now() + limits_.io_timeout) > 0; }
 
   ssize_t read(char* ptr, std::size_t size) override {
     if (failure_ != StreamFailure::kNone || size == 0) return -1;
-    // more from the socket when the buffer is empty, within the request's deadline
+    // more from the connection when the buffer is empty, within the request's deadline
     if (pos_ == len_) {
-      const auto until = std::min(deadline_, Clock::now() + limits_.io_timeout);
-      const int ready = wait(POLLIN, until);
-      if (ready <= 0) {
-        failure_ = ready < 0 ? StreamFailure::kStopped : StreamFailure::kTimeout;
-        return -1;
-      }
-      const ssize_t n = ::recv(sock_, buffer_, sizeof(buffer_), 0);
-      if (n <= 0) {
-        failure_ = StreamFailure::kClosed;
-        return n;
-      }
+      const ssize_t n = fill();
+      if (n <= 0) return n;
       pos_ = 0;
       len_ = static_cast<std::size_t>(n);
     }
@@ -161,8 +274,44 @@ class BoundedStream : public httplib::Stream {
   }
 
   ssize_t write(const char* ptr, std::size_t size) override {
-    if (!is_writable()) return -1;
-    return ::send(sock_, ptr, size, MSG_NOSIGNAL);
+    if (!ssl_) {
+      if (!is_writable()) return -1;
+      return ::send(sock_, ptr, size, MSG_NOSIGNAL);
+    }
+    // through TLS: what SSL_write took (partial writes are on), each wait at most io_timeout
+    // (httplib::Server ignores SIGPIPE, which OpenSSL's write() to a closed peer would raise)
+    if (size == 0) return 0;
+    for (;;) {
+      ERR_clear_error();
+      const int n = SSL_write(ssl_, ptr, static_cast<int>(std::min<std::size_t>(size, 1 << 30)));
+      if (n > 0) return n;
+      const int e = SSL_get_error(ssl_, n);
+      if (e != SSL_ERROR_WANT_READ && e != SSL_ERROR_WANT_WRITE) {
+        broken();
+        return -1;
+      }
+      if (wait(e == SSL_ERROR_WANT_READ ? POLLIN : POLLOUT, Clock::now() + limits_.io_timeout) <= 0) return -1;
+    }
+  }
+
+  // Writes `data` without waiting for the peer (a refusal on the way out): what fits now.
+  void write_now(const std::string& data) {
+    if (!ssl_) {
+      ::send(sock_, data.data(), data.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+    } else if (tls_open_) {
+      ERR_clear_error();
+      if (SSL_write(ssl_, data.data(), static_cast<int>(data.size())) <= 0) broken();
+    }
+  }
+
+  // Ends the connection: TLS's close_notify when the session is sound, then close_socket().
+  void close(Clock::duration linger) {
+    if (ssl_ && tls_open_) {
+      ERR_clear_error();
+      SSL_shutdown(ssl_);
+      ERR_clear_error();
+    }
+    close_socket(sock_, linger);
   }
 
   void get_remote_ip_and_port(std::string& ip, int& port) const override { address(true, ip, port); }
@@ -189,6 +338,49 @@ class BoundedStream : public httplib::Stream {
     }
   }
 
+  // True if bytes of the connection are here to be read without waiting: in the buffer, or decrypted
+  // by OpenSSL and not yet handed out (which poll() on the socket does not see).
+  bool buffered() const { return pos_ < len_ || (ssl_ && SSL_pending(ssl_) > 0); }
+
+  // Reads what has arrived into the buffer, each wait at most io_timeout and none past the request's
+  // deadline: the bytes read, 0 (or -1) if the peer closed, -1 after a timeout or when the server
+  // stops (failure() says which).
+  ssize_t fill() {
+    for (;;) {
+      short events = POLLIN;
+      // over TLS: try first (a record may be whole already), wait for what OpenSSL asks for
+      if (ssl_) {
+        ERR_clear_error();
+        const int n = SSL_read(ssl_, buffer_, static_cast<int>(sizeof(buffer_)));
+        if (n > 0) return n;
+        const int e = SSL_get_error(ssl_, n);
+        if (e == SSL_ERROR_WANT_WRITE) {
+          events = POLLOUT;
+        } else if (e != SSL_ERROR_WANT_READ) {
+          if (e != SSL_ERROR_ZERO_RETURN) broken();
+          failure_ = StreamFailure::kClosed;
+          return 0;
+        }
+      }
+      const int ready = wait(events, std::min(deadline_, Clock::now() + limits_.io_timeout));
+      if (ready <= 0) {
+        failure_ = ready < 0 ? StreamFailure::kStopped : StreamFailure::kTimeout;
+        return -1;
+      }
+      if (!ssl_) {
+        const ssize_t n = ::recv(sock_, buffer_, sizeof(buffer_), 0);
+        if (n <= 0) failure_ = StreamFailure::kClosed;
+        return n;
+      }
+    }
+  }
+
+  // After a fatal TLS error: no more TLS writes (OpenSSL forbids them, and close_notify too).
+  void broken() {
+    tls_open_ = false;
+    ERR_clear_error();
+  }
+
   void address(bool remote, std::string& ip, int& port) const {
     sockaddr_storage addr{};
     socklen_t len = sizeof(addr);
@@ -204,6 +396,9 @@ class BoundedStream : public httplib::Stream {
   }
 
   int sock_;
+  SSL* ssl_;  // null without TLS
+  bool tls_open_ = false;  // handshake done and no fatal error since
+  bool plain_http_ = false;
   Limits limits_;
   const std::atomic<int>& listening_;
   char buffer_[4096];
@@ -239,20 +434,24 @@ void close_socket(int sock, Clock::duration linger) {
   ::close(sock);
 }
 
-// Writes a whole JSON error response straight to the socket (for what httplib cannot answer itself:
-// a connection over the cap, a request line cut by a limit), without waiting for the peer.
-void send_raw_error(int sock, int status, const char* reason, const std::string& message) {
+// A whole JSON error response, for what httplib cannot answer itself: a connection over the cap, a
+// request line cut by a limit, plain HTTP to the HTTPS port.
+std::string raw_error(int status, const char* reason, const std::string& message) {
   const std::string body = error_body(message);
-  const std::string all = "HTTP/1.1 " + std::to_string(status) + " " + reason +
-                          "\r\nContent-Type: application/json\r\nConnection: close\r\n" +
-                          (status == 503 ? "Retry-After: 2\r\n" : "") +
-                          "Content-Length: " + std::to_string(body.size()) + "\r\n\r\n" + body;
-  ::send(sock, all.data(), all.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+  return "HTTP/1.1 " + std::to_string(status) + " " + reason +
+         "\r\nContent-Type: application/json\r\nConnection: close\r\n" + (status == 503 ? "Retry-After: 2\r\n" : "") +
+         "Content-Length: " + std::to_string(body.size()) + "\r\n\r\n" + body;
+}
+
+// Writes raw_error() to the connection without waiting for the peer.
+void send_raw_error(BoundedStream& stream, int status, const char* reason, const std::string& message) {
+  stream.write_now(raw_error(status, reason, message));
 }
 
 // httplib's server with its connections served here: at most `max_connections` at a time (the
 // thread pool has more threads, so that the connection over the cap is answered 503 at once instead
-// of waiting for a thread), each through a BoundedStream, idle ones closed after `idle_timeout`.
+// of waiting for a thread), each through a BoundedStream, idle ones closed after `idle_timeout`. With
+// a TLS context every connection starts with the handshake, bounded as a request is.
 class GuardedHttpServer : public httplib::Server {
  public:
   struct Settings {
@@ -260,6 +459,7 @@ class GuardedHttpServer : public httplib::Server {
     int max_connections;
     Clock::duration idle_timeout;
     int keep_alive_max_requests;
+    SSL_CTX* tls = nullptr;  // HTTPS only when set
   };
 
   explicit GuardedHttpServer(const Settings& settings) : settings_(settings) {
@@ -279,18 +479,46 @@ class GuardedHttpServer : public httplib::Server {
   // httplib calls this (a virtual of httplib::Server, as its SSLServer does) for each accepted
   // connection, on a thread of the pool.
   bool process_and_close_socket(socket_t sock) override {
-    // the cap on open connections
+    // over TLS: the connection's OpenSSL state, on a non-blocking socket (every wait is a poll())
+    SslConnection ssl;
+    if (settings_.tls) {
+      ssl.reset(SSL_new(settings_.tls));
+      const int flags = ::fcntl(sock, F_GETFL);
+      if (!ssl || flags < 0 || ::fcntl(sock, F_SETFL, flags | O_NONBLOCK) < 0 || SSL_set_fd(ssl.get(), sock) != 1) {
+        ERR_clear_error();
+        ::close(sock);
+        return false;
+      }
+    }
+    BoundedStream stream(sock, ssl.get(), settings_.limits, svr_sock_);
+
+    // the cap on open connections (over TLS answered after a handshake of at most a second)
     if (open_.fetch_add(1) >= settings_.max_connections) {
-      send_raw_error(sock, 503, "Service Unavailable",
-                     "the study server has too many open connections; try again in a moment");
+      if (!ssl || stream.handshake(Clock::now() + std::chrono::seconds(1))) {
+        send_raw_error(stream, 503, "Service Unavailable",
+                       "the study server has too many open connections; try again in a moment");
+      }
       // a short linger: the threads beyond the cap are few, and answer every connection over it
-      close_socket(sock, std::chrono::milliseconds(200));
+      stream.close(std::chrono::milliseconds(200));
+      open_.fetch_sub(1);
+      return false;
+    }
+
+    // the TLS handshake as a request is read: its first byte within the idle timeout, the rest within
+    // a request's deadline; plain HTTP is told to use https
+    if (ssl && !(stream.wait_for_request(settings_.idle_timeout) &&
+                 stream.handshake(Clock::now() + settings_.limits.request_timeout))) {
+      if (stream.plain_http()) {
+        const std::string refusal = raw_error(400, "Bad Request", "this study server speaks HTTPS only; open its "
+                                                                  "address with https://");
+        ::send(sock, refusal.data(), refusal.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+      }
+      stream.close(std::chrono::milliseconds(200));
       open_.fetch_sub(1);
       return false;
     }
 
     // its requests, one at a time, while it keeps them coming
-    BoundedStream stream(sock, settings_.limits, svr_sock_);
     bool ok = true;
     for (int count = settings_.keep_alive_max_requests; count > 0; --count) {
       if (!stream.wait_for_request(settings_.idle_timeout)) break;
@@ -301,15 +529,15 @@ class GuardedHttpServer : public httplib::Server {
       t_stream = nullptr;
       // a request line that a limit cut short: httplib gave up without an answer
       if (!ok && stream.failure() == StreamFailure::kHeaderTooLarge) {
-        send_raw_error(sock, 431, "Request Header Fields Too Large",
+        send_raw_error(stream, 431, "Request Header Fields Too Large",
                        "request line and headers too large; at most " +
                            std::to_string(settings_.limits.max_header_bytes) + " bytes");
       } else if (!ok && stream.failure() == StreamFailure::kTimeout) {
-        send_raw_error(sock, 408, "Request Timeout", "the request did not arrive in time");
+        send_raw_error(stream, 408, "Request Timeout", "the request did not arrive in time");
       }
       if (!ok || connection_closed || stream.must_close()) break;
     }
-    close_socket(sock, std::chrono::seconds(2));
+    stream.close(std::chrono::seconds(2));
     open_.fetch_sub(1);
     return ok;
   }
@@ -377,10 +605,11 @@ std::string checked_origin(const std::string& origin) {
 struct StudyServer::Impl {
   StudyApi api;
   ServerOptions options;
+  SslContext tls;  // null without TLS
   GuardedHttpServer http;
   std::map<std::string, StaticFile> files;
   std::set<std::string> allowed_hosts;    // host names of the Host header, in lower case, without port
-  std::set<std::string> allowed_origins;  // Origin values, "http://host:port" in lower case
+  std::set<std::string> allowed_origins;  // Origin values, "http://host:port" (https with TLS) in lower case
   bool any_address = false;               // bound to 0.0.0.0 or ::: any address of this machine serves
   int port = 0;
   mutable std::mutex local_mutex;
@@ -400,10 +629,14 @@ struct StudyServer::Impl {
        const ServerOptions& opt)
       : api(world, db, interaction, preview, opt),
         options(opt),
+        tls(opt.tls_cert_file.empty() ? nullptr : load_tls_context(opt.tls_cert_file, opt.tls_key_file)),
         http(GuardedHttpServer::Settings{
             BoundedStream::Limits{opt.max_header_bytes, 2 * opt.max_body_bytes + 64 * 1024,
                                   std::chrono::seconds(opt.request_timeout_s), std::chrono::seconds(opt.io_timeout_s)},
-            opt.max_connections, std::chrono::seconds(opt.idle_timeout_s), opt.keep_alive_max_requests}) {}
+            opt.max_connections, std::chrono::seconds(opt.idle_timeout_s), opt.keep_alive_max_requests, tls.get()}) {}
+
+  // The scheme of the served origin.
+  std::string scheme() const { return tls ? "https://" : "http://"; }
 
   // The request's body, read while it arrives and refused past the limit: nullopt after answering
   // 413 (too large) or 400 (incomplete), with the connection closed after the answer.
@@ -552,9 +785,10 @@ struct StudyServer::Impl {
     if (req.has_header("Origin")) {
       const std::string origin = lower(req.get_header_value("Origin"));
       const std::string served_port = ":" + std::to_string(port);
-      const bool own = origin.compare(0, 7, "http://") == 0 && origin.size() > served_port.size() &&
+      const std::string own_scheme = scheme();
+      const bool own = origin.compare(0, own_scheme.size(), own_scheme) == 0 && origin.size() > served_port.size() &&
                        origin.compare(origin.size() - served_port.size(), served_port.size(), served_port) == 0 &&
-                       local_name(host_name(origin.substr(7)));
+                       local_name(host_name(origin.substr(own_scheme.size())));
       if (!allowed_origins.count(origin) && !own) {
         return refuse(res, 403, "requests from pages of origin '" + origin + "' are not accepted; "
                                 "aplnav serve --allow-origin adds an origin");
@@ -603,11 +837,15 @@ struct StudyServer::Impl {
     http.set_keep_alive_max_count(static_cast<std::size_t>(options.keep_alive_max_requests));
     http.set_read_timeout(options.io_timeout_s);
     http.set_write_timeout(options.io_timeout_s);
-    http.set_default_headers({{"X-Content-Type-Options", "nosniff"},
-                              {"Content-Security-Policy",
-                               "default-src 'self'; img-src 'self' blob: data:; object-src 'none'; "
-                               "frame-ancestors 'none'"},
-                              {"Referrer-Policy", "no-referrer"}});
+    httplib::Headers headers = {{"X-Content-Type-Options", "nosniff"},
+                                {"Content-Security-Policy",
+                                 "default-src 'self'; img-src 'self' blob: data:; object-src 'none'; "
+                                 "frame-ancestors 'none'"},
+                                {"Referrer-Policy", "no-referrer"}};
+    // with TLS: a browser that was here asks for https for a week after its last response (the name's
+    // other ports too, so not longer; no subdomains)
+    if (tls) headers.emplace("Strict-Transport-Security", "max-age=604800");
+    http.set_default_headers(std::move(headers));
     http.set_pre_routing_handler(
         [this](const httplib::Request& req, httplib::Response& res) { return check_request(req, res); });
   }
@@ -632,9 +870,9 @@ struct StudyServer::Impl {
     for (const std::string& n : names) {
       const std::string a = authority(n, port);
       allowed_hosts.insert(host_name(a));
-      allowed_origins.insert("http://" + a);
-      if (port == 80) {
-        allowed_origins.insert("http://" + host_name(a));
+      allowed_origins.insert(scheme() + a);
+      if (port == (tls ? 443 : 80)) {
+        allowed_origins.insert(scheme() + host_name(a));
       }
     }
     for (const std::string& o : options.allowed_origins) {
@@ -657,6 +895,10 @@ StudyServer::StudyServer(const World& world, StudyDb& db, InteractionEngine* int
         "the request, idle and read/write timeouts must be at least 1 s");
   check(options.keep_alive_max_requests >= 1, "a connection must be allowed at least one request");
   check(options.max_header_bytes >= 1024, "the header size limit must be at least 1024 bytes");
+  check(!options.tls_key_file.empty() || options.tls_cert_file.empty(),
+        "--tls-cert " + options.tls_cert_file + " needs --tls-key, the certificate's private key");
+  check(!options.tls_cert_file.empty() || options.tls_key_file.empty(),
+        "--tls-key " + options.tls_key_file + " needs --tls-cert, the certificate chain the key belongs to");
   for (const std::string& o : options.allowed_origins) checked_origin(o);
   impl_ = std::make_unique<Impl>(world, db, interaction, preview, options);
 
@@ -690,5 +932,7 @@ int StudyServer::bind(const std::string& host, int port) {
 void StudyServer::run() { impl_->http.listen_after_bind(); }
 
 void StudyServer::stop() { impl_->http.stop(); }
+
+bool StudyServer::tls() const { return impl_->tls != nullptr; }
 
 }  // namespace aplnav::study

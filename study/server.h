@@ -7,6 +7,8 @@
 // slow or idle clients cannot hold every thread); the Host and Origin checks against the served
 // address and an allow-list (against cross-site requests and DNS rebinding) and JSON bodies only as
 // application/json; the security headers; and JSON errors for unknown paths and malformed HTTP.
+// With a certificate and key it speaks HTTPS only (OpenSSL, TLS 1.2 or later), the handshake under
+// the same deadline, waits and connection cap as a request.
 //
 // The connections are served by the server's own loop over httplib's request parser (httplib 0.11
 // reads request lines and headers without bound, and gives each connection a thread of a pool of 8).
@@ -35,13 +37,18 @@ struct ServerOptions : ApiOptions {
   int io_timeout_s = 10;                    // wait for each read or write
   int keep_alive_max_requests = 100;        // requests on one connection
   std::size_t max_header_bytes = 32 * 1024;  // request line and headers
+  // HTTPS (`aplnav serve --tls-cert/--tls-key`): the certificate chain (the server's certificate
+  // first, then its intermediates) and its private key, both PEM files; both or neither
+  std::string tls_cert_file;
+  std::string tls_key_file;
 };
 
 class StudyServer {
  public:
   // The world and database must outlive the server; the engines may be null (their phase then
   // answers 503).
-  // @throws InputError if a page file is missing or an option is out of range.
+  // @throws InputError if a page file is missing, an option is out of range, or only one of the TLS
+  // files is given, or one cannot be read or parsed, or the key is not the certificate's.
   StudyServer(const World& world, StudyDb& db, InteractionEngine* interaction, PreviewEngine* preview,
               ServerOptions options);
   ~StudyServer();
@@ -50,13 +57,16 @@ class StudyServer {
 
   // Binds to host:port (port 0: any free port) and returns the port. The Host and Origin accepted
   // are this address's (for 127.0.0.1 or localhost also "localhost"; for 0.0.0.0 or :: every address
-  // of the machine and its host name), with the port, and the allowed origins'.
+  // of the machine and its host name), with the port and the served scheme (https with TLS, else
+  // http), and the allowed origins'.
   // @throws InputError if the address cannot be bound.
   int bind(const std::string& host, int port);
   // Serves until stop() (blocking). Call after bind().
   void run();
   // Stops run() from another thread.
   void stop();
+  // True if the server speaks HTTPS (a certificate and key were given).
+  bool tls() const;
 
  private:
   struct Impl;

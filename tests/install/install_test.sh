@@ -188,6 +188,7 @@ deb_mode() {
   expect_output "Package: aplnav"
   expect_output "libc6"
   expect_output "libmujoco"
+  expect_output "libssl3"
 
   begin "world check of the extracted package"
   expect_ok dpkg-deb -x "$deb" "$tmp/x"

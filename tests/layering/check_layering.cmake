@@ -17,7 +17,7 @@ if(NOT DEFINED README)
 endif()
 
 # external headers by library: the name used in README's matrix, then regexes on the header name
-set(_libraries eigen yaml-cpp png graphicsmagick urdfdom assimp nlohmann glpk boost mujoco gl glfw httplib sqlite3 cli11
+set(_libraries eigen yaml-cpp png graphicsmagick urdfdom assimp nlohmann glpk boost mujoco gl glfw httplib openssl sqlite3 cli11
     catch2 benchmark)
 set(_lib_eigen "^Eigen/" "^unsupported/Eigen/")
 set(_lib_yaml-cpp "^yaml-cpp/")
@@ -33,14 +33,15 @@ set(_lib_mujoco "^mujoco/" "^mujoco\\.h$")
 set(_lib_gl "^GL/")
 set(_lib_glfw "^GLFW/")
 set(_lib_httplib "^httplib\\.h$")
+set(_lib_openssl "^openssl/")
 set(_lib_sqlite3 "^sqlite3\\.h$")
 set(_lib_cli11 "^CLI/")
 set(_lib_catch2 "^catch2/")
 set(_lib_benchmark "^benchmark/")
 
 # what the matrix may never allow, whatever README says (STYLE.md's layering)
-set(_never_planner_libs mujoco gl glfw httplib sqlite3)
-set(_never_learning_libs mujoco gl glfw httplib sqlite3)
+set(_never_planner_libs mujoco gl glfw httplib openssl sqlite3)
+set(_never_learning_libs mujoco gl glfw httplib openssl sqlite3)
 set(_never_sim_folders planner learning)
 
 # the C++ standard library (C++23), the C library, and POSIX; anything else in <> must be classified above

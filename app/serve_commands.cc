@@ -44,6 +44,8 @@ struct ServeOptions {
   std::string consent;       // consent text file ("": the built-in text)
   std::string design;        // study design file ("": one condition from the flags above)
   std::string export_dir;    // the experimenter's exports ("": <db>.exports beside the database)
+  std::string tls_cert;      // HTTPS: certificate chain and private key, PEM ("": plain HTTP)
+  std::string tls_key;
 };
 
 study::StudyServer* g_server = nullptr;  // for the signal handler only
@@ -63,6 +65,8 @@ int run_serve(const ServeOptions& opt) {
   sopt.iterations = opt.iterations;
   sopt.seed = opt.seed;
   sopt.allowed_origins = opt.allow_origins;
+  sopt.tls_cert_file = opt.tls_cert;
+  sopt.tls_key_file = opt.tls_key;
   if (!opt.participants.empty()) sopt.allowed_participants = study::load_participant_list(opt.participants);
   if (!opt.consent.empty()) sopt.consent_text = study::load_consent_text(opt.consent);
   // the conditions: the design file's, or one ("default") from the flags
@@ -115,10 +119,12 @@ int run_serve(const ServeOptions& opt) {
     std::printf(" %s (%s, %s, %d iterations)", c.name.c_str(), c.policy.c_str(), c.learner.c_str(), c.iterations);
   }
   std::printf(", assignment %s\n", study::to_string(sopt.design.assignment).c_str());
-  std::printf("aplnav serve: experimenter's view http://%s:%d/admin#token=%s (the token changes at each start; "
+  const std::string host = opt.host.find(':') != std::string::npos ? "[" + opt.host + "]" : opt.host;
+  const char* scheme = server.tls() ? "https" : "http";
+  std::printf("aplnav serve: experimenter's view %s://%s:%d/admin#token=%s (the token changes at each start; "
               "keep it from participants)\n",
-              opt.host.c_str(), port, sopt.admin_token.c_str());
-  std::printf("listening on http://%s:%d/\n", opt.host.c_str(), port);
+              scheme, host.c_str(), port, sopt.admin_token.c_str());
+  std::printf("listening on %s://%s:%d/\n", scheme, host.c_str(), port);
   std::fflush(stdout);
   g_server = &server;
   std::signal(SIGINT, stop_on_signal);
@@ -154,6 +160,12 @@ void add_serve_commands(CLI::App& app, Action& action) {
   s->add_option("--allow-origin", serve->allow_origins,
                  "An origin besides the served address that participants' pages come from, e.g. "
                  "https://study.example.org (a reverse proxy's or a DNS name's); repeatable");
+  s->add_option("--tls-cert", serve->tls_cert,
+                 "Serve HTTPS only, with this certificate chain (PEM: the server's certificate, then its "
+                 "intermediates); needs --tls-key");
+  s->add_option("--tls-key", serve->tls_key,
+                 "The private key of --tls-cert (PEM, without passphrase; keep it readable only by the user "
+                 "running serve)");
   s->add_option("--participants", serve->participants,
                  "Allow-list: a file of the participant ids that may register, one a line ('#' comments; case "
                  "and surrounding spaces do not matter); others are refused");

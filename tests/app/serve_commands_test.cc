@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "study/db.h"
+#include "tests/test_tls.h"
 #include "tests/test_util.h"
 
 // after Eigen: glibc's <resolv.h>, which httplib includes, defines a macro `_res` that Eigen uses
@@ -40,6 +41,46 @@ TEST_CASE("aplnav serve: starts on a free loopback port, answers, and stops on S
   REQUIRE(world);
   CHECK(world->status == 200);
   CHECK_THAT(world->body, Catch::Contains("\"name\":\"tiny\""));
+  kill(pid, SIGTERM);
+  for (int i = 0; i < 100 && read_file(log).find("stopped") == std::string::npos; ++i) run("sleep 0.05");
+  CHECK_THAT(read_file(log), Catch::Contains("aplnav serve: stopped"));
+}
+
+TEST_CASE("aplnav serve: --tls-cert and --tls-key serve HTTPS only; one without the other is an error, exit 2") {
+  TempDir dir;
+  const std::string cert = dir.file("cert.pem");
+  const std::string key = dir.file("key.pem");
+  aplnav::test::write_certificate(aplnav::test::new_key_pem(), cert, key);
+  const std::string base = aplnav_binary() + " serve --world " + APLNAV_SOURCE_DIR + "/worlds/tiny --db " +
+                           dir.file("s.db") + " --port 0";
+  const auto no_key = run(base + " --tls-cert " + cert);
+  CHECK(no_key.exit_code == 2);
+  CHECK_THAT(no_key.output, Catch::Contains("aplnav: error:") && Catch::Contains("needs --tls-key"));
+  const auto no_cert = run(base + " --tls-key " + key);
+  CHECK(no_cert.exit_code == 2);
+  CHECK_THAT(no_cert.output, Catch::Contains("needs --tls-cert"));
+  const auto swapped = run(base + " --tls-cert " + key + " --tls-key " + cert);
+  CHECK(swapped.exit_code == 2);
+  CHECK_THAT(swapped.output, Catch::Contains("--tls-cert " + key + ": not a certificate chain"));
+
+  // started with both: the https address, served over TLS with this certificate
+  const std::string log = dir.file("serve.log");
+  const auto start = run(base + " --tls-cert " + cert + " --tls-key " + key + " > " + log + " 2>&1 & echo $!");
+  REQUIRE(start.exit_code == 0);
+  const int pid = std::stoi(start.output);
+  std::string out;
+  for (int i = 0; i < 200 && out.find("listening on") == std::string::npos; ++i) {
+    run("sleep 0.05");
+    out = read_file(log);
+  }
+  REQUIRE_THAT(out, Catch::Contains("listening on https://127.0.0.1:"));
+  const std::size_t at = out.find("127.0.0.1:") + 10;
+  httplib::Client client("https://127.0.0.1:" + out.substr(at, out.find('/', at) - at));
+  client.set_ca_cert_path(cert);
+  client.enable_server_certificate_verification(true);
+  const auto world = client.Get("/api/world");
+  REQUIRE(world);
+  CHECK(world->status == 200);
   kill(pid, SIGTERM);
   for (int i = 0; i < 100 && read_file(log).find("stopped") == std::string::npos; ++i) run("sleep 0.05");
   CHECK_THAT(read_file(log), Catch::Contains("aplnav serve: stopped"));

@@ -17,33 +17,56 @@ using aplnav::test::read_file;
 using aplnav::test::run;
 using aplnav::test::TempDir;
 
+namespace {
+
+// `aplnav serve` with `args` running in the background, its output in `log`; stopped with SIGTERM.
+class Serving {
+ public:
+  Serving(const std::string& args, const std::string& log) : log_(log) {
+    // start it, note its pid, wait for the line saying where it listens
+    const auto start = run(aplnav_binary() + " serve " + args + " > " + log + " 2>&1 & echo $!");
+    REQUIRE(start.exit_code == 0);
+    pid_ = std::stoi(start.output);
+    for (int i = 0; i < 200 && output.find("listening on") == std::string::npos; ++i) {
+      run("sleep 0.05");
+      output = read_file(log);
+    }
+  }
+  // The port of the "listening on" line.
+  std::string port() const {
+    const std::size_t at = output.find("127.0.0.1:") + 10;
+    return output.substr(at, output.find('/', at) - at);
+  }
+  // Stops it; its whole output.
+  std::string stop() {
+    kill(pid_, SIGTERM);
+    for (int i = 0; i < 100 && read_file(log_).find("stopped") == std::string::npos; ++i) run("sleep 0.05");
+    return read_file(log_);
+  }
+  std::string output;  // up to the "listening on" line
+
+ private:
+  std::string log_;
+  int pid_ = 0;
+};
+
+}  // namespace
+
 TEST_CASE("aplnav serve: starts on a free loopback port, answers, and stops on SIGTERM") {
   TempDir dir;
-  // start it in the background, note its pid, wait for the line saying where it listens
-  const std::string log = dir.file("serve.log");
-  const auto start = run(aplnav_binary() + " serve --world " + APLNAV_SOURCE_DIR + "/worlds/tiny --db " +
-                         dir.file("s.db") + " --port 0 > " + log + " 2>&1 & echo $!");
-  REQUIRE(start.exit_code == 0);
-  const int pid = std::stoi(start.output);
-  std::string out;
-  for (int i = 0; i < 200 && out.find("listening on") == std::string::npos; ++i) {
-    run("sleep 0.05");
-    out = read_file(log);
-  }
-  REQUIRE_THAT(out, Catch::Contains("listening on http://127.0.0.1:") && Catch::Contains("world tiny"));
+  Serving serve("--world " + std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny --db " + dir.file("s.db") + " --port 0",
+                dir.file("serve.log"));
+  REQUIRE_THAT(serve.output, Catch::Contains("listening on http://127.0.0.1:") && Catch::Contains("world tiny"));
   // the experimenter's view and its token, and the one condition made from the flags
-  CHECK_THAT(out, Catch::Matches("(.|\\n)*experimenter's view http://127\\.0\\.0\\.1:[0-9]+/admin#token=[0-9a-f]{32} (.|\\n)*"));
-  CHECK_THAT(out, Catch::Contains("1 condition(s) default (minvertex, feasible, 20 iterations), assignment balanced"));
-  const std::string port = out.substr(out.find("127.0.0.1:") + 10, out.find('/', out.find("127.0.0.1:")) -
-                                                                         out.find("127.0.0.1:") - 10);
-  httplib::Client client("127.0.0.1", std::stoi(port));
+  CHECK_THAT(serve.output,
+             Catch::Matches("(.|\\n)*experimenter's view http://127\\.0\\.0\\.1:[0-9]+/admin#token=[0-9a-f]{32} (.|\\n)*"));
+  CHECK_THAT(serve.output, Catch::Contains("1 condition(s) default (minvertex, feasible, 20 iterations), assignment balanced"));
+  httplib::Client client("127.0.0.1", std::stoi(serve.port()));
   const auto world = client.Get("/api/world");
   REQUIRE(world);
   CHECK(world->status == 200);
   CHECK_THAT(world->body, Catch::Contains("\"name\":\"tiny\""));
-  kill(pid, SIGTERM);
-  for (int i = 0; i < 100 && read_file(log).find("stopped") == std::string::npos; ++i) run("sleep 0.05");
-  CHECK_THAT(read_file(log), Catch::Contains("aplnav serve: stopped"));
+  CHECK_THAT(serve.stop(), Catch::Contains("aplnav serve: stopped"));
 }
 
 TEST_CASE("aplnav serve: --tls-cert and --tls-key serve HTTPS only; one without the other is an error, exit 2") {
@@ -51,8 +74,9 @@ TEST_CASE("aplnav serve: --tls-cert and --tls-key serve HTTPS only; one without 
   const std::string cert = dir.file("cert.pem");
   const std::string key = dir.file("key.pem");
   aplnav::test::write_certificate(aplnav::test::new_key_pem(), cert, key);
-  const std::string base = aplnav_binary() + " serve --world " + APLNAV_SOURCE_DIR + "/worlds/tiny --db " +
-                           dir.file("s.db") + " --port 0";
+  const std::string args = "--world " + std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny --db " + dir.file("s.db") +
+                           " --port 0";
+  const std::string base = aplnav_binary() + " serve " + args;
   const auto no_key = run(base + " --tls-cert " + cert);
   CHECK(no_key.exit_code == 2);
   CHECK_THAT(no_key.output, Catch::Contains("aplnav: error:") && Catch::Contains("needs --tls-key"));
@@ -64,26 +88,16 @@ TEST_CASE("aplnav serve: --tls-cert and --tls-key serve HTTPS only; one without 
   CHECK_THAT(swapped.output, Catch::Contains("--tls-cert " + key + ": not a certificate chain"));
 
   // started with both: the https address, served over TLS with this certificate
-  const std::string log = dir.file("serve.log");
-  const auto start = run(base + " --tls-cert " + cert + " --tls-key " + key + " > " + log + " 2>&1 & echo $!");
-  REQUIRE(start.exit_code == 0);
-  const int pid = std::stoi(start.output);
-  std::string out;
-  for (int i = 0; i < 200 && out.find("listening on") == std::string::npos; ++i) {
-    run("sleep 0.05");
-    out = read_file(log);
-  }
-  REQUIRE_THAT(out, Catch::Contains("listening on https://127.0.0.1:"));
-  const std::size_t at = out.find("127.0.0.1:") + 10;
-  httplib::Client client("https://127.0.0.1:" + out.substr(at, out.find('/', at) - at));
+  Serving serve(args + " --tls-cert " + cert + " --tls-key " + key, dir.file("serve.log"));
+  REQUIRE_THAT(serve.output, Catch::Contains("listening on https://127.0.0.1:") &&
+                                 Catch::Contains("experimenter's view https://127.0.0.1:"));
+  httplib::Client client("https://127.0.0.1:" + serve.port());
   client.set_ca_cert_path(cert);
   client.enable_server_certificate_verification(true);
   const auto world = client.Get("/api/world");
   REQUIRE(world);
   CHECK(world->status == 200);
-  kill(pid, SIGTERM);
-  for (int i = 0; i < 100 && read_file(log).find("stopped") == std::string::npos; ++i) run("sleep 0.05");
-  CHECK_THAT(read_file(log), Catch::Contains("aplnav serve: stopped"));
+  CHECK_THAT(serve.stop(), Catch::Contains("aplnav serve: stopped"));
 }
 
 TEST_CASE("aplnav serve: a database that cannot be opened is an error naming it, exit 2") {

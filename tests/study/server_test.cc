@@ -6,24 +6,21 @@
 #include <catch2/catch.hpp>
 #include <chrono>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <memory>
 #include <thread>
 
 #include "study/learner.h"
 #include "study/planner_preview.h"
 #include "study/server.h"
+#include "tests/study/raw_connection.h"
 #include "tests/test_util.h"
 
 // after Eigen: glibc's <resolv.h>, which httplib includes, defines a macro `_res` that Eigen uses as a name
 #include <httplib.h>
 
 using namespace aplnav::study;
+using aplnav::test::RawConnection;
+using aplnav::test::status_of;
 using aplnav::test::TempDir;
 using nlohmann::json;
 
@@ -153,73 +150,6 @@ json answer(int iteration, const std::string& choice, const std::string& reason 
   json a = {{"iteration", iteration}, {"choice", choice}, {"rating_a", 2}, {"rating_b", 4}};
   if (!reason.empty()) a["reason"] = reason;
   return a;
-}
-
-// A raw TCP connection to the test server, for what httplib's client does not do: partial, slow or
-// endless requests, and connections left open.
-class RawConnection {
- public:
-  explicit RawConnection(int port) {
-    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    REQUIRE(fd_ >= 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(static_cast<std::uint16_t>(port));
-    inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
-    REQUIRE(::connect(fd_, reinterpret_cast<sockaddr*>(&a), sizeof(a)) == 0);
-  }
-  ~RawConnection() { ::close(fd_); }
-  RawConnection(const RawConnection&) = delete;
-  RawConnection& operator=(const RawConnection&) = delete;
-
-  // False once the server has closed the connection.
-  bool send_all(const std::string& data) {
-    std::size_t sent = 0;
-    while (sent < data.size()) {
-      const ssize_t n = ::send(fd_, data.data() + sent, data.size() - sent, MSG_NOSIGNAL);
-      if (n <= 0) return false;
-      sent += static_cast<std::size_t>(n);
-    }
-    return true;
-  }
-  // True when the server has sent something (or closed) within `ms`.
-  bool readable(int ms) {
-    pollfd p{fd_, POLLIN, 0};
-    return ::poll(&p, 1, ms) > 0;
-  }
-  // The response: headers and a body of its Content-Length, or what came until the server closed
-  // (30 s without data end it too: a test's failure, not a measurement).
-  std::string response() {
-    std::string out;
-    char buf[4096];
-    for (;;) {
-      const auto end = out.find("\r\n\r\n");
-      if (end != std::string::npos) {
-        const auto cl = out.find("Content-Length: ");
-        if (cl != std::string::npos && cl < end &&
-            out.size() >= end + 4 + std::stoul(out.substr(cl + 16, out.find("\r\n", cl) - cl - 16))) {
-          return out;
-        }
-      }
-      if (!readable(30000)) return out;
-      const ssize_t n = ::recv(fd_, buf, sizeof(buf), 0);
-      if (n <= 0) return out;
-      out.append(buf, static_cast<std::size_t>(n));
-    }
-  }
-  // True while the server keeps the connection: nothing to read and no end of stream.
-  bool open() {
-    if (!readable(0)) return true;
-    char c;
-    return ::recv(fd_, &c, 1, MSG_PEEK | MSG_DONTWAIT) > 0;
-  }
-
- private:
-  int fd_ = -1;
-};
-
-int status_of(const std::string& response) {
-  return response.size() > 12 && response.compare(0, 9, "HTTP/1.1 ") == 0 ? std::stoi(response.substr(9, 3)) : 0;
 }
 
 std::string host_header(const Running& s) { return "Host: 127.0.0.1:" + std::to_string(s.port) + "\r\n"; }

@@ -5,12 +5,6 @@
 // server is made.
 #include <catch2/catch.hpp>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <openssl/err.h>
 #include <openssl/ssl.h>
 
@@ -19,6 +13,7 @@
 #include <thread>
 
 #include "study/server.h"
+#include "tests/study/raw_connection.h"
 #include "tests/test_tls.h"
 #include "tests/test_util.h"
 
@@ -26,6 +21,8 @@
 #include <httplib.h>
 
 using namespace aplnav::study;
+using aplnav::test::RawConnection;
+using aplnav::test::status_of;
 using aplnav::test::TempDir;
 using nlohmann::json;
 
@@ -81,96 +78,10 @@ class Running {
   std::thread thread_;
 };
 
-// A TCP connection to the test server, optionally with a TLS client (no verification) over it.
-class Connection {
- public:
-  explicit Connection(int port) {
-    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    REQUIRE(fd_ >= 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(static_cast<std::uint16_t>(port));
-    inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
-    REQUIRE(::connect(fd_, reinterpret_cast<sockaddr*>(&a), sizeof(a)) == 0);
-    // no read waits longer than 30 s (a test's failure, not a measurement)
-    timeval limit{30, 0};
-    setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &limit, sizeof(limit));
-  }
-  ~Connection() {
-    if (ssl_) SSL_free(ssl_);
-    if (ctx_) SSL_CTX_free(ctx_);
-    ::close(fd_);
-  }
-  Connection(const Connection&) = delete;
-  Connection& operator=(const Connection&) = delete;
-
-  // The TLS handshake as a client; true when it succeeded.
-  bool start_tls() {
-    ctx_ = SSL_CTX_new(TLS_client_method());
-    ssl_ = SSL_new(ctx_);
-    SSL_set_fd(ssl_, fd_);
-    return SSL_connect(ssl_) == 1;
-  }
-  // Sends raw bytes (over TLS once started); false once the server has closed the connection.
-  bool send_all(const std::string& data) {
-    if (ssl_) return SSL_write(ssl_, data.data(), static_cast<int>(data.size())) == static_cast<int>(data.size());
-    std::size_t sent = 0;
-    while (sent < data.size()) {
-      const ssize_t n = ::send(fd_, data.data() + sent, data.size() - sent, MSG_NOSIGNAL);
-      if (n <= 0) return false;
-      sent += static_cast<std::size_t>(n);
-    }
-    return true;
-  }
-  // True when the server has sent something or closed within `ms`.
-  bool readable(int ms) {
-    pollfd p{fd_, POLLIN, 0};
-    return ::poll(&p, 1, ms) > 0;
-  }
-  // True while the server keeps the connection: nothing to read and no end of stream.
-  bool open() {
-    if (!readable(0)) return true;
-    char c;
-    return ::recv(fd_, &c, 1, MSG_PEEK | MSG_DONTWAIT) > 0;
-  }
-  // Waits for the end of the stream without sending anything (30 s at most: a test's failure, not a
-  // measurement); true if the server closed it, with no bytes before.
-  bool closed_by_server() {
-    char c;
-    return readable(30000) && ::recv(fd_, &c, 1, 0) == 0;
-  }
-  // One response: headers and a body of its Content-Length, or what came until the end of the stream
-  // or 30 s without data.
-  std::string response() {
-    for (;;) {
-      const auto end = in_.find("\r\n\r\n");
-      if (end != std::string::npos) {
-        const auto cl = in_.find("Content-Length: ");
-        if (cl != std::string::npos && cl < end) {
-          const std::size_t size = end + 4 + std::stoul(in_.substr(cl + 16, in_.find("\r\n", cl) - cl - 16));
-          if (in_.size() >= size) {
-            std::string out = in_.substr(0, size);
-            in_.erase(0, size);
-            return out;
-          }
-        }
-      }
-      char buf[4096];
-      const int n = ssl_ ? SSL_read(ssl_, buf, sizeof(buf)) : static_cast<int>(::recv(fd_, buf, sizeof(buf), 0));
-      if (n <= 0) return std::exchange(in_, "");
-      in_.append(buf, static_cast<std::size_t>(n));
-    }
-  }
-
- private:
-  int fd_ = -1;
-  SSL_CTX* ctx_ = nullptr;
-  SSL* ssl_ = nullptr;
-  std::string in_;  // bytes received and not yet returned
-};
-
-int status_of(const std::string& response) {
-  return response.size() > 12 && response.compare(0, 9, "HTTP/1.1 ") == 0 ? std::stoi(response.substr(9, 3)) : 0;
+// The status of GET /api/world from a new client of `s` (0 without an answer).
+int world_status(const Running& s) {
+  const auto r = s.client().Get("/api/world");
+  return r ? r->status : 0;
 }
 
 // A TLS client's first flight (its ClientHello), made in memory.
@@ -244,7 +155,7 @@ TEST_CASE("study server over https: plain HTTP to its port is refused, not serve
   StudyDb db(dir.file("s.db"));
   const Certificate cert;
   Running s(db, cert);
-  Connection plain(s.port);
+  RawConnection plain(s.port);
   REQUIRE(plain.send_all("GET /api/world HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(s.port) + "\r\n\r\n"));
   const std::string r = plain.response();
   CHECK(status_of(r) == 400);
@@ -252,9 +163,7 @@ TEST_CASE("study server over https: plain HTTP to its port is refused, not serve
   CHECK_THAT(r, !Catch::Contains("tiny"));
   CHECK(plain.closed_by_server());
   // and it serves on
-  const auto world = s.client().Get("/api/world");
-  REQUIRE(world);
-  CHECK(world->status == 200);
+  CHECK(world_status(s) == 200);
 }
 
 TEST_CASE("study server over https: a request already inside OpenSSL's buffer is served without waiting") {
@@ -277,7 +186,7 @@ TEST_CASE("study server over https: a request already inside OpenSSL's buffer is
     body.insert(1, std::string(2 * 4096 + shift - fixed, ' '));
     const std::string first = head + "Content-Length: " + std::to_string(body.size()) + "\r\n\r\n" + body;
     REQUIRE(first.size() == static_cast<std::size_t>(2 * 4096 + shift));
-    Connection c(s.port);
+    RawConnection c(s.port);
     REQUIRE(c.start_tls());
     REQUIRE(c.send_all(first + second));
     INFO("first request of " << first.size() << " bytes");
@@ -297,25 +206,21 @@ TEST_CASE("study server over https: clients that never finish a handshake hold o
   options.request_timeout_s = 300;  // the silent connections stay open for the whole test
   options.idle_timeout_s = 300;
   Running s(db, cert, options);
-  const auto get = [&] {
-    const auto r = s.client().Get("/api/world");
-    return r ? r->status : 0;
-  };
 
-  // three connected and silent, one a ClientHello short of its end: a fifth client is served
-  std::vector<std::unique_ptr<Connection>> silent;
-  for (int i = 0; i < 3; ++i) silent.push_back(std::make_unique<Connection>(s.port));
+  // three connected, silent or with half a ClientHello: another client is served
+  std::vector<std::unique_ptr<RawConnection>> silent;
+  for (int i = 0; i < 3; ++i) silent.push_back(std::make_unique<RawConnection>(s.port));
   const std::string hello = client_hello();
   REQUIRE(silent.back()->send_all(hello.substr(0, hello.size() / 2)));
-  CHECK(get() == 200);
+  CHECK(world_status(s) == 200);
   for (auto& c : silent) CHECK(c->open());
 
   // one more fills the cap: the next client gets 503 over TLS (asked until the four are counted)
-  silent.push_back(std::make_unique<Connection>(s.port));
+  silent.push_back(std::make_unique<RawConnection>(s.port));
   int status = 0;
   for (int attempt = 0; attempt < 500 && status != 503; ++attempt) {
     if (attempt > 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    status = get();
+    status = world_status(s);
   }
   CHECK(status == 503);
   for (auto& c : silent) CHECK(c->open());
@@ -325,7 +230,7 @@ TEST_CASE("study server over https: clients that never finish a handshake hold o
   status = 0;
   for (int attempt = 0; attempt < 500 && status != 200; ++attempt) {
     if (attempt > 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    status = get();
+    status = world_status(s);
   }
   CHECK(status == 200);
 }
@@ -341,22 +246,20 @@ TEST_CASE("study server over https: a silent client is closed as an idle one, a 
   Running s(db, cert, options);
 
   // silent: closed by the server
-  Connection silent(s.port);
+  RawConnection silent(s.port);
   CHECK(silent.closed_by_server());
 
   // a ClientHello a byte every 100 ms (so never idle): closed long before its end
   const std::string hello = client_hello();
   REQUIRE(hello.size() > 100);
-  Connection trickle(s.port);
+  RawConnection trickle(s.port);
   std::size_t sent = 0;
   for (; sent < hello.size() && !trickle.readable(100); ++sent) REQUIRE(trickle.send_all(hello.substr(sent, 1)));
   CHECK(sent < hello.size());
   CHECK(trickle.closed_by_server());
 
   // and the server serves on
-  const auto world = s.client().Get("/api/world");
-  REQUIRE(world);
-  CHECK(world->status == 200);
+  CHECK(world_status(s) == 200);
 }
 
 TEST_CASE("study server over https: certificate and key files are checked when it is made, errors name them") {

@@ -31,6 +31,8 @@ struct ServeOptions {
   std::string db = "study.db";
   std::string host = "127.0.0.1";
   int port = 8080;
+  std::string tls_cert;  // HTTPS: certificate chain and private key, PEM ("": plain HTTP)
+  std::string tls_key;
   std::string web_dir;  // "" for study/web of the data folder
   int iterations = 20;
   std::uint64_t seed = 1;
@@ -44,8 +46,6 @@ struct ServeOptions {
   std::string consent;       // consent text file ("": the built-in text)
   std::string design;        // study design file ("": one condition from the flags above)
   std::string export_dir;    // the experimenter's exports ("": <db>.exports beside the database)
-  std::string tls_cert;      // HTTPS: certificate chain and private key, PEM ("": plain HTTP)
-  std::string tls_key;
 };
 
 study::StudyServer* g_server = nullptr;  // for the signal handler only
@@ -105,7 +105,7 @@ int run_serve(const ServeOptions& opt) {
   sopt.exporter = &exporter;
   sopt.on_withdraw = [&interaction](std::int64_t id) { interaction.forget(id); };
   study::StudyServer server(world, db, &interaction, &preview, sopt);
-  const int port = server.bind(opt.host, opt.port);
+  server.bind(opt.host, opt.port);
   std::printf("aplnav serve: world %s, database %s, %zu participant(s) so far\n", world.name.c_str(),
               opt.db.c_str(), db.participants().size());
   std::printf("aplnav serve: consent text version %s (%s)\n", study::consent_version(sopt.consent_text).c_str(),
@@ -119,12 +119,10 @@ int run_serve(const ServeOptions& opt) {
     std::printf(" %s (%s, %s, %d iterations)", c.name.c_str(), c.policy.c_str(), c.learner.c_str(), c.iterations);
   }
   std::printf(", assignment %s\n", study::to_string(sopt.design.assignment).c_str());
-  const std::string host = opt.host.find(':') != std::string::npos ? "[" + opt.host + "]" : opt.host;
-  const char* scheme = server.tls() ? "https" : "http";
-  std::printf("aplnav serve: experimenter's view %s://%s:%d/admin#token=%s (the token changes at each start; "
+  std::printf("aplnav serve: experimenter's view %s/admin#token=%s (the token changes at each start; "
               "keep it from participants)\n",
-              scheme, host.c_str(), port, sopt.admin_token.c_str());
-  std::printf("listening on %s://%s:%d/\n", scheme, host.c_str(), port);
+              server.origin().c_str(), sopt.admin_token.c_str());
+  std::printf("listening on %s/\n", server.origin().c_str());
   std::fflush(stdout);
   g_server = &server;
   std::signal(SIGINT, stop_on_signal);

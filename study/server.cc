@@ -611,6 +611,7 @@ struct StudyServer::Impl {
   std::set<std::string> allowed_hosts;    // host names of the Host header, in lower case, without port
   std::set<std::string> allowed_origins;  // Origin values, "http://host:port" (https with TLS) in lower case
   bool any_address = false;               // bound to 0.0.0.0 or ::: any address of this machine serves
+  std::string served_host;                // the address bound to
   int port = 0;
   mutable std::mutex local_mutex;
   mutable std::map<std::string, bool> local_names;  // is_local_address() of the names seen
@@ -852,6 +853,7 @@ struct StudyServer::Impl {
 
   // The Host and Origin values of the served address `host`:`port` and the allowed origins.
   void allow_addresses(const std::string& host, int bound_port) {
+    served_host = host;
     port = bound_port;
     std::vector<std::string> names;
     if (host == "0.0.0.0" || host == "::" || host.empty()) {
@@ -934,5 +936,7 @@ void StudyServer::run() { impl_->http.listen_after_bind(); }
 void StudyServer::stop() { impl_->http.stop(); }
 
 bool StudyServer::tls() const { return impl_->tls != nullptr; }
+
+std::string StudyServer::origin() const { return impl_->scheme() + authority(impl_->served_host, impl_->port); }
 
 }  // namespace aplnav::study

@@ -67,6 +67,9 @@ class StudyServer {
   void stop();
   // True if the server speaks HTTPS (a certificate and key were given).
   bool tls() const;
+  // The served origin after bind(): "https://host:port" with TLS, else "http://host:port" (IPv6 in
+  // brackets), as a browser's address bar starts.
+  std::string origin() const;
 
  private:
   struct Impl;

@@ -68,7 +68,7 @@ class Running {
     c.set_read_timeout(30);
     return c;
   }
-  std::string origin() const { return "https://127.0.0.1:" + std::to_string(port); }
+  std::string origin() const { return server_->origin(); }
   int port = 0;
   bool tls() const { return server_->tls(); }
 
@@ -109,6 +109,7 @@ TEST_CASE("study server over https: requests with the certificate verified, keep
   const Certificate cert;
   Running s(db, cert);
   CHECK(s.tls());
+  CHECK(s.origin() == "https://127.0.0.1:" + std::to_string(s.port));
   auto c = s.client();
   c.set_keep_alive(true);
   const auto world = c.Get("/api/world");

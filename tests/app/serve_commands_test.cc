@@ -69,7 +69,7 @@ TEST_CASE("aplnav serve: starts on a free loopback port, answers, and stops on S
   CHECK_THAT(serve.stop(), Catch::Contains("aplnav serve: stopped"));
 }
 
-TEST_CASE("aplnav serve: --tls-cert and --tls-key serve HTTPS only; one without the other is an error, exit 2") {
+TEST_CASE("aplnav serve: --tls-cert and --tls-key serve HTTPS only, and one without the other is an error, exit 2") {
   TempDir dir;
   const std::string cert = dir.file("cert.pem");
   const std::string key = dir.file("key.pem");

@@ -78,6 +78,12 @@ class Overlay {
     geoms_.clear();
     labels_.clear();
   }
+  // The shapes alone, without the labels.
+  Overlay shapes() const {
+    Overlay out;
+    out.geoms_ = geoms_;
+    return out;
+  }
 
  private:
   void add(int type, const Eigen::Vector3d& size, const Eigen::Vector3d& pos, double yaw, const Rgba& color);

@@ -4,6 +4,8 @@
 // path's duration and its list of violated rules.
 #pragma once
 
+#include <cstddef>
+#include <list>
 #include <string>
 #include <vector>
 
@@ -45,5 +47,48 @@ int query_panel_width(int image_width);
 //   than two points; std::invalid_argument if the size exceeds the renderer's maximum.
 QueryImage render_query_image(Renderer& renderer, const World& world, const QueryScene& scene,
                               const QueryImageOptions& options = {});
+
+// Query images as render_query_image draws them, pixel for pixel, at less cost per query when many
+// queries share a rule set (a study participant's queries all do). The map with every rule, the part
+// that depends on the rule set only, is drawn once and kept for the last `capacity` rule sets (about
+// 2 MB each at 1280 x 720). A query then draws its own part of the map (the highlighted rules, the
+// paths, start and goal, which lie above every rule) over the obstacles alone, in a key colour
+// elsewhere, and takes the kept map wherever the key shows; then the labels and the panel as usual.
+// That is exact because the query's geoms are opaque and lie above every rule (map_drawing.h's
+// layers), so wherever they show in the full picture they show alone. Without that (a renderer with
+// multisampling, whose edges blend, or a path colour equal to every key) an image is drawn in full.
+// Use from the renderer's thread; one cache per renderer.
+class QueryImageCache {
+ public:
+  // `renderer`'s model must be `world`'s; both must outlive the cache.
+  // @throws InternalError if capacity is 0.
+  QueryImageCache(Renderer& renderer, const World& world, QueryImageOptions options = {}, std::size_t capacity = 64);
+
+  // The query image, as render_query_image(renderer, world, scene, options) would draw it.
+  // @throws as render_query_image.
+  QueryImage render(const QueryScene& scene);
+
+  // Rule sets whose map is kept.
+  std::size_t size() const { return maps_.size(); }
+  // Maps of rule sets drawn so far (each rule set's first query, and again after it was dropped).
+  int maps_drawn() const { return maps_drawn_; }
+  // Images drawn in full (see above).
+  int full_images() const { return full_images_; }
+
+ private:
+  struct Map {
+    std::string key;  // the rule set, as drawn
+    Image pixels;     // the map rect with every rule
+  };
+  const Image& map_of(const QueryScene& scene);
+
+  Renderer& renderer_;
+  const World& world_;
+  QueryImageOptions options_;
+  std::size_t capacity_;
+  std::list<Map> maps_;  // most recently used first
+  int maps_drawn_ = 0;
+  int full_images_ = 0;
+};
 
 }  // namespace aplnav::render

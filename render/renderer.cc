@@ -186,6 +186,7 @@ Projection Renderer::render_view(const PixelRect& rect, mjvCamera& camera, const
       const bool is_static = model_->body_weldid[model_->geom_bodyid[id]] == 0;
       const bool plane = model_->geom_type[id] == mjGEOM_PLANE;
       if (!is_static && style.hide_dynamic) continue;
+      if (plane && style.hide_floor) continue;
       if (is_static && style.hide_decorations && !plane && model_->geom_contype[id] == 0 &&
           model_->geom_conaffinity[id] == 0) {
         continue;
@@ -267,7 +268,12 @@ Projection Renderer::render_view(const PixelRect& rect, mjvCamera& camera, const
   const Projection projection(camera_model(eye), rect);
 
   // labels at their projected anchors
-  for (const WorldLabel& label : overlay.labels()) {
+  draw_labels(projection, overlay.labels());
+  return projection;
+}
+
+void Renderer::draw_labels(const Projection& projection, const std::vector<WorldLabel>& labels) {
+  for (const WorldLabel& label : labels) {
     const auto px = projection.to_pixel(label.p_W);
     if (!px) continue;
     const int w = text_width(label.text, label.font);
@@ -290,7 +296,6 @@ Projection Renderer::render_view(const PixelRect& rect, mjvCamera& camera, const
     if (label.background.a > 0) fill_rect(PixelRect{x - 3, y - 2, w + 6, h + 4}, label.background);
     draw_text(label.text, x, y, label.color, label.font);
   }
-  return projection;
 }
 
 void Renderer::fill_rect(const PixelRect& rect, const Rgba& color) {
@@ -323,23 +328,52 @@ void Renderer::draw_text(const std::string& text, int x, int y, const Rgba& colo
   mjr_text(mj_font(font), s.c_str(), &context_, 1.0f / w, 1.0f / h, color.r, color.g, color.b);
 }
 
-Image Renderer::finish() {
+Image Renderer::read(const PixelRect& rect) {
+  if (rect.width <= 0 || rect.height <= 0 || rect.left < 0 || rect.top < 0 || rect.left + rect.width > width_ ||
+      rect.top + rect.height > height_) {
+    APLNAV_FAIL("renderer: cannot read " + std::to_string(rect.width) + " x " + std::to_string(rect.height) +
+                " pixels at (" + std::to_string(rect.left) + ", " + std::to_string(rect.top) + ") of a " +
+                std::to_string(width_) + " x " + std::to_string(height_) + " image");
+  }
   gl_.make_current();
-  std::vector<unsigned char> rgb(static_cast<std::size_t>(width_) * height_ * 3);
-  mjr_readPixels(rgb.data(), nullptr, mjrRect{0, 0, width_, height_}, &context_);
+  std::vector<unsigned char> rgb(static_cast<std::size_t>(rect.width) * rect.height * 3);
+  mjr_readPixels(rgb.data(), nullptr, gl_rect(rect), &context_);
 
   // OpenGL rows run bottom to top
   Image image;
-  image.width = width_;
-  image.height = height_;
+  image.width = rect.width;
+  image.height = rect.height;
   image.channels = 3;
   image.pixels.resize(rgb.size());
-  const std::size_t row = static_cast<std::size_t>(width_) * 3;
-  for (int y = 0; y < height_; ++y) {
-    std::copy_n(rgb.data() + static_cast<std::size_t>(height_ - 1 - y) * row, row, image.pixels.data() + y * row);
+  const std::size_t row = static_cast<std::size_t>(rect.width) * 3;
+  for (int y = 0; y < rect.height; ++y) {
+    std::copy_n(rgb.data() + static_cast<std::size_t>(rect.height - 1 - y) * row, row, image.pixels.data() + y * row);
   }
   return image;
 }
+
+void Renderer::draw_image(const PixelRect& rect, const Image& rgb) {
+  if (rgb.channels != 3 || rgb.width != rect.width || rgb.height != rect.height ||
+      rgb.pixels.size() != static_cast<std::size_t>(rect.width) * rect.height * 3) {
+    APLNAV_FAIL("renderer: draw_image needs an RGB image of " + std::to_string(rect.width) + " x " +
+                std::to_string(rect.height) + " pixels, got " + std::to_string(rgb.width) + " x " +
+                std::to_string(rgb.height) + " with " + std::to_string(rgb.channels) + " channels");
+  }
+  if (rect.left < 0 || rect.top < 0 || rect.left + rect.width > width_ || rect.top + rect.height > height_) {
+    APLNAV_FAIL("renderer: draw_image outside the " + std::to_string(width_) + " x " + std::to_string(height_) +
+                " image");
+  }
+  gl_.make_current();
+  // OpenGL rows run bottom to top
+  std::vector<unsigned char> flipped(rgb.pixels.size());
+  const std::size_t row = static_cast<std::size_t>(rect.width) * 3;
+  for (int y = 0; y < rect.height; ++y) {
+    std::copy_n(rgb.pixels.data() + static_cast<std::size_t>(rect.height - 1 - y) * row, row, flipped.data() + y * row);
+  }
+  mjr_drawPixels(flipped.data(), nullptr, gl_rect(rect), &context_);
+}
+
+Image Renderer::finish() { return read(PixelRect{0, 0, width_, height_}); }
 
 void Renderer::render_bare(unsigned char* rgb) {
   gl_.make_current();

@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <mujoco/mujoco.h>
@@ -71,6 +72,8 @@ struct SceneStyle {
   bool hide_decorations = true;
   // hide everything that moves (the robot): pictures of the map alone
   bool hide_dynamic = false;
+  // hide the floor plane (the background shows where it was): passes that need only what lies on it
+  bool hide_floor = false;
   // what surrounds the floor
   Rgba background{0.78f, 0.78f, 0.78f, 1.0f};
 };
@@ -91,6 +94,7 @@ class Renderer {
 
   int max_width() const { return options_.max_width; }
   int max_height() const { return options_.max_height; }
+  int samples() const { return options_.samples; }
   int width() const { return width_; }
   int height() const { return height_; }
 
@@ -110,6 +114,17 @@ class Renderer {
   void draw_text(const std::string& text, int x, int y, const Rgba& color, Font font = Font::kNormal);
   int text_width(const std::string& text, Font font = Font::kNormal) const;
   int line_height(Font font = Font::kNormal) const;
+
+  // Draws the labels of an overlay at their anchors as draw_scene does, for a view drawn with
+  // `projection` (the value draw_scene returned).
+  void draw_labels(const Projection& projection, const std::vector<WorldLabel>& labels);
+
+  // Reads `rect` of the current image back: RGB, rows top to bottom.
+  // @throws InternalError if the rect is not inside the image.
+  Image read(const PixelRect& rect);
+  // Writes an RGB image (rows top to bottom) into `rect` of the current image, replacing what was there.
+  // @throws InternalError if the image is not RGB of the rect's size or the rect is not inside the image.
+  void draw_image(const PixelRect& rect, const Image& rgb);
 
   // Reads the current image back: RGB, rows top to bottom.
   Image finish();

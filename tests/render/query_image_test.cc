@@ -2,11 +2,15 @@
 // highlighted violations, bad input, and a golden image compared with a tolerance.
 #include "render/query_image.h"
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 
 #include <catch2/catch.hpp>
 
+#include "planner/scenario.h"
+#include "planner/search.h"
+#include "render/planner_drawing.h"
 #include "render/world_scene.h"
 #include "tests/render/render_test_util.h"
 #include "worlds/errors.h"
@@ -198,6 +202,131 @@ TEST_CASE("query image: an unknown violated rule or a one-point path is an input
   CHECK_THROWS_AS(render_query_image(renderer, f.world, scene, QueryImageOptions{640, 360}), InputError);
   CHECK_THROWS_AS(render_query_image(renderer, f.world, tiny_query(), QueryImageOptions{1920, 1080}),
                   aplnav::InternalError);
+}
+
+// Queries that differ in every part a query image shows: the paths (one along the block's edge, where
+// the obstacle covers part of its band, one through the block), which rules each violates, start and
+// goal, the panel's text; and a second rule set (other rules, one faded).
+std::vector<QueryScene> varied_queries() {
+  std::vector<QueryScene> out;
+  const QueryScene base = tiny_query();
+  out.push_back(base);
+  QueryScene q = base;
+  q.a.points = {{1.2, 4.0}, {4.95, 4.0}, {4.95, 6.5}, {10.8, 6.5}, {10.8, 3.0}};
+  q.a.violated = {"quiet_corner"};
+  q.b.points = {{1.2, 4.0}, {6.0, 4.0}, {10.8, 3.0}};
+  q.b.violated = {};
+  q.b.violation_notes = {};
+  q.subtitle = "query 2: task west -> east";
+  out.push_back(q);
+  q = base;
+  q.start = Vec2(10.8, 3.0);
+  q.goal = Vec2(1.2, 4.0);
+  q.start_label = "east";
+  q.goal_label = "west";
+  std::reverse(q.a.points.begin(), q.a.points.end());
+  std::reverse(q.b.points.begin(), q.b.points.end());
+  std::swap(q.a.violated, q.b.violated);
+  q.a.violation_notes = {"quiet_corner: 2.5 m inside", "slow_gate: 1.2 s above the limit (2.4 m)"};
+  out.push_back(q);
+  q = base;
+  q.rules.push_back({"east_strip", RuleType::kTwoWayRoad, Polygon{{{10.0, 0.5}, {11.5, 0.5}, {11.5, 7.0}, {10.0, 6.2}}},
+                     Vec2(0, 1), 0.4});
+  q.rules[0].strength = 0.2;
+  q.a.violated = {"east_strip", "bottom_road"};
+  out.push_back(q);
+  return out;
+}
+
+TEST_CASE("query image cache: every image equals render_query_image's, pixel for pixel") {
+  Fixture f;
+  Renderer renderer(gl(), *f.model, RendererOptions{960, 540, 0, 150});
+  const QueryImageOptions options{960, 540};
+  const std::vector<QueryScene> queries = varied_queries();
+  // capacity 1: the two rule sets, asked by turns, are drawn again at every change
+  QueryImageCache cache(renderer, f.world, options, 1);
+  const int order[] = {0, 1, 3, 2, 3, 0, 1};
+  for (const int i : order) {
+    INFO("query " << i);
+    const QueryImage expected = render_query_image(renderer, f.world, queries[static_cast<std::size_t>(i)], options);
+    const QueryImage got = cache.render(queries[static_cast<std::size_t>(i)]);
+    REQUIRE(got.image.width == expected.image.width);
+    REQUIRE(got.image.height == expected.image.height);
+    std::size_t differ = 0;
+    for (std::size_t k = 0; k < got.image.pixels.size(); ++k) differ += got.image.pixels[k] != expected.image.pixels[k];
+    CHECK(differ == 0);
+    CHECK(got.map_rect.width == expected.map_rect.width);
+    CHECK(got.m_per_px == expected.m_per_px);
+    const auto p = got.map.to_pixel(Vec2(3, 3)), e = expected.map.to_pixel(Vec2(3, 3));
+    REQUIRE(p);
+    REQUIRE(e);
+    CHECK((*p - *e).norm() == 0.0);
+  }
+  CHECK(cache.full_images() == 0);
+  CHECK(cache.maps_drawn() == 5);  // 0, 3, 0 (for 2), 3, 0; then 1 is 0's rule set again
+  CHECK(cache.size() == 1);
+
+  // room for both: each rule set drawn once
+  QueryImageCache roomy(renderer, f.world, options);
+  for (const int i : order) roomy.render(queries[static_cast<std::size_t>(i)]);
+  CHECK(roomy.maps_drawn() == 2);
+  CHECK(roomy.size() == 2);
+}
+
+TEST_CASE("query image cache: with multisampling, or a query's bad input, it draws as render_query_image") {
+  Fixture f;
+  Renderer renderer(gl(), *f.model, RendererOptions{640, 360, 4, 100});
+  const QueryImageOptions options{640, 360};
+  QueryImageCache cache(renderer, f.world, options);
+  const QueryImage expected = render_query_image(renderer, f.world, tiny_query(), options);
+  const QueryImage got = cache.render(tiny_query());
+  CHECK(got.image.pixels == expected.image.pixels);
+  CHECK(cache.full_images() == 1);
+  CHECK(cache.maps_drawn() == 0);
+
+  QueryScene bad = tiny_query();
+  bad.a.violated = {"no_such_rule"};
+  CHECK_THROWS_WITH(cache.render(bad), Catch::Contains("no_such_rule") && Catch::Contains("path A"));
+  CHECK_THROWS_AS(QueryImageCache(renderer, f.world, options, 0), aplnav::InternalError);
+}
+
+// The study's own case: the embedded facility (walls, shelves, props) with its typical rules, at the
+// study's 1280 x 720, queries of optimal paths under the initial and the base weights of several tasks.
+TEST_CASE("query image cache: on the facility with its typical rules, images equal render_query_image's") {
+  planner::ScenarioOptions o;
+  o.rules_path = default_world_dir() + "/rules/typical.yaml";
+  const planner::Scenario scenario = planner::Scenario::load(o);
+  const planner::LatticeGraph& graph = scenario.graph();
+  ScratchDir dir{"aplnav-render-test"};
+  const WorldModel wm = build_world_model(scenario.world(), dir.path());
+  Renderer renderer(gl(), *wm.model);
+  QueryImageCache cache(renderer, scenario.world());
+  planner::SearchWorkspace ws;
+  const std::size_t step = std::max<std::size_t>(1, graph.tasks().size() / 4);
+  int compared = 0;
+  for (std::size_t t = 0; t < graph.tasks().size(); t += step) {
+    const planner::GraphTask& task = graph.tasks()[t];
+    const planner::ConstraintSet& c = scenario.constraints();
+    const auto a = planner::shortest_path(graph, c, c.initial_weights(), task.source, task.target, ws);
+    const auto b = planner::shortest_path(graph, c, c.base_weights(), task.source, task.target, ws);
+    REQUIRE(a);
+    REQUIRE(b);
+    QueryScene scene;
+    scene.rules = rule_drawings(scenario.rules());
+    scene.a = path_drawing(graph, c, *a, "A");
+    scene.b = path_drawing(graph, c, *b, "B");
+    scene.start = graph.position(task.source);
+    scene.goal = graph.position(task.target);
+    scene.subtitle = "task " + task.name;
+    INFO("task " << task.name << ", B violates " << scene.b.violated.size() << " rules");
+    const QueryImage expected = render_query_image(renderer, scenario.world(), scene);
+    const QueryImage got = cache.render(scene);
+    CHECK(got.image.pixels == expected.image.pixels);
+    ++compared;
+  }
+  CHECK(compared >= 4);
+  CHECK(cache.maps_drawn() == 1);
+  CHECK(cache.full_images() == 0);
 }
 
 // The golden image: the tiny world's query at 640 x 360, on sim's scene of the tiny world. Regenerate after an intended change of the

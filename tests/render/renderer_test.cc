@@ -202,5 +202,35 @@ TEST_CASE("renderer: text is drawn where asked and measured consistently") {
   CHECK(dark_outside == 0);
 }
 
+TEST_CASE("renderer: an image drawn into a rect reads back unchanged, the rest of the image untouched") {
+  TinyScene s;
+  Renderer renderer(gl(), *s.model, RendererOptions{200, 120, 0, 100});
+  renderer.begin(200, 120, Rgba{1, 1, 1, 1});
+  // an odd width (rows not a multiple of 4 bytes) of distinct bytes
+  Image pattern;
+  pattern.width = 37;
+  pattern.height = 23;
+  pattern.channels = 3;
+  for (int i = 0; i < 37 * 23 * 3; ++i) pattern.pixels.push_back(static_cast<std::uint8_t>((i * 7 + i / 111) % 256));
+  const PixelRect rect{51, 17, 37, 23};
+  renderer.draw_image(rect, pattern);
+  const Image back = renderer.read(rect);
+  CHECK(back.width == 37);
+  CHECK(back.height == 23);
+  CHECK(back.pixels == pattern.pixels);
+  // outside the rect the background stays
+  const Image whole = renderer.finish();
+  int changed_outside = 0;
+  for (int y = 0; y < whole.height; ++y) {
+    for (int x = 0; x < whole.width; ++x) {
+      if (rect.contains(x, y)) continue;
+      changed_outside += !near_rgb(pixel_rgb(whole, x, y), 255, 255, 255, 0);
+    }
+  }
+  CHECK(changed_outside == 0);
+  CHECK_THROWS_AS(renderer.read(PixelRect{190, 0, 20, 10}), aplnav::InternalError);
+  CHECK_THROWS_AS(renderer.draw_image(PixelRect{0, 0, 36, 23}, pattern), aplnav::InternalError);
+}
+
 }  // namespace
 }  // namespace aplnav::render

@@ -449,35 +449,53 @@ void write_pgm(const std::string& path, int width, int height, const std::vector
   if (!out) throw InputError(path + ": write failed");
 }
 
-void write_png(const std::string& path, int width, int height, int channels,
-               const std::vector<std::uint8_t>& pixels) {
+std::vector<std::uint8_t> encode_png(int width, int height, int channels, const std::vector<std::uint8_t>& pixels) {
   APLNAV_DEMAND(channels == 1 || channels == 3 || channels == 4);
+  APLNAV_DEMAND(width > 0 && height > 0);
   APLNAV_DEMAND(pixels.size() == static_cast<std::size_t>(width) * height * channels);
-  FilePtr file(std::fopen(path.c_str(), "wb"));
-  if (!file) throw InputError(path + ": cannot write file");
+  std::vector<std::uint8_t> out;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info) {
     png_destroy_write_struct(&png, &info);
-    throw InputError(path + ": cannot initialise the PNG writer");
+    APLNAV_FAIL("cannot initialise the PNG writer (out of memory?)");
   }
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    throw InputError(path + ": PNG write failed");
+    APLNAV_FAIL("PNG encoding failed (out of memory?)");
   }
-  png_init_io(png, file.get());
+  const auto append = [](png_structp p, png_bytep data, png_size_t n) {
+    auto* bytes = static_cast<std::vector<std::uint8_t>*>(png_get_io_ptr(p));
+    bytes->insert(bytes->end(), data, data + n);
+  };
+  // a flush callback of our own: libpng's default would take the vector for a FILE
+  png_set_write_fn(png, &out, append, [](png_structp) {});
   const int type = channels == 1 ? PNG_COLOR_TYPE_GRAY : channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_RGBA;
   png_set_IHDR(png, info, width, height, 8, type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                PNG_FILTER_TYPE_DEFAULT);
-  // fast compression: pictures are written often and read by people, not archived
+  // fast compression: pictures are written often and read by people, not archived. Measured on the
+  // study's 1280 x 720 query images: level 1 with the Up filter takes as long as with Sub (about 5 ms)
+  // and makes files a third smaller (32 instead of 48 kB); no filter, Z_RLE or a higher level gained
+  // no time.
   png_set_compression_level(png, 1);
-  png_set_filter(png, 0, PNG_FILTER_SUB);
+  png_set_filter(png, 0, PNG_FILTER_UP);
   png_write_info(png, info);
   for (int y = 0; y < height; ++y) {
     png_write_row(png, const_cast<png_bytep>(pixels.data() + static_cast<std::size_t>(y) * width * channels));
   }
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
+  return out;
+}
+
+void write_png(const std::string& path, int width, int height, int channels,
+               const std::vector<std::uint8_t>& pixels) {
+  const std::vector<std::uint8_t> bytes = encode_png(width, height, channels, pixels);
+  FilePtr file(std::fopen(path.c_str(), "wb"));
+  if (!file) throw InputError(path + ": cannot write file");
+  if (std::fwrite(bytes.data(), 1, bytes.size(), file.get()) != bytes.size() || std::fflush(file.get()) != 0) {
+    throw InputError(path + ": PNG write failed (" + std::strerror(errno) + ")");
+  }
 }
 
 }  // namespace aplnav

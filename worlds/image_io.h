@@ -85,5 +85,7 @@ void write_pgm(const std::string& path, int width, int height, const std::vector
 // @throws InputError if the file cannot be written.
 void write_png(const std::string& path, int width, int height, int channels,
                const std::vector<std::uint8_t>& pixels);
+// The same PNG as bytes in memory (what write_png writes).
+std::vector<std::uint8_t> encode_png(int width, int height, int channels, const std::vector<std::uint8_t>& pixels);
 
 }  // namespace aplnav

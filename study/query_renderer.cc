@@ -1,12 +1,6 @@
 // Query images for the study interface through render/query_image.h (study/query_renderer.h).
 #include "study/query_renderer.h"
 
-#include <unistd.h>
-
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
-
 #include "render/map_drawing.h"
 #include "render/planner_drawing.h"
 #include "render/query_image.h"
@@ -39,19 +33,6 @@ render::PathDrawing path_drawing(const json& path, const std::string& name, cons
   return d;
 }
 
-// The PNG bytes of an RGB image (libpng writes files: through a private temporary one).
-std::vector<std::uint8_t> png_bytes(const Image& image) {
-  char path[] = "/tmp/aplnav-query-XXXXXX";
-  const int fd = mkstemp(path);
-  if (fd < 0) throw InputError("cannot create a temporary file for a query image in /tmp (is it writable?)");
-  close(fd);
-  write_png(path, image.width, image.height, image.channels, image.pixels);
-  std::ifstream in(path, std::ios::binary);
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::filesystem::remove(path);
-  return bytes;
-}
-
 }  // namespace
 
 struct OsmesaQueryRenderer::Impl {
@@ -62,6 +43,8 @@ struct OsmesaQueryRenderer::Impl {
   render::WorldModel model;
   std::unique_ptr<render::GlContext> gl;
   std::unique_ptr<render::Renderer> renderer;
+  // the map with a participant's rules, drawn at their first query and kept for the next ones
+  std::unique_ptr<render::QueryImageCache> cache;
 
   Impl(const World& w, int wd, int ht) : world(w), width(wd), height(ht), model(render::build_world_model(w, dir.path())) {}
 
@@ -72,6 +55,7 @@ struct OsmesaQueryRenderer::Impl {
     options.max_width = width;
     options.max_height = height;
     renderer = std::make_unique<render::Renderer>(*gl, *model.model, options);
+    cache = std::make_unique<render::QueryImageCache>(*renderer, world, render::QueryImageOptions{width, height});
   }
 };
 
@@ -99,11 +83,8 @@ std::vector<std::uint8_t> OsmesaQueryRenderer::render_png(const RuleSet& rules, 
   scene.goal = scene.a.points.back();
   scene.start_label = info.at("from");
   scene.goal_label = info.at("to");
-  render::QueryImageOptions options;
-  options.width = impl_->width;
-  options.height = impl_->height;
-  const render::QueryImage image = render::render_query_image(*impl_->renderer, world, scene, options);
-  return png_bytes(image.image);
+  const render::QueryImage image = impl_->cache->render(scene);
+  return encode_png(image.image.width, image.image.height, image.image.channels, image.image.pixels);
 }
 
 }  // namespace aplnav::study

@@ -1,5 +1,7 @@
 // The interaction phase's query images (the paper's Fig. 5) on the OSMesa renderer (render/): one
-// offscreen context and one compiled scene of the world for the whole server. No HTTP here.
+// offscreen context and one compiled scene of the world for the whole server, and the map with each
+// participant's rules kept for their next queries (render::QueryImageCache: the last 64 rule sets,
+// about 2 MB each). No HTTP here.
 #pragma once
 
 #include <memory>

@@ -8,7 +8,9 @@
 //                              about 2 minutes); p50, p95 and max over every answer
 //   BM_StudyNoPause/20         20 participants at once answering as soon as the query is there
 // The first query of each participant (after the specification questionnaire) is not counted in the
-// answer figures; its own worst case is reported as first_max_ms.
+// answer figures; its own worst case is reported as first_max_ms. engine_p50_ms and engine_p95_ms are
+// the server's own part of the answers' times (the learner and the image; FacilityServer::engine_ms).
+// The clients send with TCP_NODELAY, as browsers do.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -82,6 +84,20 @@ class FacilityServer {
   }
   int port() const { return port_; }
 
+  // The server's own time for each query after the first of every participant, sorted: from the
+  // answer's arrival at the engine until the next query and its image were ready (QueryRecord::
+  // compute_ms; without HTTP, the database and waiting for the connection's thread) [ms].
+  std::vector<double> engine_ms() {
+    std::vector<double> out;
+    for (const study::ParticipantRecord& p : db_->participants()) {
+      for (const study::QueryRecord& q : db_->queries(p.id)) {
+        if (q.iteration > 1) out.push_back(q.compute_ms);
+      }
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
   static const planner::Scenario& base() {
     static const planner::Scenario s = planner::Scenario::load([] {
       planner::ScenarioOptions o;
@@ -109,6 +125,9 @@ class BenchParticipant {
   BenchParticipant(int port, std::string code) : client_("127.0.0.1", port), code_(std::move(code)) {
     client_.set_read_timeout(120);
     client_.set_keep_alive(true);
+    // as browsers do: a request's headers and body go out at once, not 40 ms apart (Nagle's algorithm
+    // waiting for the server's delayed acknowledgement)
+    client_.set_tcp_nodelay(true);
   }
 
   // Registers, answers the trust question, submits the typical rules and the specification
@@ -188,6 +207,8 @@ void BM_StudyNextQueryFacility(benchmark::State& state) {
     std::sort(times_ms.begin(), times_ms.end());
     state.counters["median_ms"] = quantile(times_ms, 0.5);
     state.counters["max_ms"] = times_ms.back();
+    const std::vector<double> engine = server.engine_ms();
+    state.counters["engine_p50_ms"] = quantile(engine, 0.5);
     state.counters["participants"] = participants;
     state.counters["answers"] = static_cast<double>(times_ms.size());
   } catch (const std::exception& e) {
@@ -240,6 +261,9 @@ void run_concurrent(benchmark::State& state, bool think) {
       state.counters["max_ms"] = answers_ms.empty() ? 0.0 : answers_ms.back();
       state.counters["first_max_ms"] = first_ms.empty() ? 0.0 : first_ms.back();
       state.counters["answers"] = static_cast<double>(answers_ms.size());
+      const std::vector<double> engine = server.engine_ms();
+      state.counters["engine_p50_ms"] = quantile(engine, 0.5);
+      state.counters["engine_p95_ms"] = quantile(engine, 0.95);
     } catch (const std::exception& e) {
       state.SkipWithError(e.what());
       break;

@@ -3,6 +3,7 @@
 // in the same benchmark. The facility is the embedded one with its typical rule set; the two paths are
 // a task's optimal paths under the initial and the base weights; the model is sim's scene of it.
 #include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <vector>
 
@@ -88,6 +89,27 @@ void BM_QueryImage1280VsBareRender(benchmark::State& state) {
   std::filesystem::remove(png);
 }
 BENCHMARK(BM_QueryImage1280VsBareRender)->Arg(0)->Arg(4)->ArgName("samples")->UseManualTime()->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+// The same query image through QueryImageCache (the study's renderer): the map with the rules drawn
+// once, then per image the query's shapes over the obstacles, the composition, labels, panel and PNG;
+// wall time per image and CPU time of the whole process per image (llvmpipe rasterises on its own
+// threads), for the default full drawing (arg 0) and the cache (arg 1).
+void BM_QueryImageCached(benchmark::State& state) {
+  static FacilityQuery f;
+  render::GlContext gl;
+  render::Renderer renderer(gl, *f.model);
+  render::QueryImageCache cache(renderer, f.world);
+  const bool cached = state.range(0) != 0;
+  const std::clock_t c0 = std::clock();
+  for (auto _ : state) {
+    const render::QueryImage q = cached ? cache.render(f.scene) : render::render_query_image(renderer, f.world, f.scene);
+    benchmark::DoNotOptimize(encode_png(q.image.width, q.image.height, 3, q.image.pixels).size());
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["process_cpu_ms"] = 1e3 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC / n;
+  state.counters["maps_drawn"] = cache.maps_drawn();
+}
+BENCHMARK(BM_QueryImageCached)->Arg(0)->Arg(1)->ArgName("cached")->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
 
 // A renderer's start-up: mjr_makeContext of the facility (why commands keep one renderer alive).
 void BM_RendererStartup(benchmark::State& state) {

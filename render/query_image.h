@@ -52,11 +52,12 @@ QueryImage render_query_image(Renderer& renderer, const World& world, const Quer
 // queries share a rule set (a study participant's queries all do). The map with every rule, the part
 // that depends on the rule set only, is drawn once and kept for the last `capacity` rule sets (about
 // 2 MB each at 1280 x 720). A query then draws its own part of the map (the highlighted rules, the
-// paths, start and goal, which lie above every rule) over the obstacles alone, in a key colour
-// elsewhere, and takes the kept map wherever the key shows; then the labels and the panel as usual.
-// That is exact because the query's geoms are opaque and lie above every rule (map_drawing.h's
-// layers), so wherever they show in the full picture they show alone. Without that (a renderer with
-// multisampling, whose edges blend, or a path colour equal to every key) an image is drawn in full.
+// paths, start and goal, which lie above every rule) with the obstacles, which may cover it, and
+// everything but its own shapes in a key colour; it takes the kept map wherever the key shows, then
+// draws the labels and the panel as usual. That is exact because the query's shapes are opaque and
+// lie above every rule (map_drawing.h's layers), so wherever they show in the full picture they show
+// alone. Where it would not be (a renderer with multisampling, whose edges blend; a translucent shape;
+// shapes that take every key colour) the image is drawn in full.
 // Use from the renderer's thread; one cache per renderer.
 class QueryImageCache {
  public:

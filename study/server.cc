@@ -10,6 +10,7 @@
 #include <fcntl.h>
 #include <netdb.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -479,6 +480,10 @@ class GuardedHttpServer : public httplib::Server {
   // httplib calls this (a virtual of httplib::Server, as its SSLServer does) for each accepted
   // connection, on a thread of the pool.
   bool process_and_close_socket(socket_t sock) override {
+    // each write sent at once: httplib writes a response's headers and body apart, and without this
+    // the body waits for the client's delayed ACK (about 40 ms a response on Linux)
+    const int one = 1;
+    ::setsockopt(sock, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
     // over TLS: the connection's OpenSSL state, on a non-blocking socket (every wait is a poll())
     SslConnection ssl;
     if (settings_.tls) {

@@ -101,7 +101,7 @@ StudyCondition read_condition(const YamlDoc& doc, const YAML::Node& node, std::s
   }
   if (node["seed"]) {
     const YAML::Node s = node["seed"];
-    const std::string text = s.IsScalar() ? s.Scalar() : std::string();
+    const std::string text = s.IsScalar() ? s.Scalar() : s.IsSequence() ? "a list" : s.IsMap() ? "a mapping" : "nothing";
     if (text == "participant") {
       c.seed_rule = SeedRule::kParticipant;
     } else if (text == "condition") {
@@ -110,7 +110,7 @@ StudyCondition read_condition(const YamlDoc& doc, const YAML::Node& node, std::s
       static const std::regex number("[0-9]{1,18}");
       if (!std::regex_match(text, number)) {
         throw InputError(where(doc, s) + ": " + at + ": seed must be participant, condition or a number of at most "
-                         "18 digits, not '" + text + "'");
+                         "18 digits, not " + (s.IsScalar() ? "'" + text + "'" : text));
       }
       c.seed_rule = SeedRule::kFixed;
       c.fixed_seed = std::stoull(text);

@@ -85,6 +85,7 @@ TEST_CASE("design: malformed files are refused naming the line and the field") {
   fails("conditions:\n  - name: a\n    iterations: 0\n", "iterations is 0");
   fails("conditions:\n  - name: a\n    sample: 0\n", "sample must be a positive number");
   fails("conditions:\n  - name: a\n    seed: -3\n", "seed must be participant, condition or a number");
+  fails("conditions:\n  - name: a\n    seed: [1]\n", "18 digits, not a list");
   fails("conditions:\n  - name: a\nassignment: random\n", "assignment 'random' is not one of");
   fails("conditions:\n  - name: a\ntable:\n  P1: a\n", "only read with 'assignment: table'");
   fails("conditions:\n  - name: a\nassignment: table\n", "table");

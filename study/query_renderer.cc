@@ -1,6 +1,8 @@
 // Query images for the study interface through render/query_image.h (study/query_renderer.h).
 #include "study/query_renderer.h"
 
+#include <cstdlib>
+
 #include "render/map_drawing.h"
 #include "render/planner_drawing.h"
 #include "render/query_image.h"
@@ -60,7 +62,15 @@ struct OsmesaQueryRenderer::Impl {
 };
 
 OsmesaQueryRenderer::OsmesaQueryRenderer(const World& world, int width, int height)
-    : impl_(std::make_unique<Impl>(world, width, height)) {}
+    : impl_(std::make_unique<Impl>(world, width, height)) {
+  // llvmpipe rasterises on the thread that draws, with no threads of its own, unless the user says
+  // otherwise: the images are drawn on one thread while the learners' workers use the other cores,
+  // and llvmpipe's own threads only added their overhead (BM_StudyNoPause/20 on 2 cores: median
+  // 245-255 ms this way, 279-315 ms with a thread per core; one image alone takes no longer).
+  // Mesa reads it when the process' first context is made, which prepare() does after this; set here,
+  // before the server starts its threads, since setenv is not safe beside other threads' getenv.
+  setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
+}
 
 OsmesaQueryRenderer::~OsmesaQueryRenderer() = default;
 

@@ -1,6 +1,7 @@
 // The study interface's query images: real OSMesa renders of a query on the tiny world.
 #include <catch2/catch.hpp>
 
+#include <cstdlib>
 #include <fstream>
 
 #include "study/query_renderer.h"
@@ -69,4 +70,22 @@ TEST_CASE("study render: a query image is a 1280 x 720 PNG with both paths' colo
 TEST_CASE("study render: a path naming a rule that is not drawn is refused") {
   study::OsmesaQueryRenderer renderer(tiny());
   CHECK_THROWS_AS(renderer.render_png(no_rules(), query_info(), "q"), InputError);
+}
+
+TEST_CASE("study render: llvmpipe is told to draw on the render thread alone, unless the user said otherwise") {
+  // (Mesa reads the variable when the process' first context is made; this checks what is asked)
+  const char* before = std::getenv("LP_NUM_THREADS");
+  const std::string saved = before ? before : "";
+  unsetenv("LP_NUM_THREADS");
+  { study::OsmesaQueryRenderer renderer(tiny()); }
+  REQUIRE(std::getenv("LP_NUM_THREADS"));
+  CHECK(std::string(std::getenv("LP_NUM_THREADS")) == "0");
+  setenv("LP_NUM_THREADS", "3", 1);
+  { study::OsmesaQueryRenderer renderer(tiny()); }
+  CHECK(std::string(std::getenv("LP_NUM_THREADS")) == "3");
+  if (before) {
+    setenv("LP_NUM_THREADS", saved.c_str(), 1);
+  } else {
+    unsetenv("LP_NUM_THREADS");
+  }
 }

@@ -12,6 +12,7 @@
 #include "learning/learner.h"
 #include "learning/policy.h"
 #include "learning/session.h"
+#include "study/api.h"
 #include "worlds/errors.h"
 #include "worlds/yaml_io.h"
 
@@ -35,15 +36,6 @@ std::uint64_t fnv1a(const std::string& text) {
 const std::regex& name_pattern() {
   static const std::regex pattern("[A-Za-z0-9_-]{1,32}");
   return pattern;
-}
-
-// A participant id of the table, normalised as the server registers it (study/api.h).
-std::string normalised(const std::string& id) {
-  std::string out = id;
-  for (char& c : out) {
-    if (c >= 'a' && c <= 'z') c = static_cast<char>(c - 'a' + 'A');
-  }
-  return out;
 }
 
 StudyCondition read_condition(const YamlDoc& doc, const YAML::Node& node, std::size_t index) {
@@ -221,8 +213,8 @@ StudyDesign load_design(const std::string& path) {
         throw InputError(where(doc, entry.second) + ": participant " + id + ": no condition is named '" + condition +
                          "'");
       }
-      if (!d.table.emplace(normalised(id), condition).second) {
-        throw InputError(where(doc, entry.first) + ": participant id " + normalised(id) +
+      if (!d.table.emplace(normalised_participant_id(id), condition).second) {
+        throw InputError(where(doc, entry.first) + ": participant id " + normalised_participant_id(id) +
                          " is listed twice (ids are compared in upper case)");
       }
     }

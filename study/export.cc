@@ -155,18 +155,8 @@ ExportSummary export_study(StudyDb& db, const std::string& out_dir) {
       };
       // seconds between the query being stored and answered (ISO timestamps of the same clock)
       std::string response;
-      {
-        std::tm tq{}, ta{};
-        int msq = 0, msa = 0;
-        if (std::sscanf(q.created_at.c_str(), "%d-%d-%dT%d:%d:%d.%dZ", &tq.tm_year, &tq.tm_mon, &tq.tm_mday,
-                        &tq.tm_hour, &tq.tm_min, &tq.tm_sec, &msq) == 7 &&
-            std::sscanf(a.answered_at.c_str(), "%d-%d-%dT%d:%d:%d.%dZ", &ta.tm_year, &ta.tm_mon, &ta.tm_mday,
-                        &ta.tm_hour, &ta.tm_min, &ta.tm_sec, &msa) == 7) {
-          tq.tm_year -= 1900, ta.tm_year -= 1900, tq.tm_mon -= 1, ta.tm_mon -= 1;
-          const double dt = std::difftime(timegm(&ta), timegm(&tq)) + (msa - msq) / 1000.0;
-          response = fixed(dt, 3);
-        }
-      }
+      const auto shown = utc_seconds(q.created_at), answered = utc_seconds(a.answered_at);
+      if (shown && answered) response = fixed(*answered - *shown, 3);
       answers_csv << csv_field(p.code) << "," << condition << "," << a.iteration << "," << csv_field(q.task) << "," << csv_field(alternative)
                   << "," << a.choice << "," << (chose_alternative ? 1 : 0) << "," << time_of("A") << ","
                   << time_of("B") << "," << csv_field(violated_of("A")) << "," << csv_field(violated_of("B")) << ","

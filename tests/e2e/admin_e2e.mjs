@@ -16,24 +16,14 @@ import path from 'node:path';
 import readline from 'node:readline';
 import assert from 'node:assert/strict';
 
-const SKIP = 77;
-const CHROMIUM = '/usr/bin/chromium';
+import { answerQuestionnaire, chromiumOrSkip, launch, readCsv, stopProcess } from './e2e_util.mjs';
+
 const [aplnav, sourceDir] = process.argv.slice(2);
 if (!aplnav || !sourceDir) {
   console.error('usage: node admin_e2e.mjs APLNAV_BINARY SOURCE_DIR');
   process.exit(2);
 }
-if (!fs.existsSync(CHROMIUM)) {
-  console.log(`SKIP: ${CHROMIUM} is missing (Debian package chromium; scripts/install-deps installs it)`);
-  process.exit(SKIP);
-}
-let chromium;
-try {
-  ({ chromium } = await import('playwright-core'));
-} catch (e) {
-  console.log('SKIP: playwright-core is not installed (scripts/install-node-deps runs npm ci)');
-  process.exit(SKIP);
-}
+const chromium = await chromiumOrSkip();
 
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'aplnav-admin-e2e-'));
 const db = path.join(tmp, 'study.db');
@@ -79,22 +69,10 @@ async function stopServer() {
   if (!server) return;
   const { proc } = server;
   server = null;
-  proc.removeAllListeners('exit');
-  await new Promise((resolve) => { proc.on('exit', resolve); proc.kill('SIGTERM'); });
+  await stopProcess(proc);
 }
 
-function readCsv(file) {
-  const text = fs.readFileSync(file, 'utf8').trim();
-  const [header, ...rows] = text.split('\n');
-  const keys = header.split(',');
-  return rows.map((r) => Object.fromEntries(r.split(',').map((v, i) => [keys[i], v])));
-}
 
-async function answerQuestionnaire(page, values) {
-  await page.waitForSelector('#questionnaire:not([hidden])');
-  for (const [key, v] of Object.entries(values)) await page.check(`[data-testid="${key}-${v}"]`);
-  await page.click('[data-testid="q-submit"]');
-}
 
 // A participant in a browser context of their own: registered on the page, the trust question
 // answered, three rules stored (through the page's own API from the browser, to keep the test short;
@@ -157,12 +135,7 @@ async function main() {
   server = await startServer();
   const base = `http://127.0.0.1:${server.port}/`;
   assert.ok(server.adminUrl, 'aplnav serve printed no experimenter address');
-  browser = await chromium.launch({
-    executablePath: CHROMIUM,
-    headless: true,
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-      '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-  });
+  browser = await launch(chromium);
   const pageErrors = [];
   const newPageIn = async (context) => {
     const p = await context.newPage();

@@ -15,24 +15,14 @@ import path from 'node:path';
 import readline from 'node:readline';
 import assert from 'node:assert/strict';
 
-const SKIP = 77;
-const CHROMIUM = '/usr/bin/chromium';
+import { answerQuestionnaire, chromiumOrSkip, launch, readCsv, SKIP, stopProcess } from './e2e_util.mjs';
+
 const [aplnav, sourceDir, worldArg] = process.argv.slice(2);
 if (!aplnav || !sourceDir) {
   console.error('usage: node study_e2e.mjs APLNAV_BINARY SOURCE_DIR [WORLD]');
   process.exit(2);
 }
-if (!fs.existsSync(CHROMIUM)) {
-  console.log(`SKIP: ${CHROMIUM} is missing (Debian package chromium; scripts/install-deps installs it)`);
-  process.exit(SKIP);
-}
-let chromium;
-try {
-  ({ chromium } = await import('playwright-core'));
-} catch (e) {
-  console.log('SKIP: playwright-core is not installed (scripts/install-node-deps runs npm ci)');
-  process.exit(SKIP);
-}
+const chromium = await chromiumOrSkip();
 
 const world = worldArg || path.join(sourceDir, 'worlds/tiny');
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'aplnav-e2e-'));
@@ -65,8 +55,7 @@ async function stopServer() {
   if (!server) return;
   const { proc } = server;
   server = null;
-  proc.removeAllListeners('exit');
-  await new Promise((resolve) => { proc.on('exit', resolve); proc.kill('SIGTERM'); });
+  await stopProcess(proc);
 }
 
 // Screen position of a map point [m] on an SVG map of the page.
@@ -93,17 +82,7 @@ async function waitSaved(page) {
   await page.waitForFunction(() => /saved \(revision \d+\)/.test(document.querySelector('#save-status').textContent));
 }
 
-async function answerQuestionnaire(page, values) {
-  await page.waitForSelector('#questionnaire:not([hidden])');
-  for (const [key, v] of Object.entries(values)) await page.check(`[data-testid="${key}-${v}"]`);
-  await page.click('[data-testid="q-submit"]');
-}
 
-function readCsv(file) {
-  const [header, ...rows] = fs.readFileSync(file, 'utf8').trim().split('\n');
-  const keys = header.split(',');
-  return rows.map((r) => Object.fromEntries(r.split(',').map((v, i) => [keys[i], v])));
-}
 
 const T0 = Date.now();
 const step = (m) => { if (process.env.APLNAV_E2E_DEBUG) console.log(`${((Date.now() - T0) / 1000).toFixed(1)} s: ${m}`); };
@@ -182,12 +161,7 @@ async function main() {
   const port = server.port;
   server0Port = port;
   const base = `http://127.0.0.1:${port}/`;
-  browser = await chromium.launch({
-    executablePath: CHROMIUM,
-    headless: true,
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-      '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-  });
+  browser = await launch(chromium);
   // a fresh profile per run: a new browser context
   const context = await browser.newContext({ viewport: { width: 1400, height: 1000 } });
   const page = await context.newPage();

@@ -41,6 +41,20 @@ void fill(StudyDb& db) {
   db.create_participant("P02", "t2", "tiny", 10, "trust", version);
 }
 
+// Submits `rules` for a participant of the interaction phase, answers A to the engine's first two
+// queries and ends the phase, as the server stores them.
+void finish_two_queries(StudyDb& db, LearnerInteraction& engine, const ParticipantRecord& p, const std::string& rules) {
+  db.save_rules(p.id, rules, "{\"rules\":[]}", true);
+  for (int k = 1; k <= 2; ++k) {
+    const auto q = engine.next_query(p, rules, db.queries(p.id), db.answers(p.id));
+    REQUIRE(q);
+    for (const std::string& r : q->session_records) db.append_session_record(p.id, r);
+    REQUIRE(db.save_query({p.id, k, q->task, q->info.dump(), {}, 1.0, ""}));
+    REQUIRE(db.save_answer({p.id, k, "A", 3, 3, "", ""}));
+  }
+  db.set_phase(p.id, "interaction_assessment");
+}
+
 }  // namespace
 
 TEST_CASE("export: participants, answers, questionnaires and rules are written") {
@@ -135,15 +149,7 @@ TEST_CASE("export: participants.csv names each participant by id, not by row num
     LearnerInteraction engine(aplnav::study::testing::tiny_base(), settings, nullptr);
     for (const char* code : {"P-07", "=cmd"}) {
       auto p = *db.create_participant(code, std::string("token-") + code, "tiny", 11, "interaction");
-      db.save_rules(p.id, rules, "{\"rules\":[]}", true);
-      for (int k = 1; k <= 2; ++k) {
-        const auto q = engine.next_query(p, rules, db.queries(p.id), db.answers(p.id));
-        REQUIRE(q);
-        for (const std::string& r : q->session_records) db.append_session_record(p.id, r);
-        REQUIRE(db.save_query({p.id, k, q->task, q->info.dump(), {}, 1.0, ""}));
-        REQUIRE(db.save_answer({p.id, k, "A", 3, 3, "", ""}));
-      }
-      db.set_phase(p.id, "interaction_assessment");
+      finish_two_queries(db, engine, p, rules);
     }
   }
   StudyResultsOptions options;
@@ -180,15 +186,7 @@ TEST_CASE("export: each condition gets its own tables, and withdrawals and condi
       const std::string condition = code[0] == 'B' ? "rand" : "minv";
       auto p = *db.create_participant(code, std::string("token-") + code, "tiny", 20 + n++, "interaction", "",
                                       condition);
-      db.save_rules(p.id, rules, "{\"rules\":[]}", true);
-      for (int k = 1; k <= 2; ++k) {
-        const auto q = engine.next_query(p, rules, db.queries(p.id), db.answers(p.id));
-        REQUIRE(q);
-        for (const std::string& r : q->session_records) db.append_session_record(p.id, r);
-        REQUIRE(db.save_query({p.id, k, q->task, q->info.dump(), {}, 1.0, ""}));
-        REQUIRE(db.save_answer({p.id, k, "A", 3, 3, "", ""}));
-      }
-      db.set_phase(p.id, "interaction_assessment");
+      finish_two_queries(db, engine, p, rules);
     }
     // the rand participant's session header names its condition's policy
     const auto b1 = db.participant_by_code("B1");

@@ -1,4 +1,4 @@
-// `aplnav world check` and `aplnav world rasterize`.
+// `aplnav world check`, `aplnav world init` and `aplnav world rasterize`.
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -10,6 +10,7 @@
 #include "worlds/image_io.h"
 #include "worlds/layout.h"
 #include "worlds/world.h"
+#include "worlds/world_init.h"
 
 namespace aplnav::app {
 namespace {
@@ -79,6 +80,33 @@ int run_check(const CheckOptions& opt) {
   return 0;
 }
 
+// ---- world init
+
+struct InitOptions {
+  std::string map;
+  std::string out;
+  bool force = false;
+  bool unknown_free = false;
+};
+
+int run_init(const InitOptions& opt) {
+  WorldInitOptions wopt;
+  wopt.unknown_is_obstacle = !opt.unknown_free;
+  const WorldSkeleton s = write_world_skeleton(opt.map, opt.out, opt.force, wopt);
+  for (const std::string& w : s.map.map.warnings) std::fprintf(stderr, "aplnav: warning: %s\n", w.c_str());
+  const OccupancyGrid& g = s.map.grid;
+  std::printf("world skeleton for %s written to %s\n", opt.map.c_str(), opt.out.c_str());
+  std::printf("  map        %.2f x %.2f m (%d x %d cells), %zu connected part%s of free space, the largest %.1f m^2\n",
+              g.width_m(), g.height_m(), g.width(), g.height(), s.parts.size(), s.parts.size() == 1 ? "" : "s",
+              s.parts.front().area_m2);
+  std::printf("  areas      %zu examples, one of each kind:", s.examples.size());
+  for (const Area& a : s.examples) std::printf(" %s", a.id.c_str());
+  std::printf("\n  next       edit the areas; aplnav render map --world %s --grid -o grid.png shows the map's "
+              "coordinates\n",
+              opt.out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 void add_world_commands(CLI::App& app, Action& action) {
@@ -96,6 +124,18 @@ void add_world_commands(CLI::App& app, Action& action) {
   c->add_flag("--unknown-free", check->unknown_free,
               "Treat unknown cells as free (default: obstacles) unless world.yaml says otherwise");
   c->callback([check, &action] { action = [check] { return run_check(*check); }; });
+
+  // world init
+  auto init = std::make_shared<InitOptions>();
+  CLI::App* i = world->add_subcommand(
+      "init", "Write a commented skeleton world.yaml for a ROS map: its free space, one example area of each kind");
+  i->add_option("map", init->map, "The ROS map_server map.yaml")->required();
+  i->add_option("-o,--out", init->out, "The world.yaml to write (the map is named relative to its folder)")
+      ->required();
+  i->add_flag("--force", init->force, "Replace the output file if it exists");
+  i->add_flag("--unknown-free", init->unknown_free,
+              "Treat unknown cells as free (writes unknown_is_obstacle: false)");
+  i->callback([init, &action] { action = [init] { return run_init(*init); }; });
 
   // world rasterize
   auto layout_path = std::make_shared<std::string>();

@@ -7,6 +7,7 @@ aplnav_library(aplnav_worlds
     image_magick.cc
     occupancy_map.cc
     world.cc
+    world_init.cc
     layout.cc
     rules.cc
     data_dir.cc

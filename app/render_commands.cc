@@ -1,5 +1,6 @@
 // `aplnav render map|query|spec|run`: offscreen pictures of worlds, queries, specifications and runs.
 // One OSMesa context and one renderer per command: their start-up costs most of a second.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -9,6 +10,7 @@
 #include "app/commands.h"
 #include "app/flags.h"
 #include "planner/scenario.h"
+#include "render/grid_map_image.h"
 #include "render/planner_drawing.h"
 #include "render/query_image.h"
 #include "render/run_frames.h"
@@ -100,11 +102,44 @@ struct MapFlags {
   std::string view = "top";
   double azimuth_deg = 90, elevation_deg = -45, distance_m = 0;
   bool shadows = false;
+  bool grid = false;
+  double grid_step_m = 0;  // 0: chosen from the map's size
 };
+
+// The map with its metre grid, axes, scale bar and labelled areas.
+int run_grid_map(const MapFlags& f, const CLI::App& cmd) {
+  auto s = load_setup(f.pic, cmd);
+  const World& world = s->world();
+  render::GridMapOptions options;
+  options.width = f.pic.width;
+  options.height = f.pic.height;
+  options.step_m = f.grid_step_m;
+  const render::GridMapImage im =
+      render::render_grid_map_image(*s->renderer, world, render::rule_drawings(s->scenario->rules()), options);
+  write_image(im.image, f.pic.out);
+  std::printf("map of %s with a %g m grid of the map frame (x %g..%g, y %g..%g m; %zu areas, %zu rules) written to "
+              "%s\n",
+              world.name.c_str(), im.step_m, im.min_corner.x(), im.max_corner.x(), im.min_corner.y(),
+              im.max_corner.y(), world.areas.size(), s->scenario->rules().rules.size(), f.pic.out.c_str());
+  return 0;
+}
 
 int run_map(const MapFlags& f, const CLI::App& cmd) {
   if (f.view != "top" && f.view != "perspective") {
     throw InputError("--view " + f.view + ": expected top or perspective");
+  }
+  if (cmd.count("--grid-step") > 0 && !f.grid) throw InputError("--grid-step goes with --grid");
+  if (f.grid) {
+    if (f.view != "top") throw InputError("--grid draws the map from straight above; drop --view " + f.view);
+    for (const char* flag : {"--azimuth", "--elevation", "--distance", "--shadows"}) {
+      if (cmd.count(flag) > 0) throw InputError(std::string("--grid draws the map from straight above; drop ") + flag);
+    }
+    if (cmd.count("--grid-step") > 0 && !(f.grid_step_m > 0 && std::isfinite(f.grid_step_m))) {
+      char given[32];
+      std::snprintf(given, sizeof given, "%g", f.grid_step_m);
+      throw InputError(std::string("--grid-step ") + given + ": give a grid step of more than 0 m");
+    }
+    return run_grid_map(f, cmd);
   }
   auto s = load_setup(f.pic, cmd);
   const World& world = s->world();
@@ -323,6 +358,10 @@ void add_render_commands(CLI::App& app, Action& action) {
       ->capture_default_str();
   m->add_option("--distance", map->distance_m, "Perspective: camera distance [m] (default: 0.8 x the map diagonal)");
   m->add_flag("--shadows", map->shadows, "Perspective: shadows (slow in software rendering)");
+  m->add_flag("--grid", map->grid,
+              "Top view with a metre grid of the map frame, labelled axes, a scale bar and the areas labelled");
+  m->add_option("--grid-step", map->grid_step_m,
+                "With --grid: the grid step [m] (default: 1, 2 or 5 x 10^k for at most 30 lines)");
   m->callback([map, m, &action] { action = [map, m] { return run_map(*map, *m); }; });
 
   // render query

@@ -2,6 +2,7 @@
 aplnav_library(aplnav_render
   SOURCES
     gl_context.cc
+    grid_map_image.cc
     map_drawing.cc
     overlay.cc
     planner_drawing.cc

@@ -128,5 +128,40 @@ TEST_CASE("render commands: query --session (alias --log), spec --session and le
   CHECK_THAT(word.output, Catch::Contains("expected a query number"));
 }
 
+TEST_CASE("render commands: map --grid draws the grid picture, its step chosen or given, bad flags refused") {
+  TempDir dir;
+  const auto g = run(aplnav_binary() + " render map --world " + kTiny + " --grid --width 640 --height 480 -o " +
+                     dir.file("g.png"));
+  INFO(g.output);
+  REQUIRE(g.exit_code == 0);
+  CHECK_THAT(g.output, Catch::Contains("map of tiny with a 1 m grid of the map frame (x 0..12, y 0..8 m; 5 areas") &&
+                           Catch::Contains("written to " + dir.file("g.png")));
+  const Image gi = read_image(dir.file("g.png"));
+  CHECK(gi.width == 640);
+  CHECK(gi.height == 480);
+  const auto step = run(aplnav_binary() + " render map --world " + kTiny + " --grid --grid-step 0.5 --width 640 --height 480 -o " +
+                        dir.file("s.png"));
+  CHECK(step.exit_code == 0);
+  CHECK_THAT(step.output, Catch::Contains("with a 0.5 m grid"));
+
+  // bad flags, each named
+  const auto no_grid = run(aplnav_binary() + " render map --world " + kTiny + " --grid-step 2 -o " + dir.file("x.png"));
+  CHECK(no_grid.exit_code == 2);
+  CHECK_THAT(no_grid.output, Catch::Contains("aplnav: error: --grid-step goes with --grid"));
+  const auto view = run(aplnav_binary() + " render map --world " + kTiny + " --grid --view perspective -o " + dir.file("x.png"));
+  CHECK(view.exit_code == 2);
+  CHECK_THAT(view.output, Catch::Contains("--grid draws the map from straight above; drop --view perspective"));
+  const auto azimuth = run(aplnav_binary() + " render map --world " + kTiny + " --grid --azimuth 30 -o " + dir.file("x.png"));
+  CHECK(azimuth.exit_code == 2);
+  CHECK_THAT(azimuth.output, Catch::Contains("drop --azimuth"));
+  const auto zero = run(aplnav_binary() + " render map --world " + kTiny + " --grid --grid-step 0 -o " + dir.file("x.png"));
+  CHECK(zero.exit_code == 2);
+  CHECK_THAT(zero.output, Catch::Contains("--grid-step 0: give a grid step of more than 0 m"));
+  const auto fine = run(aplnav_binary() + " render map --world " + kTiny + " --grid --grid-step 0.001 -o " + dir.file("x.png"));
+  CHECK(fine.exit_code == 2);
+  CHECK_THAT(fine.output, Catch::Contains("grid step 0.001 m: its lines would lie") && Catch::Contains("give a step of at least"));
+  CHECK_FALSE(std::filesystem::exists(dir.file("x.png")));
+}
+
 }  // namespace
 }  // namespace aplnav::test

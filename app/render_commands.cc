@@ -117,10 +117,20 @@ int run_grid_map(const MapFlags& f, const CLI::App& cmd) {
   const render::GridMapImage im =
       render::render_grid_map_image(*s->renderer, world, render::rule_drawings(s->scenario->rules()), options);
   write_image(im.image, f.pic.out);
-  std::printf("map of %s with a %g m grid of the map frame (x %g..%g, y %g..%g m; %zu areas, %zu rules) written to "
+  // centimetres, without trailing zeros
+  auto cm = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.2f", v);
+    std::string t = buf;
+    while (t.back() == '0') t.pop_back();
+    if (t.back() == '.') t.pop_back();
+    return t == "-0" ? std::string("0") : t;
+  };
+  std::printf("map of %s with a %g m grid of the map frame (x %s..%s, y %s..%s m; %zu areas, %zu rules) written to "
               "%s\n",
-              world.name.c_str(), im.step_m, im.min_corner.x(), im.max_corner.x(), im.min_corner.y(),
-              im.max_corner.y(), world.areas.size(), s->scenario->rules().rules.size(), f.pic.out.c_str());
+              world.name.c_str(), im.step_m, cm(im.min_corner.x()).c_str(), cm(im.max_corner.x()).c_str(),
+              cm(im.min_corner.y()).c_str(), cm(im.max_corner.y()).c_str(), world.areas.size(),
+              s->scenario->rules().rules.size(), f.pic.out.c_str());
   return 0;
 }
 

@@ -22,10 +22,13 @@ struct Layout {
   long long lines = 0;     // both directions
   int x_label_w = 0;       // the widest coordinate label of each axis [px]
   int y_label_w = 0;
+  int avail_w = 0;         // room for the frame [px]
+  int avail_h = 0;
 };
 
 constexpr int kTick = 5;  // [px]
-constexpr double kFloor = 0.002;  // the floor's height [m], under every drawing
+constexpr double kFloor = 0.002;
+constexpr int kMinFramePx = 100;  // the least room for the map each way [px]  // the floor's height [m], under every drawing
 constexpr Rgba kFrame{0.25f, 0.25f, 0.25f, 1.0f};
 
 // 1, 2 or 5 times 10^k: the k-th of them counted from 1 m (k may be negative).
@@ -64,8 +67,10 @@ Layout layout_for(const Renderer& renderer, const World& world, double step, con
   const int bottom = kTick + 4 + lh + 8;
   const int left = kTick + 6 + l.y_label_w + 10;
   const int right = std::max(12, l.x_label_w / 2 + 10);
-  const int avail_w = std::max(8, o.width - left - right);
-  const int avail_h = std::max(8, o.height - top - bottom);
+  l.avail_w = o.width - left - right;
+  l.avail_h = o.height - top - bottom;
+  const int avail_w = std::max(8, l.avail_w);
+  const int avail_h = std::max(8, l.avail_h);
 
   // the frame as large as fits, centred in what is left
   const Vec2 size = l.hi - l.lo;
@@ -202,6 +207,13 @@ GridMapImage render_grid_map_image(Renderer& renderer, const World& world, const
     l = layout_for(renderer, world, options.step_m, options);
   } else {
     l = auto_layout(renderer, world, options);
+  }
+  if (l.avail_w < kMinFramePx || l.avail_h < kMinFramePx) {
+    throw InputError("a " + std::to_string(options.width) + " x " + std::to_string(options.height) +
+                     " picture leaves " + std::to_string(std::max(0, l.avail_w)) + " x " +
+                     std::to_string(std::max(0, l.avail_h)) + " px for the map beside its title and coordinates; " +
+                     "the grid picture needs " + std::to_string(kMinFramePx) +
+                     " px each way: give a larger picture (--width, --height)");
   }
   GridMapImage out;
   out.step_m = l.step;

@@ -412,6 +412,13 @@ WorldSkeleton write_world_skeleton(const std::string& map_yaml, const std::strin
     throw InputError(out_path + " exists; world init does not overwrite it (give --force to replace it, or another -o)");
   }
   WorldSkeleton s = world_skeleton(map_yaml, out_path, options);
+  // --force must not replace the map itself
+  for (const std::string& input : {s.map.map.yaml_path, s.map.map.image_path}) {
+    if (fs::exists(out_path, ec) && fs::equivalent(out_path, input, ec)) {
+      throw InputError(out_path + " is the map's own " + (input == s.map.map.yaml_path ? "map.yaml" : "image") +
+                       "; write the world.yaml to another file");
+    }
+  }
   std::ofstream f(out_path, std::ios::binary | std::ios::trunc);
   f << s.text;
   f.close();

@@ -174,7 +174,14 @@ TEST_CASE("world init: an existing file is kept unless forced, and bad input is 
   const WorldSkeleton s = write_world_skeleton(kTinyMap, out, true);
   CHECK(read_file(out) == s.text);
 
-  // the output: a folder, a folder that does not exist
+  // the output: the map itself, a folder, a folder that does not exist
+  fs::copy_file(kTinyMap, dir.file("map.yaml"));
+  fs::copy_file(std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny/map.pgm", dir.file("map.pgm"));
+  REQUIRE_THROWS_WITH(write_world_skeleton(dir.file("map.yaml"), dir.file("map.yaml"), true),
+                      Contains(dir.file("map.yaml") + " is the map's own map.yaml"));
+  REQUIRE_THROWS_WITH(write_world_skeleton(dir.file("map.yaml"), dir.file("map.pgm"), true),
+                      Contains(dir.file("map.pgm") + " is the map's own image"));
+  CHECK(read_file(dir.file("map.yaml")) == read_file(kTinyMap));
   REQUIRE_THROWS_WITH(write_world_skeleton(kTinyMap, dir.path().string(), true),
                       Contains("world.yaml '" + dir.path().string() + "' is a folder"));
   REQUIRE_THROWS_WITH(write_world_skeleton(kTinyMap, dir.file("no/such/w.yaml"), false),

@@ -222,6 +222,12 @@ GridMapImage render_grid_map_image(Renderer& renderer, const World& world, const
   out.map_rect = l.rect;
   out.xs = grid_values(l.lo.x(), l.hi.x(), l.step);
   out.ys = grid_values(l.lo.y(), l.hi.y(), l.step);
+  if (options.step_m > 0 && (out.xs.size() < 2 || out.ys.size() < 2)) {
+    const Vec2 size = l.hi - l.lo;
+    throw InputError("grid step " + metres(options.step_m) + " m draws fewer than two lines across the " +
+                     metres(size.x()) + " x " + metres(size.y()) + " m map, too few to read coordinates off; give a " +
+                     "step of at most " + metres(nice_floor(0.5 * std::min(size.x(), size.y()))) + " m");
+  }
   const int lh = renderer.line_height();
   out.label_every_x = label_every(l.spacing_px, l.x_label_w + 10);
   out.label_every_y = label_every(l.spacing_px, lh + 4);

@@ -65,7 +65,8 @@ inline int grid_line_pixel(double projected) { return static_cast<int>(std::floo
 // is the smallest of 1, 2 or 5 times a power of ten [m] that draws at most kMaxAutoGridLines lines and
 // lines at least kMinAutoGridSpacingPx apart.
 // @throws InputError when options.step_m is negative or not finite, or draws lines closer than
-//   kMinGridSpacingPx in this picture (naming the step, the spacing and the smallest step that fits),
+//   kMinGridSpacingPx in this picture (naming the step, the spacing and the smallest step that fits)
+//   or fewer than two lines across the map either way (naming the largest step that draws two),
 //   or when the picture leaves less than 100 px each way for the map beside its title and coordinates.
 GridMapImage render_grid_map_image(Renderer& renderer, const World& world, const std::vector<RuleDrawing>& rules,
                                    const GridMapOptions& options = {});

@@ -268,6 +268,9 @@ TEST_CASE("grid map: the step follows the picture and the map, or is given") {
                       Contains("grid step 0.01 m: its lines would lie") && Contains("give a step of at least 0.0"));
   REQUIRE_THROWS_WITH(render_grid_map_image(*f.renderer, f.world, {}, GridMapOptions{640, 480, 1e-300}),
                       Contains("grid step 1e-300 m"));
+  REQUIRE_THROWS_WITH(render_grid_map_image(*f.renderer, f.world, {}, GridMapOptions{640, 480, 9}),
+                      Contains("grid step 9 m draws fewer than two lines across the 12 x 8 m map") &&
+                          Contains("give a step of at most 2 m"));
   REQUIRE_THROWS_WITH(render_grid_map_image(*f.renderer, f.world, {}, GridMapOptions{120, 90, 0}),
                       Contains("a 120 x 90 picture leaves") && Contains("needs 100 px each way"));
   REQUIRE_THROWS_WITH(render_grid_map_image(*f.renderer, f.world, {}, GridMapOptions{640, 480, -1}),

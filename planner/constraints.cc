@@ -56,7 +56,59 @@ struct Bounds {
   }
 };
 
+// The bounding boxes of the rules' polygons.
+std::vector<Bounds> rule_bounds(const RuleSet& rules) {
+  std::vector<Bounds> out;
+  out.reserve(rules.rules.size());
+  for (const Rule& rule : rules.rules) out.push_back({rule.polygon.min_corner(), rule.polygon.max_corner()});
+  return out;
+}
+
+// True if the segment a-b of a move touches the zone of rule r: then the move's edges lie in it.
+bool touches_zone(const Rule& rule, const Bounds& bounds, const Vec2& a, const Vec2& b) {
+  return bounds.overlaps(a, b) && rule.polygon.intersects_segment(a, b);
+}
+
+// Per move the smallest factor of the speed zones it touches, kSlowFactor where it touches none.
+std::vector<double> zone_factors(const LatticeGraph& graph, const RuleSet& rules, const std::vector<Bounds>& bounds) {
+  std::vector<double> out(static_cast<std::size_t>(graph.num_moves()), kSlowFactor);
+  std::vector<std::size_t> zones;
+  for (std::size_t r = 0; r < rules.rules.size(); ++r) {
+    if (rules.rules[r].type == RuleType::kSpeedLimit) zones.push_back(r);
+  }
+  if (zones.empty()) return out;
+  for (int m = 0; m < graph.num_moves(); ++m) {
+    const Edge& full = graph.edge(2 * m);
+    const Vec2& a = graph.position(full.from);
+    const Vec2& b = graph.position(full.to);
+    bool touched = false;
+    double f = 1.0;
+    for (const std::size_t r : zones) {
+      if (!touches_zone(rules.rules[r], bounds[r], a, b)) continue;
+      f = touched ? std::min(f, rules.rules[r].speed_factor) : rules.rules[r].speed_factor;
+      touched = true;
+    }
+    if (touched) out[static_cast<std::size_t>(m)] = f;
+  }
+  return out;
+}
+
 }  // namespace
+
+std::vector<double> slow_speed_factors(const LatticeGraph& graph, const RuleSet& rules) {
+  return zone_factors(graph, rules, rule_bounds(rules));
+}
+
+std::optional<LatticeGraph> speed_zone_graph(const LatticeGraph& graph, const RuleSet& rules) {
+  // only a zone of another factor can change an edge
+  const bool other = std::any_of(rules.rules.begin(), rules.rules.end(), [](const Rule& r) {
+    return r.type == RuleType::kSpeedLimit && r.speed_factor != kSlowFactor;
+  });
+  if (!other) return std::nullopt;
+  const std::vector<double> factors = slow_speed_factors(graph, rules);
+  if (std::all_of(factors.begin(), factors.end(), [](double f) { return f == kSlowFactor; })) return std::nullopt;
+  return with_slow_factors(graph, factors);
+}
 
 const char* to_string(ConstraintKind kind) { return kind == ConstraintKind::kPenalty ? "penalty" : "reward"; }
 
@@ -221,8 +273,19 @@ ConstraintSet build_constraints(const LatticeGraph& graph, const RuleSet& rules,
       zone_constraint[r] = add_draft(ri, rule.id + ".penalty", ConstraintKind::kPenalty, false);
     }
   }
-  std::vector<Bounds> bounds;
-  for (const Rule& rule : rules.rules) bounds.push_back({rule.polygon.min_corner(), rule.polygon.max_corner()});
+  const std::vector<Bounds> bounds = rule_bounds(rules);
+
+  // the graph must be timed for the speed zones: each move's slow edge at the smallest factor it touches
+  const std::vector<double> factors = zone_factors(graph, rules, bounds);
+  for (int m = 0; m < graph.num_moves(); ++m) {
+    const double f = factors[static_cast<std::size_t>(m)];
+    const double speed = graph.edge(2 * m + 1).speed_mps;
+    if (f != kSlowFactor && speed != f * v_max) {
+      APLNAV_FAIL("build_constraints: the slow edge of move " + std::to_string(m) + " runs at " + fmt(speed) +
+                  " m/s, but the speed zones it touches allow " + fmt(f * v_max) +
+                  " m/s: build the constraints on speed_zone_graph(graph, rules)");
+    }
+  }
 
   // assign the moves' edges; both parallel edges share the geometry
   for (int m = 0; m < graph.num_moves(); ++m) {
@@ -268,11 +331,12 @@ ConstraintSet build_constraints(const LatticeGraph& graph, const RuleSet& rules,
     for (std::size_t r = 0; r < rules.rules.size(); ++r) {
       if (zone_constraint[r] < 0) continue;
       const Rule& rule = rules.rules[r];
-      if (!bounds[r].overlaps(a, b) || !rule.polygon.intersects_segment(a, b)) continue;
+      if (!touches_zone(rule, bounds[r], a, b)) continue;
       auto& edges = draft[static_cast<std::size_t>(zone_constraint[r])].edges;
       for (int e = 2 * m; e <= 2 * m + 1; ++e) {
         if (rule.type == RuleType::kSpeedLimit) {
-          // only edges faster than the limit violate it
+          // only edges faster than the limit violate it (not the slow edge, which runs at the smallest
+          // factor of the zones the move touches)
           if (graph.edge(e).speed_mps <= rule.speed_factor * v_max * (1.0 + 1e-12)) continue;
         }
         edges.push_back(e);

@@ -11,8 +11,10 @@
 //    left of it runs against it (`ID.back.*`); each lane is a one-way road: four constraints;
 //  - avoid ID: penalty `ID.penalty` = every edge whose segment touches the polygon;
 //  - speed_limit ID: penalty `ID.penalty` = edges whose segment touches the polygon and whose speed
-//    exceeds factor * v_max (with the default factor 0.5: the full-speed edges).
-// Bounds: penalty [0, u] with u = sum of all t(e) of the graph; reward [-(1 - eps) t_k^min, 0] with
+//    exceeds factor * v_max. On the graph the rules plan on (speed_zone_graph) the slow edge of a move
+//    runs at the smallest factor of the zones it touches, so `ID.penalty` holds exactly the full-speed
+//    edges touching the zone, and a path on the slow edges obeys every zone it crosses.
+// Bounds: penalty [0, u] with u = sum of all t(e) of that graph (its slow edges as re-timed); reward [-(1 - eps) t_k^min, 0] with
 // t_k^min the shortest edge time in E_k.
 // Positive edge costs: an edge may follow several overlapping roads, but it joins the reward set of
 // only one of them (the lane whose direction is closest to the edge's heading, ties to the earlier
@@ -22,6 +24,7 @@
 // counts twice, as the paper's sum over constraints says).
 #pragma once
 
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -114,11 +117,24 @@ class ConstraintSet {
   double eps_ = 0.01;
 };
 
-// Maps rules to constraints on the graph as described at the top of this file. Constraints that
+// The share of v_max at which the slow edge of each move runs under `rules`: the smallest factor of the
+// speed-limit rules whose polygon the move's segment touches (the test that puts the move's edges into
+// the zone's constraint), kSlowFactor (half speed) for a move that touches none. One entry per move.
+std::vector<double> slow_speed_factors(const LatticeGraph& graph, const RuleSet& rules);
+
+// The graph `rules` plan on: `graph` (built by build_lattice_graph, slow edges at half speed) with the
+// slow edge of every move at slow_speed_factors(graph, rules) (with_slow_factors), or nullopt when that
+// changes no edge (no speed zone of a factor other than kSlowFactor touches a move): then `graph` itself
+// is that graph, and sharing it between rule sets keeps everything as the paper's model has it.
+std::optional<LatticeGraph> speed_zone_graph(const LatticeGraph& graph, const RuleSet& rules);
+
+// Maps rules to constraints on the graph as described at the top of this file. The graph must be the
+// one the rules plan on (speed_zone_graph, or the built graph when that gives nullopt): a move touching
+// speed zones whose slow edge runs at another speed than the smallest factor is an internal error. Constraints that
 // would be empty are left out (with a warning), so each constraint has at least one edge; a rule that
 // covers no edge at all gives a warning naming it.
 // @throws InputError naming the rule id if a rule polygon has a point outside the graph's map extent,
-//   or if eps is not in (0, 1).
+//   or if eps is not in (0, 1); InternalError for a graph not timed for the rules' speed zones.
 ConstraintSet build_constraints(const LatticeGraph& graph, const RuleSet& rules,
                                 const ConstraintOptions& options = {});
 

@@ -1,5 +1,6 @@
 // Building the lattice multigraph of a world: clearance tests on the occupancy grid, 8/16-connected
-// moves with a full- and a half-speed edge each, the largest strongly connected component, snapping.
+// moves with a full-speed and a slow edge each, the largest strongly connected component, snapping;
+// the slow edges re-timed for speed zones.
 #include "planner/lattice_graph.h"
 
 #include <algorithm>
@@ -304,7 +305,7 @@ LatticeGraph build_lattice_graph(const World& world, const LatticeOptions& optio
     vertex_of[a] = static_cast<int>(g.positions_.size());
     g.positions_.push_back(lattice_point(static_cast<int>(a % nx), static_cast<int>(a / nx)));
   }
-  const double v_full = options.v_max_mps, v_half = 0.5 * options.v_max_mps;
+  const double v_full = options.v_max_mps, v_slow = kSlowFactor * options.v_max_mps;
   for (std::size_t a = 0; a < n_lattice; ++a) {
     if (vertex_of[a] < 0) continue;
     const int ix = static_cast<int>(a % nx), iy = static_cast<int>(a / nx);
@@ -313,7 +314,7 @@ LatticeGraph build_lattice_graph(const World& world, const LatticeOptions& optio
       const std::size_t b = static_cast<std::size_t>(iy + offsets[k].dy) * nx + (ix + offsets[k].dx);
       const double len = s * std::hypot(offsets[k].dx, offsets[k].dy);
       g.edges_.push_back({vertex_of[a], vertex_of[b], len, v_full, len / v_full, Speed::kFull});
-      g.edges_.push_back({vertex_of[a], vertex_of[b], len, v_half, len / v_half, Speed::kHalf});
+      g.edges_.push_back({vertex_of[a], vertex_of[b], len, v_slow, len / v_slow, Speed::kSlow});
     }
   }
   index_edges(g.edges_, g.num_vertices(), g.move_offset_, g.move_target_, g.edge_time_, g.total_time_s_, g.min_time_s_);
@@ -357,7 +358,7 @@ LatticeGraph build_lattice_graph(const World& world, const LatticeOptions& optio
 LatticeGraph make_graph(std::vector<Vec2> positions, const std::vector<Edge>& edges) {
   const int n = static_cast<int>(positions.size());
   // pair the edges by (from, to)
-  std::map<std::pair<int, int>, std::pair<int, int>> pairs;  // -> (full index, half index)
+  std::map<std::pair<int, int>, std::pair<int, int>> pairs;  // -> (full index, slow index)
   for (std::size_t i = 0; i < edges.size(); ++i) {
     const Edge& e = edges[i];
     if (e.from < 0 || e.to < 0 || e.from >= n || e.to >= n || e.from == e.to) {
@@ -377,7 +378,7 @@ LatticeGraph make_graph(std::vector<Vec2> positions, const std::vector<Edge>& ed
   for (const auto& [key, idx] : pairs) {
     if (idx.first < 0 || idx.second < 0) {
       APLNAV_FAIL("make_graph: the move " + std::to_string(key.first) + "->" +
-                                  std::to_string(key.second) + " needs one full- and one half-speed edge");
+                                  std::to_string(key.second) + " needs one full-speed and one slow edge");
     }
     g.edges_.push_back(edges[static_cast<std::size_t>(idx.first)]);
     g.edges_.push_back(edges[static_cast<std::size_t>(idx.second)]);
@@ -391,6 +392,27 @@ LatticeGraph make_graph(std::vector<Vec2> positions, const std::vector<Edge>& ed
     g.map_rect_ = MapRect{g.map_min_, 0.0, g.map_max_ - g.map_min_};
   }
   index_edges(g.edges_, n, g.move_offset_, g.move_target_, g.edge_time_, g.total_time_s_, g.min_time_s_);
+  return g;
+}
+
+LatticeGraph with_slow_factors(const LatticeGraph& graph, std::span<const double> factors) {
+  if (factors.size() != static_cast<std::size_t>(graph.num_moves())) {
+    APLNAV_FAIL("with_slow_factors: " + std::to_string(factors.size()) + " factors for " +
+                std::to_string(graph.num_moves()) + " moves");
+  }
+  LatticeGraph g = graph;
+  const double v_max = graph.options_.v_max_mps;
+  for (std::size_t m = 0; m < factors.size(); ++m) {
+    const double f = factors[m];
+    if (!(f > 0.0 && f <= 1.0)) {
+      APLNAV_FAIL("with_slow_factors: factor " + std::to_string(f) + " of move " + std::to_string(m) + " is not in (0, 1]");
+    }
+    // the same expressions as build_lattice_graph, so that kSlowFactor gives the identical edge
+    Edge& slow = g.edges_[2 * m + 1];
+    slow.speed_mps = f * v_max;
+    slow.time_s = slow.length_m / slow.speed_mps;
+  }
+  index_edges(g.edges_, g.num_vertices(), g.move_offset_, g.move_target_, g.edge_time_, g.total_time_s_, g.min_time_s_);
   return g;
 }
 

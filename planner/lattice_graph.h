@@ -1,8 +1,11 @@
 // The facility as a doubly weighted directed multigraph on a square lattice (paper section 3.1, 3.3.1):
 // vertices are lattice points in free space with clearance for the robot's disc, every 16-connected
 // move between two such points whose straight segment keeps that clearance is a pair of parallel edges,
-// one at full and one at half speed, with time t(e) = length / speed. Immutable after construction and
-// safe to share between threads.
+// one at full speed and one slow, with time t(e) = length / speed. The graph a world builds is
+// rule-independent: its slow edges run at half speed (the paper's model). Speed zones of other factors
+// re-time the slow edges of the moves they touch in a copy (with_slow_factors, made by
+// planner::speed_zone_graph for a rule set). Immutable after construction and safe to share between
+// threads.
 #pragma once
 
 #include <cstdint>
@@ -19,12 +22,16 @@ namespace aplnav::planner {
 struct LatticeOptions {
   double spacing_m = 1.0;       // lattice step [m]
   double robot_radius_m = 0.3;  // clearance kept from obstacles and impassable areas [m]
-  double v_max_mps = 1.0;       // full speed [m/s]; the parallel edge runs at half of it
+  double v_max_mps = 1.0;       // full speed [m/s]; the slow parallel edge runs at half of it (kSlowFactor)
   int connectivity = 16;        // 16 (default) or 8 neighbours per vertex
 };
 
-// Which of the two parallel edges of a move.
-enum class Speed : std::uint8_t { kFull = 0, kHalf = 1 };
+// Which of the two parallel edges of a move: the full-speed one or the slow one.
+enum class Speed : std::uint8_t { kFull = 0, kSlow = 1 };
+
+// The slow edge's share of v_max outside every speed zone: half speed (the paper's model, and the
+// default factor of a speed limit, kDefaultSpeedFactor in worlds/rules.h).
+inline constexpr double kSlowFactor = 0.5;
 
 // One directed edge.
 struct Edge {
@@ -47,8 +54,9 @@ struct GraphTask {
 
 // Layout invariants that callers may rely on (and the search does):
 //  - vertices are numbered row-major over the lattice (y, then x, both ascending);
-//  - edges are grouped into moves: edges 2m and 2m+1 are the full- and half-speed edges of move m,
-//    with the same `from`, `to` and length;
+//  - edges are grouped into moves: edges 2m and 2m+1 are the full-speed and the slow edge of move m,
+//    with the same `from`, `to` and length; the slow edge runs at a share of v_max in (0, 1]
+//    (kSlowFactor in a built graph);
 //  - the moves of vertex v are [move_begin(v), move_end(v)) (CSR), so its out-edges are
 //    [2 * move_begin(v), 2 * move_end(v)), ordered by target direction;
 //  - for every move u->v there is the reverse move v->u (the graph is symmetric) and the graph is
@@ -112,6 +120,7 @@ class LatticeGraph {
  private:
   friend LatticeGraph build_lattice_graph(const World& world, const LatticeOptions& options);
   friend LatticeGraph make_graph(std::vector<Vec2> positions, const std::vector<Edge>& edges);
+  friend LatticeGraph with_slow_factors(const LatticeGraph& graph, std::span<const double> factors);
 
   LatticeOptions options_;
   std::vector<Vec2> positions_;
@@ -165,9 +174,15 @@ int resolve_endpoint(const LatticeGraph& graph, const std::string& spec, const s
 // its vertex.
 bool segment_clear(const World& world, const Vec2& a, const Vec2& b, double radius_m);
 
+// A copy of `graph` whose slow edge of move m runs at factors[m] * v_max, with t(e) = length / speed
+// and the totals (total_time_s, min_time_s) recomputed; vertices, moves, full-speed edges, tasks and
+// areas are the same. A factor of exactly kSlowFactor gives the very edge a built graph has.
+// @throws InternalError if factors.size() != num_moves() or a factor is not in (0, 1].
+LatticeGraph with_slow_factors(const LatticeGraph& graph, std::span<const double> factors);
+
 // Builds a graph from explicit vertices and edges, for tests and tools: `edges` lists full-speed and
-// half-speed edges in any order; they are paired into moves by (from, to) and must come in pairs
-// (one kFull and one kHalf per ordered vertex pair). No connectivity is enforced, no tasks or areas.
+// slow edges in any order; they are paired into moves by (from, to) and must come in pairs (one
+// kFull and one kSlow per ordered vertex pair). No connectivity is enforced, no tasks or areas.
 // @throws InternalError if the edges do not pair up or name missing vertices.
 LatticeGraph make_graph(std::vector<Vec2> positions, const std::vector<Edge>& edges);
 

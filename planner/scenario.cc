@@ -34,7 +34,7 @@ Scenario Scenario::load(const ScenarioOptions& options) {
   const std::string world = options.world.empty() ? default_world_dir() : options.world;
   s.world_path_ = fs::absolute(world).lexically_normal().string();
   s.world_ = std::make_shared<const World>(load_world(world, options.world_options));
-  s.graph_ = std::make_shared<const LatticeGraph>(build_lattice_graph(*s.world_, options.lattice));
+  s.base_graph_ = std::make_shared<const LatticeGraph>(build_lattice_graph(*s.world_, options.lattice));
 
   // the rules: given as text, a file, none, or the world's default
   std::vector<std::string> warnings;
@@ -55,12 +55,14 @@ Scenario Scenario::load(const ScenarioOptions& options) {
     }
   }
   s.rules_ = s.make_rules(std::move(rules), std::move(path), std::move(yaml), options.eps, std::move(warnings));
+  s.graph_ = s.rules_->graph;
   return s;
 }
 
 Scenario Scenario::with_rules(const std::string& rules_yaml, const std::string& rules_path) const {
   Scenario s = *this;
   s.rules_ = make_rules(parse_rules(rules_yaml, rules_path), rules_path, rules_yaml, eps(), {});
+  s.graph_ = s.rules_->graph;
   return s;
 }
 
@@ -70,9 +72,16 @@ std::shared_ptr<const Scenario::Rules> Scenario::make_rules(RuleSet rules, std::
   r->rules = std::move(rules);
   r->path = std::move(path);
   r->yaml = std::move(yaml);
+  // the graph these rules plan on: the shared one, or a copy whose slow edges run at the speed zones'
+  // factors where a zone's factor is not one half
+  if (std::optional<LatticeGraph> timed = speed_zone_graph(*base_graph_, r->rules)) {
+    r->graph = std::make_shared<const LatticeGraph>(std::move(*timed));
+  } else {
+    r->graph = base_graph_;
+  }
   ConstraintOptions co;
   co.eps = eps;
-  r->constraints = build_constraints(*graph_, r->rules, co);
+  r->constraints = build_constraints(*r->graph, r->rules, co);
   r->warnings = std::move(warnings);
   return r;
 }

@@ -6,7 +6,11 @@
 //
 // Immutable after construction, safe to share between threads and cheap to copy (the parts are
 // shared): a study keeps one world and one graph for all its participants and gives each their own
-// rules with with_rules().
+// rules with with_rules(). The graph is built without rules, its slow edges at half speed; rules with
+// a speed zone of another factor plan on a copy whose slow edges in the zones run at the zones' factors
+// (planner::speed_zone_graph), which graph() then returns, so that every consumer of the edge times
+// (search, metrics, learning, simulation, pictures, exports) sees the times the constraints were built
+// on.
 #pragma once
 
 #include <memory>
@@ -43,7 +47,7 @@ class Scenario {
   static Scenario load(const ScenarioOptions& options);
 
   // The same world and graph with other rules (read from `rules_yaml`, named `rules_path`): their
-  // constraints are built on this scenario's graph.
+  // constraints are built on the rule-independent graph, or on its copy timed for their speed zones.
   // @throws InputError for rules that do not parse or do not lie on the map.
   Scenario with_rules(const std::string& rules_yaml, const std::string& rules_path) const;
 
@@ -55,6 +59,7 @@ class Scenario {
   const std::string& rules_path() const { return rules_->path; }
   // The text the rules were read from ("" for none).
   const std::string& rules_yaml() const { return rules_->yaml; }
+  // The graph the rules plan on (see the top of this file).
   const LatticeGraph& graph() const { return *graph_; }
   const ConstraintSet& constraints() const { return rules_->constraints; }
   const LatticeOptions& lattice() const { return graph_->options(); }
@@ -114,6 +119,7 @@ class Scenario {
     RuleSet rules;
     std::string path;
     std::string yaml;
+    std::shared_ptr<const LatticeGraph> graph;  // base_graph_, or its copy timed for the speed zones
     ConstraintSet constraints;
     std::vector<std::string> warnings;
   };
@@ -123,7 +129,8 @@ class Scenario {
 
   std::shared_ptr<const World> world_;
   std::string world_path_;
-  std::shared_ptr<const LatticeGraph> graph_;
+  std::shared_ptr<const LatticeGraph> base_graph_;  // built without rules: slow edges at half speed
+  std::shared_ptr<const LatticeGraph> graph_;       // rules_->graph
   std::shared_ptr<const Rules> rules_;
 };
 

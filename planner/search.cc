@@ -144,20 +144,20 @@ void EdgeCosts::finish(const LatticeGraph& graph, const CostOf& cost_of) {
     Slot* const row = slots_.data() + static_cast<std::size_t>(u) * static_cast<std::size_t>(stride);
     double* const row_time = slot_time_.data() + static_cast<std::size_t>(u) * static_cast<std::size_t>(stride);
     for (int m = begin; m < end; ++m) {
-      const int full = 2 * m, half = 2 * m + 1;
-      const Quanta c_full = cost_of(full), c_half = cost_of(half);
+      const int full = 2 * m, slow = 2 * m + 1;
+      const Quanta c_full = cost_of(full), c_slow = cost_of(slow);
       cost[full] = to_seconds(c_full);
-      cost[half] = to_seconds(c_half);
-      if (c_full <= 0 || c_half <= 0) {
-        const int e = c_full <= 0 ? full : half;
+      cost[slow] = to_seconds(c_slow);
+      if (c_full <= 0 || c_slow <= 0) {
+        const int e = c_full <= 0 ? full : slow;
         const Edge& edge = graph.edges()[static_cast<std::size_t>(e)];
         APLNAV_FAIL("EdgeCosts: edge " + std::to_string(e) + " (" + std::to_string(edge.from) + "->" +
                     std::to_string(edge.to) + ") gets cost " + std::to_string(cost[e]) +
                     " s <= 0: the weights lie outside their bounds");
       }
-      const bool use_half = c_half < c_full;
-      const int e = use_half ? half : full;
-      const Quanta c = use_half ? c_half : c_full;
+      const bool use_slow = c_slow < c_full;
+      const int e = use_slow ? slow : full;
+      const Quanta c = use_slow ? c_slow : c_full;
       best_edge_[static_cast<std::size_t>(m)] = e;
       max_cost = std::max(max_cost, c);
       const auto key = (static_cast<SearchWorkspace::Key>(c) << h) + 1;

@@ -11,8 +11,10 @@
 // quantum (ties to even). Lattice edge times are at least spacing / v_max (0.06 s at the finest lattice
 // the graph cap allows), so every edge time is exact, and the costs the search compares are the exact
 // sums of the doubles it was given: no rounding, whatever the order of summation. In particular a
-// half-speed edge (time exactly twice its full-speed twin's, as the graph builds it) costs exactly two
-// full-speed edges of the same length, and paths with the same edges in another order, or with
+// slow edge at half speed (time exactly twice its full-speed twin's, as the graph builds it outside
+// speed zones of other factors) costs exactly two full-speed edges of the same length; a slow edge
+// in a zone of factor f takes length / (f v_max), at least the full-speed time, so also exact; and
+// paths with the same edges in another order, or with
 // different edges of the same kinds, cost exactly the same. Only weights below 2^-8 s in magnitude
 // (rewards and penalties close to 0) are rounded, each by at most 2^-61 s: the planner then plans for
 // those rounded weights, exactly.
@@ -25,7 +27,7 @@
 // Ties. The search compares paths by (cost, number of edges), both exact: of two paths with equal cost
 // the one with fewer edges wins. Paths equal in both are decided by a fixed order: the deterministic
 // order of the search itself (moves relaxed in CSR order, i.e. by heading; the first-found of equally
-// good parents kept; the full-speed edge before the half-speed one; the heap's order among equal keys),
+// good parents kept; the full-speed edge before the slow one; the heap's order among equal keys),
 // so the result is a function of the graph and the weights only, the same on every call, thread and
 // machine. tests/planner/search_test.cc checks all of this against a Bellman-Ford in exact rationals
 // (Boost.Multiprecision) that enumerates every optimal path.

@@ -81,7 +81,8 @@ BatchFigures batch_figures(const std::vector<RunSummary>& runs) {
 void half_speed_times(const PlannedPath& p, const RunSummary& r, double v_max, double& executed, double& planned) {
   executed = planned = 0;
   for (std::size_t i = 0; i < p.segment_speed_mps.size(); ++i) {
-    if (p.segment_speed_mps[i] < 0.75 * v_max) {
+    // below full speed by more than rounding: a slow edge of any factor below 1
+    if (p.segment_speed_mps[i] < v_max * (1.0 - 1e-9)) {
       executed += r.segment_time_s[i];
       planned += (p.points[i + 1] - p.points[i]).norm() / p.segment_speed_mps[i];
     }

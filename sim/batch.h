@@ -49,7 +49,8 @@ struct BatchFigures {
 };
 BatchFigures batch_figures(const std::vector<RunSummary>& runs);
 
-// Time driven on the path's half-speed segments (planned below 3/4 of v_max) and their planned time [s].
+// Time driven on the path's slow segments (planned below v_max: the planner's slow edges, at half speed
+// or at a speed zone's factor) and their planned time [s].
 void half_speed_times(const PlannedPath& path, const RunSummary& run, double v_max_mps, double& executed_s,
                       double& planned_s);
 

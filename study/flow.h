@@ -85,9 +85,9 @@ bool integer_within(const nlohmann::json& v, long long min, long long max);
 // return, or 0x7f), or nullopt.
 std::optional<int> control_character(const std::string& text);
 
-// The slowest speed limit a participant may draw, as a share of full speed (worlds/rules.h allows
-// anything in (0, 1); a factor of 1e-300 makes edge times overflow, and the page offers 0.1 at least).
-inline constexpr double kSpeedFactorMin = 0.05;
+// The slowest speed limit a participant may draw, as a share of full speed: the one limit of
+// worlds/rules.h, which a rules.yaml meets too.
+using aplnav::kSpeedFactorMin;
 
 // Limits on what a participant may draw.
 inline constexpr std::size_t kMaxRules = 100;

@@ -203,9 +203,9 @@ Rule check_rule(const RuleDraft& d) {
                        ", which has no speed factor; remove 'factor' or make it a speed_limit");
     }
     rule.speed_factor = *d.factor;
-    if (!(rule.speed_factor > kSpeedFactorMinExclusive && rule.speed_factor < kSpeedFactorMaxExclusive)) {
-      throw InputError(at(d.at_factor, d) + ": " + ctx + " speed factor " + number(*d.factor) + " is outside (" +
-                       number(kSpeedFactorMinExclusive) + ", " + number(kSpeedFactorMaxExclusive) +
+    if (!(rule.speed_factor >= kSpeedFactorMin && rule.speed_factor < kSpeedFactorMaxExclusive)) {
+      throw InputError(at(d.at_factor, d) + ": " + ctx + " speed factor " + number(*d.factor) + " is outside [" +
+                       number(kSpeedFactorMin) + ", " + number(kSpeedFactorMaxExclusive) +
                        "); give the allowed share of the maximum speed, e.g. " + number(kDefaultSpeedFactor));
     }
   }

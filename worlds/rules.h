@@ -13,7 +13,7 @@
 //     - id: docks_slow
 //       type: speed_limit
 //       polygon: [...]
-//       factor: 0.5             # speed limits: allowed share of v_max, in (0, 1); default 0.5
+//       factor: 0.5             # speed limits: allowed share of v_max, in [0.05, 1); default 0.5
 // A top-level list of rules (without the `rules:` key) is accepted too.
 #pragma once
 
@@ -52,7 +52,14 @@ std::string rule_type_names();
 
 // The default speed factor of a speed limit (the study's reduced-speed zones: half speed).
 inline constexpr double kDefaultSpeedFactor = 0.5;
-// A speed factor lies strictly between these bounds (a share of v_max).
+// A speed factor is a share of v_max in [kSpeedFactorMin, kSpeedFactorMaxExclusive): the planner runs
+// the slow edge of a move in the zone at that share (planner/constraints.h), so the slowest factor
+// bounds how long an edge can take. At 0.05 a slow edge takes at most 20 times its full-speed twin, the
+// penalty bound u (the sum of all edge times) at most 7 times the half-speed graph's, well within what
+// the search's exact costs hold at the largest graph (planner/search.h); a factor of 1e-300 would make
+// the times overflow. The study page offers the same range. kSpeedFactorMinExclusive is the open bound
+// the range lies within (what the page's number field steps from).
+inline constexpr double kSpeedFactorMin = 0.05;
 inline constexpr double kSpeedFactorMinExclusive = 0.0;
 inline constexpr double kSpeedFactorMaxExclusive = 1.0;
 
@@ -64,7 +71,7 @@ struct Rule {
   // roads given as two points (from, to) keep them, so that the rule is written back as drawn;
   // empty when the direction came as heading_deg
   std::vector<Vec2> direction_points;
-  double speed_factor = kDefaultSpeedFactor;  // speed limits: allowed speed as a share of v_max, in (0, 1)
+  double speed_factor = kDefaultSpeedFactor;  // speed limits: allowed speed as a share of v_max, in [0.05, 1)
   std::string source;            // "file:line" of the rule, for later messages
 };
 
@@ -97,7 +104,8 @@ bool valid_rule_id(const std::string& id);
 // @throws InputError naming where and the rule for: an invalid id, an unknown type, a polygon with
 //   fewer than 3 points, zero area, repeated points or self-intersection, a road without direction (or
 //   with both heading_deg and direction, or a direction that is not two distinct points), a direction
-//   on a zone, a factor on a non-speed rule, a factor outside (0, 1), a non-finite coordinate.
+//   on a zone, a factor on a non-speed rule, a factor outside [kSpeedFactorMin, 1), a non-finite
+//   coordinate.
 Rule check_rule(const RuleDraft& draft);
 
 // Checks drafted rules one by one and that no id is used twice.

@@ -106,12 +106,16 @@ TEST_CASE("constraints: a two-way road gives two opposing lanes, four constraint
 
 TEST_CASE("constraints: avoid zones take every touching edge, speed limits the edges faster than allowed") {
   const World world = box_world(10.0, 6.0);
-  const LatticeGraph g = build_lattice_graph(world, {});
+  const LatticeGraph base = build_lattice_graph(world, {});
   const RuleSet rules = parse_rules(
       "- {id: av, type: avoid, polygon: [[3.2, 1.2], [4.8, 1.2], [4.8, 2.8], [3.2, 2.8]]}\n"
       "- {id: sl, type: speed_limit, polygon: [[6.2, 1.2], [8.8, 1.2], [8.8, 4.8], [6.2, 4.8]]}\n"
       "- {id: sl4, type: speed_limit, factor: 0.4, polygon: [[6.2, 1.2], [8.8, 1.2], [8.8, 4.8], [6.2, 4.8]]}\n",
       "r");
+  // the graph these rules plan on: the slow edges touching the zones at 0.4, the slower of the two
+  const std::optional<LatticeGraph> timed = speed_zone_graph(base, rules);
+  REQUIRE(timed.has_value());
+  const LatticeGraph& g = *timed;
   const ConstraintSet set = build_constraints(g, rules);
   REQUIRE(set.size() == 3);
   const Constraint& av = by_id(set, "av.penalty");
@@ -122,10 +126,106 @@ TEST_CASE("constraints: avoid zones take every touching edge, speed limits the e
     REQUIRE(in(av, e) == rules.rules[0].polygon.intersects_segment(a, b));
     const bool touches = rules.rules[1].polygon.intersects_segment(a, b);
     REQUIRE(in(sl, e) == (touches && g.edge(e).speed == Speed::kFull));
-    REQUIRE(in(sl4, e) == touches);  // 0.5 v_max is still faster than 0.4 v_max
+    REQUIRE(in(sl4, e) == (touches && g.edge(e).speed == Speed::kFull));
+    if (g.edge(e).speed == Speed::kSlow) REQUIRE(g.edge(e).speed_mps == (touches ? 0.4 : 0.5));
   }
   REQUIRE(!av.edges.empty());
   REQUIRE(!sl.edges.empty());
+  // the rule-independent graph runs those slow edges at half speed, too fast for the 0.4 zone
+  REQUIRE_THROWS_AS(build_constraints(base, rules), InternalError);
+  REQUIRE_THROWS_WITH(build_constraints(base, rules), Contains("speed_zone_graph") && Contains("0.4 m/s"));
+}
+
+TEST_CASE("constraints: the path that obeys a speed zone of any allowed factor breaks no rule and drives at the factor") {
+  // a corridor 12 x 4 m, the zone across its whole width: every path from west to east crosses it
+  const World world = box_world(12.0, 4.0);
+  const LatticeGraph base = build_lattice_graph(world, {});
+  const int from = base.nearest_vertex(Vec2(0.5, 2.5)), to = base.nearest_vertex(Vec2(11.5, 1.5));
+  for (const double f : {kSpeedFactorMin, 0.3, 0.5, 0.7, 0.95}) {
+    CAPTURE(f);
+    const RuleSet rules = parse_rules("- {id: slow, type: speed_limit, factor: " + std::to_string(f) +
+                                          ", polygon: [[4.2, 0.05], [7.8, 0.05], [7.8, 3.95], [4.2, 3.95]]}\n",
+                                      "r");
+    const std::optional<LatticeGraph> timed = speed_zone_graph(base, rules);
+    REQUIRE(timed.has_value() == (rules.rules[0].speed_factor != 0.5));
+    const LatticeGraph& g = timed ? *timed : base;
+    const ConstraintSet set = build_constraints(g, rules);
+    REQUIRE(set.size() == 1);
+    SearchWorkspace ws;
+    const std::optional<Path> p = shortest_path(g, set, set.initial_weights(), from, to, ws);
+    REQUIRE(p.has_value());
+    CHECK(p->violated.empty());
+    CHECK(set.rule_violations(g, p->edges).empty());
+    // inside the zone on slow edges at f v_max, t = length / (f v_max); outside at full speed
+    int inside = 0;
+    double expected_q = 0.0;
+    for (const int e : p->edges) {
+      const Edge& edge = g.edge(e);
+      const bool touches = rules.rules[0].polygon.intersects_segment(g.position(edge.from), g.position(edge.to));
+      inside += touches;
+      REQUIRE(edge.speed == (touches ? Speed::kSlow : Speed::kFull));
+      REQUIRE(edge.speed_mps == (touches ? rules.rules[0].speed_factor : 1.0));
+      REQUIRE(edge.time_s == edge.length_m / edge.speed_mps);
+      expected_q += edge.time_s;
+    }
+    CHECK(inside >= 4);
+    CHECK(p->time_s == Approx(expected_q).epsilon(1e-15));
+    // u, the penalty bound, is the sum of the times of the graph the rules plan on
+    CHECK(set[0].upper == g.total_time_s());
+  }
+}
+
+TEST_CASE("constraints: a move touching overlapping speed zones runs its slow edge at the slowest factor") {
+  const World world = box_world(12.0, 4.0);
+  const LatticeGraph base = build_lattice_graph(world, {});
+  const RuleSet rules = parse_rules(
+      "- {id: a, type: speed_limit, factor: 0.3, polygon: [[3.2, 0.05], [6.2, 0.05], [6.2, 3.95], [3.2, 3.95]]}\n"
+      "- {id: b, type: speed_limit, factor: 0.7, polygon: [[5.2, 0.05], [8.8, 0.05], [8.8, 3.95], [5.2, 3.95]]}\n"
+      "- {id: c, type: speed_limit, factor: 0.5, polygon: [[8.6, 0.05], [10.8, 0.05], [10.8, 3.95], [8.6, 3.95]]}\n",
+      "r");
+  const std::optional<LatticeGraph> timed = speed_zone_graph(base, rules);
+  REQUIRE(timed.has_value());
+  const LatticeGraph& g = *timed;
+  const std::vector<double> factors = slow_speed_factors(base, rules);
+  REQUIRE(factors.size() == static_cast<std::size_t>(g.num_moves()));
+  int seen[4] = {0, 0, 0, 0};  // moves touching a only, b only, both a and b, b and c
+  for (int m = 0; m < g.num_moves(); ++m) {
+    const Vec2 a = g.position(g.edge(2 * m).from), b = g.position(g.edge(2 * m).to);
+    double slowest = 1.0;
+    bool any = false;
+    bool touches[3];
+    for (std::size_t r = 0; r < 3; ++r) {
+      touches[r] = rules.rules[r].polygon.intersects_segment(a, b);
+      if (touches[r]) slowest = std::min(slowest, rules.rules[r].speed_factor);
+      any = any || touches[r];
+    }
+    const double expected = any ? slowest : 0.5;
+    REQUIRE(factors[static_cast<std::size_t>(m)] == expected);
+    REQUIRE(g.edge(2 * m + 1).speed_mps == expected);
+    REQUIRE(g.edge(2 * m).speed_mps == 1.0);
+    seen[0] += touches[0] && !touches[1];
+    seen[1] += touches[1] && !touches[0] && !touches[2];
+    seen[2] += touches[0] && touches[1];
+    seen[3] += touches[1] && touches[2];
+  }
+  for (const int n : seen) CHECK(n > 0);
+  // the obeying path across all three breaks none of them
+  const ConstraintSet set = build_constraints(g, rules);
+  SearchWorkspace ws;
+  const std::optional<Path> p =
+      shortest_path(g, set, set.initial_weights(), g.nearest_vertex(Vec2(0.5, 1.5)), g.nearest_vertex(Vec2(11.5, 2.5)), ws);
+  REQUIRE(p.has_value());
+  CHECK(p->violated.empty());
+  // rules whose factors are all one half change no edge: the built graph is theirs
+  CHECK_FALSE(speed_zone_graph(base, parse_rules("- {id: c, type: speed_limit, polygon: [[8.6, 0.05], [10.8, 0.05], "
+                                                 "[10.8, 3.95], [8.6, 3.95]]}\n",
+                                                 "r"))
+                  .has_value());
+  // nor does a zone of another factor that touches no move (inside the wall)
+  CHECK_FALSE(speed_zone_graph(base, parse_rules("- {id: w, type: speed_limit, factor: 0.2, polygon: [[0, 0], [0.05, 0], "
+                                                 "[0.05, 0.05]]}\n",
+                                                 "r"))
+                  .has_value());
 }
 
 TEST_CASE("constraints: bounds are 0 to the sum of t(e) for penalties and -(1 - eps) t_min to 0 for rewards") {
@@ -248,10 +348,12 @@ TEST_CASE("constraints: phi counts the edges of a path in each constraint") {
 TEST_CASE("constraints: the large facility rule set gives at least 60 constraints") {
   const World world = load_world(default_world_dir());
   const LatticeGraph g = build_lattice_graph(world, {});
-  const ConstraintSet large = build_constraints(g, load_rules(facility_rules("large")));
+  const RuleSet large_rules = load_rules(facility_rules("large"));
+  const ConstraintSet large = build_constraints(zone_graph(g, large_rules), large_rules);
   REQUIRE(large.size() >= 60);
   for (const std::string name : {"small", "typical", "large"}) {
-    const ConstraintSet set = build_constraints(g, load_rules(facility_rules(name)));
+    const RuleSet rules = load_rules(facility_rules(name));
+    const ConstraintSet set = build_constraints(zone_graph(g, rules), rules);
     REQUIRE(set.warnings().empty());
   }
 }

@@ -15,6 +15,12 @@ using Catch::Matchers::Contains;
 
 namespace {
 
+// Every field equal, the doubles bit for bit.
+bool same_edge(const Edge& a, const Edge& b) {
+  return a.from == b.from && a.to == b.to && a.length_m == b.length_m && a.speed_mps == b.speed_mps &&
+         a.time_s == b.time_s && a.speed == b.speed;
+}
+
 // Brute force: true if every grid cell whose square comes closer than r to p is traversable.
 bool brute_clear(const World& world, const Vec2& p, double r) {
   const OccupancyGrid& g = world.grid;
@@ -53,7 +59,7 @@ TEST_CASE("lattice graph: lattice points with clearance in open space are all ve
   REQUIRE(g.position(8).isApprox(Vec2(0.5, 1.5)));
 }
 
-TEST_CASE("lattice graph: moves come as full- and half-speed edge pairs with t = length / speed") {
+TEST_CASE("lattice graph: moves come as full-speed and half-speed edge pairs with t = length / speed") {
   World world = box_world(6.0, 5.0);
   LatticeOptions opt;
   opt.v_max_mps = 1.5;
@@ -64,7 +70,7 @@ TEST_CASE("lattice graph: moves come as full- and half-speed edge pairs with t =
     const Edge& full = g.edge(2 * m);
     const Edge& half = g.edge(2 * m + 1);
     REQUIRE(full.speed == Speed::kFull);
-    REQUIRE(half.speed == Speed::kHalf);
+    REQUIRE(half.speed == Speed::kSlow);
     REQUIRE(full.from == half.from);
     REQUIRE(full.to == half.to);
     REQUIRE(g.move_target(m) == full.to);
@@ -201,6 +207,48 @@ TEST_CASE("lattice graph: the facility graph is one strongly connected part with
     }
   }
   REQUIRE(static_cast<int>(queue.size()) == g.num_vertices());
+}
+
+TEST_CASE("lattice graph: with_slow_factors re-times only the slow edges, and one half gives the built graph bit for bit") {
+  World world = box_world(6.0, 5.0);
+  LatticeOptions opt;
+  opt.v_max_mps = 1.5;
+  const LatticeGraph g = build_lattice_graph(world, opt);
+  // factor 0.5 everywhere: the very edges, times and totals the build made
+  const LatticeGraph same = with_slow_factors(g, std::vector<double>(static_cast<std::size_t>(g.num_moves()), kSlowFactor));
+  REQUIRE(same.num_edges() == g.num_edges());
+  for (int e = 0; e < g.num_edges(); ++e) {
+    REQUIRE(same_edge(same.edge(e), g.edge(e)));
+    REQUIRE(same.edge_times()[static_cast<std::size_t>(e)] == g.edge_times()[static_cast<std::size_t>(e)]);
+  }
+  REQUIRE(same.total_time_s() == g.total_time_s());
+  REQUIRE(same.min_time_s() == g.min_time_s());
+  // other factors: the slow edge of move m at factors[m] * v_max, the full-speed edges untouched
+  std::vector<double> f(static_cast<std::size_t>(g.num_moves()));
+  for (std::size_t m = 0; m < f.size(); ++m) f[m] = m % 3 == 0 ? 0.3 : m % 3 == 1 ? 0.7 : 0.5;
+  const LatticeGraph timed = with_slow_factors(g, f);
+  double total = 0.0;
+  for (int m = 0; m < g.num_moves(); ++m) {
+    const Edge& full = timed.edge(2 * m);
+    const Edge& slow = timed.edge(2 * m + 1);
+    REQUIRE(same_edge(full, g.edge(2 * m)));
+    REQUIRE(slow.speed == Speed::kSlow);
+    REQUIRE(slow.speed_mps == f[static_cast<std::size_t>(m)] * 1.5);
+    REQUIRE(slow.time_s == slow.length_m / (f[static_cast<std::size_t>(m)] * 1.5));
+    REQUIRE(timed.edge_times()[static_cast<std::size_t>(2 * m + 1)] == slow.time_s);
+    total += full.time_s + slow.time_s;
+  }
+  REQUIRE(timed.total_time_s() == Approx(total).epsilon(1e-12));
+  REQUIRE(timed.min_time_s() == g.min_time_s());
+  REQUIRE(timed.tasks().size() == g.tasks().size());
+  REQUIRE(timed.positions() == g.positions());
+  REQUIRE(timed.move_targets() == g.move_targets());
+  // a wrong count or a factor outside (0, 1] is a programming error
+  REQUIRE_THROWS_AS(with_slow_factors(g, std::vector<double>(3, 0.5)), aplnav::InternalError);
+  f[0] = 0.0;
+  REQUIRE_THROWS_AS(with_slow_factors(g, f), aplnav::InternalError);
+  f[0] = 1.2;
+  REQUIRE_THROWS_AS(with_slow_factors(g, f), aplnav::InternalError);
 }
 
 TEST_CASE("make_graph: pairs full and half edges into moves and rejects unpaired ones") {

@@ -2,11 +2,15 @@
 // constraints and their warnings out, built once and shared by copies and by other rules.
 #include "planner/scenario.h"
 
+#include <algorithm>
+#include <cstdint>
 #include <filesystem>
+#include <sstream>
 
 #include <catch2/catch.hpp>
 
 #include "planner/constraints.h"
+#include "planner/graph_export.h"
 #include "tests/planner/test_worlds.h"
 #include "tests/test_util.h"
 #include "worlds/errors.h"
@@ -109,6 +113,69 @@ TEST_CASE("scenario: other rules share the world and the graph, rules given as t
   text_options.rules_yaml = text;
   text_options.rules_path = "inline";
   CHECK(Scenario::load(text_options).rules().rules[0].id == "z");
+}
+
+TEST_CASE("scenario: a speed zone of another factor plans on a re-timed copy, the shared graph stays at half speed") {
+  const Scenario base = Scenario::load(tiny("none"));
+  const LatticeGraph& shared = base.graph();
+  const std::string polygon = "polygon: [[9.5, 0.5], [11.5, 0.5], [11.5, 5.5], [9.5, 5.5]]";
+  for (const double f : {0.3, 0.7}) {
+    CAPTURE(f);
+    const Scenario mine = base.with_rules(
+        "rules:\n  - {id: dock_slow, type: speed_limit, factor: " + std::to_string(f) + ", " + polygon + "}\n", "P1");
+    const LatticeGraph& g = mine.graph();
+    REQUIRE(&g != &shared);
+    REQUIRE(g.num_edges() == shared.num_edges());
+    // the slow edges touching the zone at f v_max, every other edge as the shared graph has it
+    const Polygon& zone = mine.rules().rules[0].polygon;
+    int retimed = 0;
+    for (int e = 0; e < g.num_edges(); ++e) {
+      const Edge& edge = g.edge(e);
+      const bool touches = zone.intersects_segment(g.position(edge.from), g.position(edge.to));
+      const double speed = edge.speed == Speed::kFull ? 1.0 : touches ? f : 0.5;
+      REQUIRE(edge.speed_mps == speed);
+      REQUIRE(edge.time_s == edge.length_m / speed);
+      REQUIRE(shared.edge(e).speed_mps == (edge.speed == Speed::kFull ? 1.0 : 0.5));
+      retimed += touches && edge.speed == Speed::kSlow;
+    }
+    CHECK(retimed > 0);
+    // u is the sum of the times the rules plan on
+    REQUIRE(mine.constraints().size() == 1);
+    CHECK(mine.constraints()[0].upper == g.total_time_s());
+    CHECK((f < 0.5 ? g.total_time_s() > shared.total_time_s() : g.total_time_s() < shared.total_time_s()));
+    // every task's initial path obeys the zone; the one to the dock drives through it at f v_max
+    for (const GraphTask& t : g.tasks()) CHECK(mine.plan(mine.weights("initial"), t.source, t.target).violated.empty());
+    const Scenario::Route r = mine.route(mine.weights("initial"), mine.point("west", "--from"), mine.point("east", "--to"));
+    CHECK(std::count(r.speed_mps.begin(), r.speed_mps.end(), f) >= 2);
+    // other rules from this scenario go back to the shared graph
+    CHECK(&mine.with_rules("rules: []\n", "P2").graph() == &shared);
+  }
+  // a zone of factor 0.5 keeps the shared graph
+  const Scenario half =
+      base.with_rules("rules:\n  - {id: dock_slow, type: speed_limit, factor: 0.5, " + polygon + "}\n", "P3");
+  CHECK(&half.graph() == &shared);
+}
+
+TEST_CASE("scenario: with the paper's one half the facility's graph and constraints are byte-identical to before zone factors") {
+  // the embedded facility without rules, and its typical rules (all speed zones at 0.5) as a participant's
+  ScenarioOptions o;
+  o.rules_path = "none";
+  const Scenario base = Scenario::load(o);
+  const std::string path = "worlds/facility/rules/typical.yaml";
+  const Scenario typical = base.with_rules(test::read_file(std::string(APLNAV_SOURCE_DIR) + "/" + path), path);
+  // the shared graph itself, every slow edge at half speed
+  CHECK(&typical.graph() == &base.graph());
+  for (int m = 0; m < typical.graph().num_moves(); ++m) REQUIRE(typical.graph().edge(2 * m + 1).speed_mps == 0.5);
+  // `aplnav graph export --rules worlds/facility/rules/typical.yaml` (every edge's time, speed and
+  // constraints, every constraint's bounds and size, the tasks), as the tree before speed zones had
+  // their own factors wrote it: its length and FNV-1a 64-bit hash
+  std::ostringstream out;
+  write_graph_json(typical, out);
+  const std::string text = out.str();
+  std::uint64_t hash = 0xcbf29ce484222325ULL;
+  for (const char c : text) hash = (hash ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
+  CHECK(text.size() == 10148213);
+  CHECK(hash == 0x43a5280834f730a5ULL);
 }
 
 TEST_CASE("scenario: endpoints, weights and plans go through the scenario's graph and constraints") {

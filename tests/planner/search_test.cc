@@ -203,7 +203,7 @@ TEST_CASE("dijkstra: agrees with Bellman-Ford on small random multigraphs, ties 
         if (a == b || std::uniform_real_distribution<double>(0, 1)(rng) > 0.35) continue;
         const double tf = time(rng), th = time(rng);
         edges.push_back({a, b, 1.0, 1.0, tf, Speed::kFull});
-        edges.push_back({a, b, 1.0, 0.5, th, Speed::kHalf});
+        edges.push_back({a, b, 1.0, 0.5, th, Speed::kSlow});
       }
     }
     const LatticeGraph g = make_graph(pos, edges);
@@ -282,7 +282,7 @@ TEST_CASE("dijkstra: on lattice-like multigraphs it matches an exact-rational Be
         const double len = spacing * (kind == 0 ? 1.0 : kind == 1 ? std::hypot(1, 1) : kind == 2 ? std::hypot(1, 2)
                                                   : kind == 3 ? 2.0 : 2.0 * std::hypot(1, 1));
         edges.push_back({a, b, len, v, len / v, Speed::kFull});
-        edges.push_back({a, b, len, 0.5 * v, len / (0.5 * v), Speed::kHalf});
+        edges.push_back({a, b, len, 0.5 * v, len / (0.5 * v), Speed::kSlow});
       }
     }
     const LatticeGraph g = make_graph(pos, edges);
@@ -331,17 +331,17 @@ TEST_CASE("dijkstra: a half-speed diagonal ties two full-speed diagonals exactly
   std::vector<Edge> edges;
   for (const auto& [a, b] : {std::pair{0, 1}, std::pair{1, 2}}) {
     edges.push_back({a, b, d, 1.0, d / 1.0, Speed::kFull});
-    edges.push_back({a, b, d, 0.5, d / 0.5, Speed::kHalf});
+    edges.push_back({a, b, d, 0.5, d / 0.5, Speed::kSlow});
   }
   edges.push_back({0, 2, d, 1.0, 10.0, Speed::kFull});  // a slow full-speed edge, e.g. a penalty's
-  edges.push_back({0, 2, d, 0.5, d / 0.5, Speed::kHalf});
+  edges.push_back({0, 2, d, 0.5, d / 0.5, Speed::kSlow});
   const LatticeGraph g = make_graph({{0, 0}, {1, 1}, {2, 2}}, edges);
   const ConstraintSet none = make_constraints(g.num_edges(), {});
   SearchWorkspace ws;
   const auto p = shortest_path(g, none, Weights(), 0, 2, ws);
   REQUIRE(p);
   REQUIRE(p->vertices == std::vector<int>{0, 2});
-  REQUIRE(g.edge(p->edges[0]).speed == Speed::kHalf);
+  REQUIRE(g.edge(p->edges[0]).speed == Speed::kSlow);
   REQUIRE(p->time_q == 2 * to_quanta(d));
   REQUIRE(p->time_s == 2 * d);
 }
@@ -423,8 +423,9 @@ TEST_CASE("dijkstra: of two equal-cost paths the one with fewer edges wins, then
 
 TEST_CASE("dijkstra: the same query gives the same path, serially and from two threads at once") {
   const World world = load_world(default_world_dir());
-  const LatticeGraph g = build_lattice_graph(world, {});
-  const ConstraintSet set = build_constraints(g, load_rules(facility_rules("large")));
+  const RuleSet rules = load_rules(facility_rules("large"));
+  const LatticeGraph g = zone_graph(build_lattice_graph(world, {}), rules);
+  const ConstraintSet set = build_constraints(g, rules);
   std::mt19937_64 rng(3);
   std::vector<Weights> ws_list;
   for (int i = 0; i < 6; ++i) ws_list.push_back(random_weights(set, rng));
@@ -501,15 +502,16 @@ TEST_CASE("waypoints: the path's points with the planned speed of each segment")
   bool half = false;
   for (const GraphTask& t : f.graph.tasks()) {
     const auto p = shortest_path(f.graph, f.constraints, f.constraints.initial_weights(), t.source, t.target, ws);
-    for (const int e : p->edges) half = half || f.graph.edge(e).speed == Speed::kHalf;
+    for (const int e : p->edges) half = half || f.graph.edge(e).speed == Speed::kSlow;
   }
   REQUIRE(half);
 }
 
 TEST_CASE("dijkstra: on the facility the tree's paths equal single queries under random weights") {
   const World world = load_world(default_world_dir());
-  const LatticeGraph g = build_lattice_graph(world, {});
-  const ConstraintSet set = build_constraints(g, load_rules(facility_rules("large")));
+  const RuleSet rules = load_rules(facility_rules("large"));
+  const LatticeGraph g = zone_graph(build_lattice_graph(world, {}), rules);
+  const ConstraintSet set = build_constraints(g, rules);
   std::mt19937_64 rng(11);
   SearchWorkspace tree, single;
   for (int trial = 0; trial < 2; ++trial) {

@@ -3,9 +3,11 @@
 
 #include <cstdint>
 #include <initializer_list>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "planner/constraints.h"
 #include "planner/lattice_graph.h"
 #include "planner/weights.h"
 #include "worlds/world.h"
@@ -58,11 +60,17 @@ inline void add_all_tasks(World& world) {
   world.finalize();
 }
 
+// The graph `rules` plan on: `g` re-timed for their speed zones (planner::speed_zone_graph), or `g`.
+inline LatticeGraph zone_graph(const LatticeGraph& g, const RuleSet& rules) {
+  std::optional<LatticeGraph> timed = speed_zone_graph(g, rules);
+  return timed ? std::move(*timed) : g;
+}
+
 // A full- and a half-speed edge between a and b, both ways, with times t and 2t.
 inline void add_move_pair(std::vector<Edge>& edges, int a, int b, double t) {
   for (const auto& [u, v] : {std::pair{a, b}, std::pair{b, a}}) {
     edges.push_back({u, v, t, 1.0, t, Speed::kFull});
-    edges.push_back({u, v, t, 0.5, 2 * t, Speed::kHalf});
+    edges.push_back({u, v, t, 0.5, 2 * t, Speed::kSlow});
   }
 }
 

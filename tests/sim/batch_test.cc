@@ -83,7 +83,7 @@ TEST_CASE("batch: summaries come in path order and do not depend on the number o
   CHECK(f.simulated_s == Approx(sim));
   CHECK(f.time_ratio_max == ratio_max);
 
-  // half-speed segments: only the second path has one (planned below 3/4 of v_max = 0.6)
+  // slow segments: of the paths at v_max = 0.6 only the second has one (planned below v_max)
   double executed = 0, planned = 0;
   half_speed_times(paths[0], serial[0], 0.6, executed, planned);
   CHECK(planned == 0);

@@ -98,11 +98,13 @@ TEST_CASE("rules: bad input is an error naming the rule and the fix") {
     REQUIRE_THROWS_WITH(parse_rules(one("id: bow, type: avoid, polygon: [[0, 0], [2, 2], [2, 0], [0, 2]]"), "f"),
                         Contains("rule 'bow'") && Contains("polygon"));
   }
-  SECTION("speed factor outside (0, 1)") {
-    for (const char* f : {"0", "1", "1.5", "-0.2"}) {
+  SECTION("speed factor outside [0.05, 1)") {
+    for (const char* f : {"0", "0.049", "1e-300", "1", "1.5", "-0.2"}) {
       REQUIRE_THROWS_WITH(parse_rules(one("id: s9, type: speed_limit, factor: " + std::string(f) + ", " + kSquare), "f"),
-                          Contains("rule 's9'") && Contains("outside (0, 1)"));
+                          Contains("rule 's9'") && Contains("outside [0.05, 1)"));
     }
+    CHECK(parse_rules(one("id: s9, type: speed_limit, factor: 0.05, " + std::string(kSquare)), "f").rules[0].speed_factor ==
+          0.05);
     REQUIRE_THROWS_WITH(parse_rules(one("id: s9, type: avoid, factor: 0.5, " + std::string(kSquare)), "f"),
                         Contains("rule 's9'") && Contains("no speed factor"));
   }
@@ -185,7 +187,7 @@ TEST_CASE("rules: a drafted rule is checked as rules.yaml is, with the draft's p
   bad.type = "speed_limit";
   bad.direction.reset();
   bad.factor = 1.5;
-  CHECK_THROWS_WITH(check_rule(bad), Contains("speed factor 1.5 is outside (0, 1)"));
+  CHECK_THROWS_WITH(check_rule(bad), Contains("speed factor 1.5 is outside [0.05, 1)"));
   bad = d;
   bad.id = "a.b";
   CHECK_THROWS_WITH(check_rule(bad), Contains("'a.b' is invalid"));

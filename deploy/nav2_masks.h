@@ -11,7 +11,9 @@
 //  - speed.yaml + speed.pgm: scale mode with free_thresh 0 and occupied_thresh 1 (as Nav2's speed filter
 //    tutorial), so that Nav2's map_server reads a pixel p as rint((255 - p) / 255 * 100). Every cell of a
 //    zone holds its speed factor as a percent of the robot's maximum speed, rint(100 * factor) clamped to
-//    [1, 100]; 0 (white) means no limit. Where zones overlap the slowest wins. Filter info type 1
+//    [1, 100]; 0 (white) means no limit. Where zones overlap the slowest wins. That is the factor the
+//    planner's slow edges run at in the zone (the slowest zone a move touches, planner/constraints.h), to
+//    the percent Nav2's mask holds. Filter info type 1
 //    (percent of maximum speed), base 0, multiplier 1: Nav2's SpeedFilter computes
 //    speed_limit = base + multiplier * mask value = the percent itself.
 // Roads have no mask: Nav2's filters cannot say "this way only"; the route and RMF graphs carry them.

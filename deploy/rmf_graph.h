@@ -14,6 +14,8 @@
 // edge lies in an enforced penalty of an avoid zone or of a road driven the wrong way (so a one-way road
 // keeps only the lanes along it, a two-way road's halves one direction each); a lane touching an enforced
 // speed-limit zone gets speed_limit = factor * v_max of the slowest such zone, every other lane v_max.
+// When every zone a move touches is enforced that is the speed of the planner's slow edge of the move
+// (planner/constraints.h); a zone left out does not slow the lane, though the slow edge obeys it too.
 // Vertices are the lattice vertices some lane touches; those the task endpoint areas snap to are named
 // by the area id (is_parking_spot for robot parking areas), the others have an empty name. Road rewards
 // (where to prefer driving) have no RMF counterpart and are left out.

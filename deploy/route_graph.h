@@ -5,9 +5,10 @@
 //  - Edges: one LineString feature per move u -> v of the lattice (both directions are moves), properties
 //    {"id": number of vertices + move index, "startid": u, "endid": v, "cost": c, "overridable": false,
 //    "metadata": {"speed_limit": percent of v_max}}.
-// The cost of a move is the planner's own: of its two parallel edges (full and half speed) the cheaper
-// one under the weights, c = t(e) + w(e), and its speed gives speed_limit (100 or 50 percent; the Route
-// Server's AdjustSpeedLimit operation reads this tag as a percent). `overridable: false` keeps an edge
+// The cost of a move is the planner's own: of its two parallel edges (full speed and slow: half speed,
+// or in a speed zone the slowest factor it touches) the cheaper one under the weights, c = t(e) + w(e),
+// and its speed gives speed_limit (100, or 100 times the slow edge's factor, e.g. 50; the Route Server's
+// AdjustSpeedLimit operation reads this tag as a percent). `overridable: false` keeps an edge
 // scorer from replacing our cost by a distance.
 //
 // Why the lattice itself and not a reduced graph: the search already collapses parallel edges (one edge

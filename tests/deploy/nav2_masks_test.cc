@@ -121,6 +121,46 @@ TEST_CASE("nav2 masks: the tiny world's initial specification as files that load
   CHECK(count(speed, 0) == static_cast<int>(speed.size()) - 1000);
 }
 
+TEST_CASE("nav2 masks: the speed mask holds the factor the planner's slow edges run at, in zones of any factor", "[deploy]") {
+  planner::ScenarioOptions o;
+  o.world = testing::source_path("worlds/tiny");
+  o.rules_path = "none";
+  // at the east dock a 0.3 zone, overlapped to the north by a 0.7 zone that reaches further west
+  const planner::Scenario s = planner::Scenario::load(o).with_rules(
+      "rules:\n"
+      "  - {id: slow, type: speed_limit, factor: 0.3, polygon: [[9.5, 0.5], [11.5, 0.5], [11.5, 3.5], [9.5, 3.5]]}\n"
+      "  - {id: brisk, type: speed_limit, factor: 0.7, polygon: [[8.8, 2.5], [11.5, 2.5], [11.5, 5.5], [8.8, 5.5]]}\n",
+      "zones");
+  const Nav2Masks m = nav2_masks(s, enforcement(s, s.constraints().initial_weights(), kDefaultEnforceThreshold));
+  REQUIRE(m.speed_rules == std::vector<std::string>{"slow", "brisk"});
+  const OccupancyGrid& grid = s.world().grid;
+  const planner::LatticeGraph& g = s.graph();
+  const RuleSet& rules = s.rules();
+  // every move whose midpoint's cell lies in exactly the zones the move touches: the cell's value is
+  // the percent of v_max its slow edge runs at
+  int checked_30 = 0, checked_70 = 0;
+  for (int mv = 0; mv < g.num_moves(); ++mv) {
+    const Vec2 a = g.position(g.edge(2 * mv).from), b = g.position(g.edge(2 * mv).to);
+    int ix = 0, iy = 0;
+    grid.cell_of(0.5 * (a + b), ix, iy);
+    bool same = true, any = false;
+    for (const Rule& r : rules.rules) {
+      const bool covers = r.polygon.contains(grid.cell_center(ix, iy));
+      same = same && covers == r.polygon.intersects_segment(a, b);
+      any = any || covers;
+    }
+    if (!same || !any) continue;
+    const int value = m.speed[static_cast<std::size_t>(iy) * grid.width() + ix];
+    CHECK(value == speed_percent(g.edge(2 * mv + 1).speed_mps / g.options().v_max_mps));
+    checked_30 += value == 30;
+    checked_70 += value == 70;
+  }
+  CHECK(checked_30 > 0);
+  CHECK(checked_70 > 0);
+  // the overlap holds the slower zone's 30, as the moves touching both run their slow edges at 0.3
+  CHECK(m.speed[static_cast<std::size_t>(30) * grid.width() + 105] == 30);  // centre (10.55, 3.05)
+}
+
 TEST_CASE("nav2 masks: base weights enforce nothing: only the impassable area is kept out", "[deploy]") {
   const planner::Scenario s = testing::tiny_scenario();
   test::TempDir dir;

@@ -111,7 +111,7 @@ TEST_CASE("rules: every kind of bad rule is refused naming the rule and the prob
   CHECK_THROWS_WITH(bad({{"id", "a"}, {"type", "avoid"}, {"polygon", tri}, {"direction", {{1, 1}, {2, 1}}}}),
                     Catch::Contains("which has no direction"));
   CHECK_THROWS_WITH(bad({{"id", "a"}, {"type", "speed_limit"}, {"polygon", tri}, {"factor", 1.0}}),
-                    Catch::Contains("(0, 1)"));
+                    Catch::Contains("outside [0.05, 1)"));
   CHECK_THROWS_WITH(bad({{"id", "a"}, {"type", "speed_limit"}, {"polygon", tri}, {"factor", "half"}}),
                     Catch::Contains("rule 1 ('a'): factor must be a number"));
   CHECK_THROWS_WITH(bad({{"id", "a"}, {"type", "avoid"}, {"polygon", tri}, {"factor", 0.5}}),

@@ -275,18 +275,6 @@ ConstraintSet build_constraints(const LatticeGraph& graph, const RuleSet& rules,
   }
   const std::vector<Bounds> bounds = rule_bounds(rules);
 
-  // the graph must be timed for the speed zones: each move's slow edge at the smallest factor it touches
-  const std::vector<double> factors = zone_factors(graph, rules, bounds);
-  for (int m = 0; m < graph.num_moves(); ++m) {
-    const double f = factors[static_cast<std::size_t>(m)];
-    const double speed = graph.edge(2 * m + 1).speed_mps;
-    if (f != kSlowFactor && speed != f * v_max) {
-      APLNAV_FAIL("build_constraints: the slow edge of move " + std::to_string(m) + " runs at " + fmt(speed) +
-                  " m/s, but the speed zones it touches allow " + fmt(f * v_max) +
-                  " m/s: build the constraints on speed_zone_graph(graph, rules)");
-    }
-  }
-
   // assign the moves' edges; both parallel edges share the geometry
   for (int m = 0; m < graph.num_moves(); ++m) {
     const Edge& full = graph.edge(2 * m);
@@ -328,10 +316,16 @@ ConstraintSet build_constraints(const LatticeGraph& graph, const RuleSet& rules,
     }
 
     // zones: every edge whose segment touches the polygon
+    bool in_speed_zone = false;
+    double slowest = 1.0;
     for (std::size_t r = 0; r < rules.rules.size(); ++r) {
       if (zone_constraint[r] < 0) continue;
       const Rule& rule = rules.rules[r];
       if (!touches_zone(rule, bounds[r], a, b)) continue;
+      if (rule.type == RuleType::kSpeedLimit) {
+        slowest = in_speed_zone ? std::min(slowest, rule.speed_factor) : rule.speed_factor;
+        in_speed_zone = true;
+      }
       auto& edges = draft[static_cast<std::size_t>(zone_constraint[r])].edges;
       for (int e = 2 * m; e <= 2 * m + 1; ++e) {
         if (rule.type == RuleType::kSpeedLimit) {
@@ -341,6 +335,14 @@ ConstraintSet build_constraints(const LatticeGraph& graph, const RuleSet& rules,
         }
         edges.push_back(e);
       }
+    }
+    // the graph must be timed for the speed zones (speed_zone_graph): the slow edge at the slowest
+    // factor the move touches
+    const double slow_speed = graph.edge(2 * m + 1).speed_mps;
+    if (in_speed_zone && slowest != kSlowFactor && slow_speed != slowest * v_max) {
+      APLNAV_FAIL("build_constraints: the slow edge of move " + std::to_string(m) + " runs at " + fmt(slow_speed) +
+                  " m/s, but the speed zones it touches allow " + fmt(slowest * v_max) +
+                  " m/s: build the constraints on speed_zone_graph(graph, rules)");
     }
   }
 

@@ -1,5 +1,6 @@
 #include "deploy/rmf_graph.h"
 
+#include <array>
 #include <cmath>
 #include <map>
 #include <set>
@@ -140,4 +141,40 @@ TEST_CASE("rmf graph: the facility's endpoints stay connected at its initial wei
     if (!n.empty()) CHECK(names.insert(n).second);
   }
   CHECK(names.size() == 9);
+}
+
+TEST_CASE("rmf graph: a lane in speed zones of any factor runs at the planner's slow edge speed", "[deploy]") {
+  planner::ScenarioOptions o;
+  o.world = testing::source_path("worlds/tiny");
+  o.rules_path = "none";
+  // at the east dock a 0.3 zone, overlapped to the north by a 0.7 zone that reaches further west
+  const planner::Scenario s = planner::Scenario::load(o).with_rules(
+      "rules:\n"
+      "  - {id: slow, type: speed_limit, factor: 0.3, polygon: [[9.5, 0.5], [11.5, 0.5], [11.5, 3.5], [9.5, 3.5]]}\n"
+      "  - {id: brisk, type: speed_limit, factor: 0.7, polygon: [[8.8, 2.5], [11.5, 2.5], [11.5, 5.5], [8.8, 5.5]]}\n",
+      "zones");
+  test::TempDir dir;
+  write_rmf_nav_graph(s, s.constraints().initial_weights(), {}, dir.file("nav.yaml"));
+  std::map<std::string, Vec2> names;
+  const std::vector<Lane> lanes = parse_lanes(dir.file("nav.yaml"), "L1", names);
+  // the slow edge's speed of every move, by its end points (the file's coordinates read back exactly)
+  const planner::LatticeGraph& g = s.graph();
+  std::map<std::array<double, 4>, double> slow;
+  for (int m = 0; m < g.num_moves(); ++m) {
+    const Vec2 a = g.position(g.edge(2 * m).from), b = g.position(g.edge(2 * m).to);
+    bool touches = false;
+    for (const Rule& r : s.rules().rules) touches = touches || r.polygon.intersects_segment(a, b);
+    slow[{a.x(), a.y(), b.x(), b.y()}] = touches ? g.edge(2 * m + 1).speed_mps : g.options().v_max_mps;
+  }
+  int at_03 = 0, at_07 = 0;
+  for (const Lane& l : lanes) {
+    const auto it = slow.find({l.from.x(), l.from.y(), l.to.x(), l.to.y()});
+    REQUIRE(it != slow.end());
+    CHECK(l.speed_limit == it->second);
+    at_03 += l.speed_limit == 0.3;
+    at_07 += l.speed_limit == 0.7;
+  }
+  CHECK(lanes.size() == slow.size());
+  CHECK(at_03 > 0);
+  CHECK(at_07 > 0);
 }

@@ -23,6 +23,17 @@ namespace {
 constexpr double kMinTimestepS = 1e-5;
 constexpr double kMaxTimestepS = 0.05;
 
+// --snap-tolerance as given, if it is a distance.
+// @throws InputError naming the flag.
+double checked_snap_tolerance(double m) {
+  if (!(m >= 0.0) || !std::isfinite(m)) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "--snap-tolerance %g: give a distance >= 0 m (0: two lattice steps)", m);
+    throw InputError(buf);
+  }
+  return m;
+}
+
 }  // namespace
 
 void add_scenario_flags(CLI::App* cmd, ScenarioFlags& f, const ScenarioFlagSet& set) {
@@ -46,6 +57,9 @@ void add_scenario_flags(CLI::App* cmd, ScenarioFlags& f, const ScenarioFlagSet& 
     cmd->add_option("--connectivity", f.connectivity, "Lattice neighbours per vertex, 8 or 16")->capture_default_str();
     cmd->add_option("--eps", f.eps, "eps of the reward lower bound -(1 - eps) t_min")->capture_default_str();
   }
+  cmd->add_option("--snap-tolerance", f.snap_tolerance_m,
+                  "How far [m] a task endpoint area's point of interest, or a point x,y given as --from/--to, may "
+                  "lie from the graph vertex it snaps to (default 0: two lattice steps)");
   if (set.session) {
     const std::string names = set.session_alias ? std::string("--session,") + set.session_alias : "--session";
     cmd->add_option(names, f.session, set.session_help);
@@ -62,6 +76,7 @@ planner::ScenarioOptions scenario_options(const ScenarioFlags& f, double robot_r
   o.lattice.robot_radius_m = f.radius_m > 0 || robot_radius_m <= 0 ? f.radius_m : robot_radius_m + 0.02;
   o.lattice.v_max_mps = f.v_max_mps > 0 || robot_top_speed_mps <= 0 ? f.v_max_mps : std::min(1.0, 0.8 * robot_top_speed_mps);
   o.eps = f.eps;
+  o.lattice.snap_tolerance_m = checked_snap_tolerance(f.snap_tolerance_m);
   return o;
 }
 
@@ -89,6 +104,8 @@ planner::Scenario load_scenario(const ScenarioFlags& f, const CLI::App& cmd, std
   planner::ScenarioOptions o = learning::session_scenario_options(log);
   if (robot && f.radius_m > 0) o.lattice.robot_radius_m = f.radius_m;
   if (robot && f.v_max_mps > 0) o.lattice.v_max_mps = f.v_max_mps;
+  // the snap tolerance changes no vertex or edge, only which endpoints are accepted
+  if (cmd.count("--snap-tolerance") > 0) o.lattice.snap_tolerance_m = checked_snap_tolerance(f.snap_tolerance_m);
   planner::Scenario s = learning::session_scenario(log, o);
   // --world names the same world when it loads from the same file (a folder, its world.yaml, a bare map)
   if (!f.world.empty() && fs::weakly_canonical(f.world) != fs::weakly_canonical(log.context.world) &&

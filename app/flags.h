@@ -18,7 +18,7 @@
 
 namespace aplnav::app {
 
-// --world, --rules, --lattice, --radius, --v-max, --connectivity, --eps and --session.
+// --world, --rules, --lattice, --radius, --v-max, --connectivity, --eps, --snap-tolerance and --session.
 struct ScenarioFlags {
   std::string world;
   std::string rules;
@@ -27,6 +27,7 @@ struct ScenarioFlags {
   double v_max_mps = 1.0;  // robot commands: 0 = min(1.0, 80% of the robot's top speed)
   int connectivity = 16;
   double eps = 0.01;
+  double snap_tolerance_m = 0.0;  // planner::LatticeOptions::snap_tolerance_m; 0 = two lattice steps
   std::string session;     // a finished session's log: its world, rules, lattice, eps and w_final
 };
 
@@ -45,6 +46,7 @@ void add_scenario_flags(CLI::App* cmd, ScenarioFlags& flags, const ScenarioFlagS
 
 // The lattice, world and rules the flags name, for a robot with `robot_radius_m` and `robot_top_speed_mps`
 // (robot commands; otherwise ignored).
+// @throws InputError for a --snap-tolerance that is negative or not finite.
 planner::ScenarioOptions scenario_options(const ScenarioFlags& flags, double robot_radius_m = 0,
                                           double robot_top_speed_mps = 0);
 
@@ -58,7 +60,8 @@ struct SessionInput {
 };
 
 // The problem the flags name: from --session when given (the flags that the log fixes must not be
-// given, `cmd` tells), else from the flags. Prints the scenario's warnings.
+// given, `cmd` tells; --snap-tolerance may be, it changes which endpoints are accepted, not the graph),
+// else from the flags. Prints the scenario's warnings.
 // `robot_*`: as for scenario_options(); with a session the robot's clearance and speed count only
 // when --radius or --v-max are given.
 // @throws InputError for bad flags, files or logs.

@@ -55,7 +55,6 @@ std::string rule_list(const ConstraintSet& c, const std::vector<int>& ks) {
 struct PlanFlags {
   PlannerFlags common;
   std::string from, to;
-  double snap_tolerance_m = 0.0;
 };
 
 // "(x, y) -> vertex v at (x', y'), d m": where an endpoint snapped.
@@ -76,8 +75,8 @@ nlohmann::ordered_json snap_json(const Scenario::Endpoint& e) {
 int run_plan(const PlanFlags& f, const CLI::App& cmd) {
   const Problem p = load_problem(f.common, cmd);
   const Scenario& s = p.scenario;
-  const Scenario::Endpoint from = s.endpoint(f.from, "--from", f.snap_tolerance_m);
-  const Scenario::Endpoint to = s.endpoint(f.to, "--to", f.snap_tolerance_m);
+  const Scenario::Endpoint from = s.endpoint(f.from, "--from");
+  const Scenario::Endpoint to = s.endpoint(f.to, "--to");
   // as sim run: a task from a point to itself has no path to judge
   if (from.vertex == to.vertex && (from.requested - to.requested).norm() < 1e-9) {
     throw InputError("--from " + f.from + " and --to " + f.to + " name the same point; give two different endpoints");
@@ -226,8 +225,6 @@ void add_plan_commands(CLI::App& app, Action& action) {
   add_planner_flags(p, plan->common, true);
   p->add_option("--from", plan->from, "Start: an area id or a point x,y [m]")->required();
   p->add_option("--to", plan->to, "Goal: an area id or a point x,y [m]")->required();
-  p->add_option("--snap-tolerance", plan->snap_tolerance_m,
-                "How far [m] a point x,y may lie from the vertex it snaps to (default 0: two lattice steps)");
   p->callback([plan, p, &action] { action = [plan, p] { return run_plan(*plan, *p); }; });
 
   // metrics

@@ -5,7 +5,9 @@
 #include <string>
 
 #include "app/commands.h"
+#include "app/flags.h"
 #include "models/robot_model.h"
+#include "planner/readiness.h"
 #include "sim/props.h"
 #include "worlds/image_io.h"
 #include "worlds/layout.h"
@@ -18,13 +20,19 @@ struct CheckOptions {
   std::string path;
   std::string grid_csv;
   bool unknown_free = false;
+  ScenarioFlags scenario;  // the lattice a study would run on (--world is the path's other spelling)
 };
 
 int run_check(const CheckOptions& opt) {
-  WorldOptions wopt;
-  wopt.unknown_is_obstacle = !opt.unknown_free;
-  const std::string path = opt.path.empty() ? default_world_dir() : opt.path;
-  const World world = load_world(path, wopt);
+  if (!opt.path.empty() && !opt.scenario.world.empty() && opt.path != opt.scenario.world) {
+    throw InputError("world check " + opt.path + " --world " + opt.scenario.world +
+                     ": two worlds given; name the world once, as the path or as --world");
+  }
+  planner::ScenarioOptions so = scenario_options(opt.scenario);
+  so.world_options.unknown_is_obstacle = !opt.unknown_free;
+  const std::string given = opt.path.empty() ? opt.scenario.world : opt.path;
+  const std::string path = given.empty() ? default_world_dir() : given;
+  const World world = load_world(path, so.world_options);
   for (const std::string& w : world.map.warnings) std::fprintf(stderr, "aplnav: warning: %s\n", w.c_str());
   // the props as the scene builder will read them (mesh paths resolved, fields checked; meshes not loaded)
   const auto props = sim::load_props(world, models::PackagePath::with_defaults());
@@ -76,6 +84,33 @@ int run_check(const CheckOptions& opt) {
     std::printf("  grid       written to %s\n", opt.grid_csv.c_str());
   }
   std::printf("valid\n");
+
+  // what a study needs: every task endpoint snaps, every task has a path, no point of interest enclosed
+  const planner::Readiness r = planner::check_readiness(world, so);
+  const planner::LatticeOptions& l = r.lattice;
+  std::printf("  lattice    %g m, radius %g m, %d-connected: %d vertices, built in %.3f s\n", l.spacing_m,
+              l.robot_radius_m, l.connectivity, r.vertices, r.build_s);
+  if (!r.no_tasks.empty()) {
+    std::printf("%s\n", r.message().c_str());
+    return 1;
+  }
+  std::printf("  snapping   %d endpoint area%s within %g m%s; farthest %.2f m (%s)\n", r.endpoint_areas,
+              r.endpoint_areas == 1 ? "" : "s", r.snap_limit_m, l.snap_tolerance_m > 0.0 ? "" : " (two lattice steps)",
+              r.farthest_snap_m, r.farthest_area.c_str());
+  if (!r.ready()) {
+    std::printf("%s\n", r.message().c_str());
+    return 1;
+  }
+  std::string tried;
+  for (const planner::LatticeTrial& t : r.search) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%s%g", tried.empty() ? "" : ", ", t.spacing_m);
+    tried += buf;
+  }
+  std::printf("  coarsest   --lattice %g m: every task works (%d vertices, the graph builds in %.3f s); tried %s m\n",
+              r.coarsest->spacing_m, r.coarsest->vertices, r.coarsest->build_s, tried.c_str());
+  std::printf("ready for a study: all %d tasks have a path, every endpoint snaps within tolerance, no point of "
+              "interest is enclosed\n", r.tasks);
   return 0;
 }
 
@@ -87,7 +122,11 @@ void add_world_commands(CLI::App& app, Action& action) {
 
   // world check
   auto check = std::make_shared<CheckOptions>();
-  CLI::App* c = world->add_subcommand("check", "Load a world and print its summary, or the error (exit 2)");
+  CLI::App* c = world->add_subcommand(
+      "check",
+      "Load a world, print its summary and whether it is ready for a study on the lattice flags: every task "
+      "endpoint snaps within --snap-tolerance, every task has a path, no point of interest is enclosed; with "
+      "the coarsest lattice at which every task works (exit 0 ready, 1 not usable for a study, 2 on an error)");
   c->add_option("path", check->path,
                 "World folder, world.yaml, or a bare ROS map.yaml (default: the embedded facility)");
   c->add_option("--grid", check->grid_csv,
@@ -95,6 +134,10 @@ void add_world_commands(CLI::App& app, Action& action) {
                 "first line is the bottom row of the image)");
   c->add_flag("--unknown-free", check->unknown_free,
               "Treat unknown cells as free (default: obstacles) unless world.yaml says otherwise");
+  ScenarioFlagSet set;
+  set.rules = false;
+  set.session = false;
+  add_scenario_flags(c, check->scenario, set);
   c->callback([check, &action] { action = [check] { return run_check(*check); }; });
 
   // world rasterize

@@ -30,6 +30,8 @@ json SessionContext::to_json() const {
                          {"connectivity", lattice.connectivity}}},
             {"eps", eps},
             {"global_metrics", global_metrics}};
+  // a snap tolerance other than the default (two lattice steps) is recorded, so that the log rebuilds
+  if (lattice.snap_tolerance_m > 0.0) j["lattice"]["snap_tolerance_m"] = lattice.snap_tolerance_m;
   if (study_participant && study_seed) j["study"] = {{"participant", *study_participant}, {"seed", *study_seed}};
   return j;
 }
@@ -64,6 +66,7 @@ SessionContext SessionContext::from_json(const json& j, const std::string& where
     throw InputError(where + ": context.lattice.connectivity is missing or not an integer");
   }
   c.lattice.connectivity = l["connectivity"].get<int>();
+  if (l.contains("snap_tolerance_m")) c.lattice.snap_tolerance_m = number(l, "snap_tolerance_m", "lattice.snap_tolerance_m");
   if (j.contains("eps")) c.eps = number(j, "eps", "eps");
   if (j.contains("global_metrics")) {
     if (!j["global_metrics"].is_boolean()) throw InputError(where + ": context.global_metrics is not true or false");

@@ -26,8 +26,11 @@ std::string absolute_or_empty(const std::string& path) {
 }
 
 json lattice_json(const planner::LatticeOptions& l) {
-  return {{"spacing_m", l.spacing_m}, {"robot_radius_m", l.robot_radius_m}, {"v_max_mps", l.v_max_mps},
-          {"connectivity", l.connectivity}};
+  json j = {{"spacing_m", l.spacing_m}, {"robot_radius_m", l.robot_radius_m}, {"v_max_mps", l.v_max_mps},
+            {"connectivity", l.connectivity}};
+  // only when set, so that shards of the default scenario stay as they were
+  if (l.snap_tolerance_m > 0.0) j["snap_tolerance_m"] = l.snap_tolerance_m;
+  return j;
 }
 
 planner::LatticeOptions lattice_from(const json& j) {
@@ -36,6 +39,7 @@ planner::LatticeOptions lattice_from(const json& j) {
   l.robot_radius_m = j.at("robot_radius_m");
   l.v_max_mps = j.at("v_max_mps");
   l.connectivity = j.at("connectivity");
+  if (j.contains("snap_tolerance_m")) l.snap_tolerance_m = j.at("snap_tolerance_m");
   return l;
 }
 

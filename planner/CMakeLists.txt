@@ -7,4 +7,5 @@ aplnav_library(aplnav_planner
     metrics.cc
     scenario.cc
     graph_export.cc
+    readiness.cc
   DEPS aplnav_worlds nlohmann_json::nlohmann_json Threads::Threads)

@@ -20,6 +20,12 @@ std::string fmt(double v) {
   return buf;
 }
 
+// "two lattice steps (2 m)" or "the snap tolerance (1.5 m)", for the messages.
+std::string snap_limit_text(const LatticeOptions& options) {
+  return options.snap_tolerance_m > 0.0 ? "the snap tolerance (" + fmt(options.snap_tolerance_m) + " m)"
+                                        : "two lattice steps (" + fmt(2.0 * options.spacing_m) + " m)";
+}
+
 // Blocked cells of a world with an integral image, so that "is any cell in this box blocked" is O(1).
 class ClearanceMap {
  public:
@@ -135,6 +141,10 @@ void index_edges(std::vector<Edge>& edges, int num_vertices, std::vector<int>& m
 
 }  // namespace
 
+double snap_limit_m(const LatticeOptions& options) {
+  return options.snap_tolerance_m > 0.0 ? options.snap_tolerance_m : 2.0 * options.spacing_m;
+}
+
 int LatticeGraph::find_area(const std::string& id) const {
   for (std::size_t i = 0; i < area_ids_.size(); ++i) {
     if (area_ids_[i] == id) return static_cast<int>(i);
@@ -185,6 +195,10 @@ LatticeGraph build_lattice_graph(const World& world, const LatticeOptions& optio
   }
   if (options.connectivity != 8 && options.connectivity != 16) {
     throw InputError("lattice connectivity " + std::to_string(options.connectivity) + " is invalid; use 8 or 16");
+  }
+  if (!(options.snap_tolerance_m >= 0.0)) {
+    throw InputError("snap tolerance " + fmt(options.snap_tolerance_m) +
+                     " m is invalid; give a distance >= 0 m (0: two lattice steps)");
   }
   const OccupancyGrid& grid = world.grid;
   const double s = options.spacing_m;
@@ -328,16 +342,18 @@ LatticeGraph build_lattice_graph(const World& world, const LatticeOptions& optio
   }
 
   // snap the areas' points of interest
-  const double snap_limit = 2.0 * s + 1e-9;
+  const double snap_limit = snap_limit_m(options) + 1e-9;
   for (const Area& area : world.areas) {
     g.area_ids_.push_back(area.id);
     const int v = g.nearest_vertex(area.poi);
     const bool close = v >= 0 && (g.position(v) - area.poi).norm() <= snap_limit;
     if (!close && area.endpoint) {
       throw InputError("world '" + world.name + "': the point of interest (" + fmt(area.poi.x()) + ", " +
-                       fmt(area.poi.y()) + ") of endpoint area '" + area.id + "' lies farther than two lattice steps (" +
-                       fmt(2.0 * s) + " m) from every graph vertex with " + fmt(options.robot_radius_m) +
-                       " m clearance; move it into open space or use a finer --lattice");
+                       fmt(area.poi.y()) + ") of endpoint area '" + area.id + "' lies farther than " + snap_limit_text(options) +
+                       " from every graph vertex with " + fmt(options.robot_radius_m) +
+                       " m clearance; move it into open space, use a finer --lattice or raise --snap-tolerance "
+                       "(aplnav world check with the same flags names every such area and the coarsest lattice "
+                       "that works)");
     }
     g.area_vertex_.push_back(close && !area.impassable ? v : -1);
   }
@@ -411,9 +427,9 @@ int resolve_endpoint(const LatticeGraph& graph, const std::string& spec, const s
       throw InputError(flag + " " + spec + ": expected an area id or a point x,y in metres");
     }
     const int v = graph.nearest_vertex(p);
-    if (v < 0 || (graph.position(v) - p).norm() > 2.0 * graph.options().spacing_m + 1e-9) {
-      throw InputError(flag + " " + spec + ": the point lies farther than two lattice steps from every "
-                       "graph vertex (in an obstacle or outside the map)");
+    if (v < 0 || (graph.position(v) - p).norm() > snap_limit_m(graph.options()) + 1e-9) {
+      throw InputError(flag + " " + spec + ": the point lies farther than " + snap_limit_text(graph.options()) +
+                       " from every graph vertex (in an obstacle or outside the map)");
     }
     return v;
   }
@@ -427,8 +443,8 @@ int resolve_endpoint(const LatticeGraph& graph, const std::string& spec, const s
   }
   const int v = graph.area_vertex(a);
   if (v < 0) {
-    throw InputError(flag + " " + spec + ": the point of interest of area '" + spec +
-                     "' has no graph vertex within two lattice steps (impassable or blocked area)");
+    throw InputError(flag + " " + spec + ": the point of interest of area '" + spec + "' has no graph vertex within " +
+                     snap_limit_text(graph.options()) + " (impassable or blocked area)");
   }
   return v;
 }

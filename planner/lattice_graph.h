@@ -21,7 +21,15 @@ struct LatticeOptions {
   double robot_radius_m = 0.3;  // clearance kept from obstacles and impassable areas [m]
   double v_max_mps = 1.0;       // full speed [m/s]; the parallel edge runs at half of it
   int connectivity = 16;        // 16 (default) or 8 neighbours per vertex
+  // How far a task endpoint area's point of interest, or a point x,y given as an endpoint, may lie
+  // from the graph vertex it snaps to [m]; 0 (default): two lattice steps. Infinity accepts any
+  // distance (the readiness check builds so and judges the distances itself). It changes no vertex
+  // or edge, only which endpoints are refused.
+  double snap_tolerance_m = 0.0;
 };
+
+// The snap tolerance in effect [m]: options.snap_tolerance_m, or two lattice steps when it is 0.
+double snap_limit_m(const LatticeOptions& options);
 
 // Which of the two parallel edges of a move.
 enum class Speed : std::uint8_t { kFull = 0, kHalf = 1 };
@@ -84,8 +92,8 @@ class LatticeGraph {
 
   // The world's tasks with their snapped vertices, in the world's order.
   const std::vector<GraphTask>& tasks() const { return tasks_; }
-  // The vertex an area's point of interest snapped to, or -1 if it lies farther than two lattice
-  // steps from every vertex (only possible for areas that are no task endpoint).
+  // The vertex an area's point of interest snapped to, or -1 if it lies farther than the snap
+  // tolerance (snap_limit_m) from every vertex (only possible for areas that are no task endpoint).
   int area_vertex(int area) const { return area_vertex_[static_cast<std::size_t>(area)]; }
   // Area ids, parallel to World::areas, so that a graph can name areas without its world.
   const std::vector<std::string>& area_ids() const { return area_ids_; }
@@ -148,14 +156,15 @@ inline constexpr double kMaxSpeedMps = 100.0;
 // kept (a warning counts what was dropped). Each task endpoint snaps to the vertex nearest its point of
 // interest.
 // @throws InputError if an option is out of range (spacing <= 0, radius < 0, v_max <= 0, connectivity
-//   not 8 or 16), if no vertex remains, or if an endpoint area's point of interest lies farther than
-//   two lattice steps from every kept vertex (the message names the area).
+//   not 8 or 16, snap tolerance < 0), if no vertex remains, or if an endpoint area's point of interest
+//   lies farther than the snap tolerance (snap_limit_m) from every kept vertex (the message names the
+//   area).
 LatticeGraph build_lattice_graph(const World& world, const LatticeOptions& options = {});
 
 // The vertex a command-line endpoint names: an area id (its snapped point of interest) or a point
 // "x,y" [m] (the nearest vertex). `flag` (e.g. "--from") and `world_name` are for the messages.
 // @throws InputError for an unknown area (listing the areas), an area without a vertex, a malformed
-//   point, or a point farther than two lattice steps from every vertex.
+//   point, or a point farther than the snap tolerance (snap_limit_m) from every vertex.
 int resolve_endpoint(const LatticeGraph& graph, const std::string& spec, const std::string& flag,
                      const std::string& world_name);
 

@@ -143,11 +143,8 @@ std::string blocked_reason(const World& world, const Vec2& p, double clearance_m
 
 }  // namespace
 
-Scenario::Endpoint Scenario::endpoint(const std::string& spec, const std::string& flag, double snap_tolerance_m) const {
-  if (!(snap_tolerance_m >= 0.0) || !std::isfinite(snap_tolerance_m)) {
-    throw InputError("--snap-tolerance " + num(snap_tolerance_m) + ": give a distance >= 0 m (0: two lattice steps)");
-  }
-  const double tolerance = snap_tolerance_m > 0.0 ? snap_tolerance_m : 2.0 * graph_->options().spacing_m;
+Scenario::Endpoint Scenario::endpoint(const std::string& spec, const std::string& flag) const {
+  const double tolerance = snap_limit_m(graph_->options());
   Endpoint e;
   if (spec.find(',') != std::string::npos) {
     const std::optional<Vec2> p = parse_point(spec);

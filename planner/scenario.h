@@ -32,7 +32,7 @@ struct ScenarioOptions {
   // rules_path only names it in messages and logs.
   std::string rules_path;
   std::optional<std::string> rules_yaml;
-  LatticeOptions lattice;
+  LatticeOptions lattice;     // spacing, radius, v_max, connectivity and the snap tolerance of endpoints
   double eps = 0.01;          // reward lower bound -(1 - eps) t_min, in (0, 1)
 };
 
@@ -78,15 +78,14 @@ class Scenario {
   };
 
   // The endpoint `spec` names. A point must be two finite numbers, lie on the map, in free space (not
-  // in an obstacle, an unknown-as-obstacle cell or an impassable area), and within
-  // `snap_tolerance_m` of its nearest vertex (0: two lattice steps, as an area's point of interest).
+  // in an obstacle, an unknown-as-obstacle cell or an impassable area), and within the snap tolerance
+  // (snap_limit_m(lattice()): --snap-tolerance, 0 = two lattice steps) of its nearest vertex, as an
+  // area's point of interest must be.
   // @throws InputError naming `flag` (e.g. "--from"), the point and what is wrong, with the distances.
-  Endpoint endpoint(const std::string& spec, const std::string& flag, double snap_tolerance_m = 0.0) const;
+  Endpoint endpoint(const std::string& spec, const std::string& flag) const;
 
-  // The vertex of endpoint(spec, flag, snap_tolerance_m).
-  int vertex(const std::string& spec, const std::string& flag, double snap_tolerance_m = 0.0) const {
-    return endpoint(spec, flag, snap_tolerance_m).vertex;
-  }
+  // The vertex of endpoint(spec, flag).
+  int vertex(const std::string& spec, const std::string& flag) const { return endpoint(spec, flag).vertex; }
 
   // The point a command-line endpoint names [m]: an area id's snapped vertex, or the point "x,y" itself
   // (which need not be a vertex: a teleoperated robot starts there), which must lie on the map and keep

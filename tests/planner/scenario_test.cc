@@ -2,6 +2,8 @@
 // constraints and their warnings out, built once and shared by copies and by other rules.
 #include "planner/scenario.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include <catch2/catch.hpp>
@@ -174,9 +176,21 @@ TEST_CASE("scenario: endpoints report where they snap, and points off the map, i
   CHECK(e.requested == p);
   CHECK(e.vertex == s.graph().nearest_vertex(p));
   CHECK(e.snap_m == Approx((s.graph().position(e.vertex) - p).norm()));
-  // beyond a given snap tolerance
-  CHECK_THROWS_WITH(s.endpoint(spec, "--from", 0.05),
-                    Contains("--from") && Contains("farther than the snap tolerance 0.050 m") && Contains("--snap-tolerance"));
+  // beyond the scenario's snap tolerance: one that the areas' points of interest keep, a point midway
+  // between four lattice points (0.707 m from each) does not
+  double farthest_poi = 0.0;
+  for (const std::string area : {"west", "east", "north"}) farthest_poi = std::max(farthest_poi, s.endpoint(area, "--to").snap_m);
+  REQUIRE(farthest_poi < 0.7);
+  ScenarioOptions tight = tiny();
+  tight.lattice.snap_tolerance_m = 0.5 * (farthest_poi + std::sqrt(0.5));
+  const Scenario t = Scenario::load(tight);
+  const Vec2 mid = west.snapped + Vec2(0.5, 0.5);
+  REQUIRE(w.traversable(mid));
+  std::snprintf(spec, sizeof spec, "%.17g,%.17g", mid.x(), mid.y());
+  CHECK_NOTHROW(s.endpoint(spec, "--from"));
+  CHECK_THROWS_WITH(t.endpoint(spec, "--from"),
+                    Contains("--from") && Contains("farther than the snap tolerance") && Contains("--snap-tolerance"));
+  std::snprintf(spec, sizeof spec, "%.17g,%.17g", p.x(), p.y());
   // not numbers, off the map, in an obstacle
   CHECK_THROWS_WITH(s.endpoint("nan,nan", "--from"), Contains("--from nan,nan") && Contains("two finite numbers"));
   CHECK_THROWS_WITH(s.endpoint("3,4abc", "--to"), Contains("--to 3,4abc") && Contains("two finite numbers"));

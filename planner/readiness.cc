@@ -162,11 +162,11 @@ Judgement judge(const World& world, const LatticeGraph& g, double limit_m, const
     TaskFault f;
     f.task = gt.name;
     if (bad_from && bad_to) {
-      f.problem = "no path: both its start '" + from.id + "' and its goal '" + to.id + "' are at fault (above)";
+      f.problem = "not usable: both its start '" + from.id + "' and its goal '" + to.id + "' are at fault (above)";
     } else if (bad_from) {
-      f.problem = "no path: its start '" + from.id + "' is at fault (above)";
+      f.problem = "not usable: its start '" + from.id + "' is at fault (above)";
     } else if (bad_to) {
-      f.problem = "no path: its goal '" + to.id + "' is at fault (above)";
+      f.problem = "not usable: its goal '" + to.id + "' is at fault (above)";
     } else if (gt.source == gt.target) {
       f.problem = "both ends snap to the vertex " + point_text(g.position(gt.source)) +
                   ", so there is no way to choose; move the points of interest apart or use a finer --lattice";

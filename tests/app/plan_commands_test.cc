@@ -179,3 +179,22 @@ TEST_CASE("aplnav plan: where the endpoints snapped is printed, a start in an ob
   CHECK(bad.exit_code == 2);
   CHECK_THAT(bad.output, Contains("aplnav: error:") && Contains("--from 0.01,0.01: the point lies in"));
 }
+
+TEST_CASE("aplnav plan: --snap-tolerance bounds the areas' points of interest and the points x,y alike") {
+  // the tiny world's points of interest lie up to 0.64 m from their vertices; (2, 5) lies 0.707 m from its own
+  const auto area = run(aplnav_binary() + " plan --world " + tiny() + " --from west --to east --snap-tolerance 0.1");
+  CHECK(area.exit_code == 2);
+  CHECK_THAT(area.output, Contains("endpoint area 'west' lies farther than the snap tolerance (0.1 m)") &&
+                              Contains("raise --snap-tolerance") && Contains("aplnav world check"));
+  const auto point = run(aplnav_binary() + " plan --world " + tiny() + " --from 2.0,5.0 --to east --snap-tolerance 0.7");
+  CHECK(point.exit_code == 2);
+  CHECK_THAT(point.output, Contains("--from 2.0,5.0: the nearest graph vertex (1.500, 4.500) is 0.707 m away, farther "
+                                    "than the snap tolerance 0.700 m"));
+  // the default, two lattice steps, takes both
+  const auto ok = run(aplnav_binary() + " plan --world " + tiny() + " --from 2.0,5.0 --to east");
+  CHECK(ok.exit_code == 0);
+  CHECK_THAT(ok.output, Contains("from      (2.000, 5.000) -> vertex 43 at (1.500, 4.500), 0.707 m"));
+  const auto bad = run(aplnav_binary() + " plan --world " + tiny() + " --from west --to east --snap-tolerance nan");
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.output, Contains("--snap-tolerance"));
+}

@@ -69,7 +69,7 @@ TEST_CASE("readiness: a point of interest inside an enclosed shelf is named, wit
   // the four tasks touching the shelf, as the world orders them
   REQUIRE(r.task_faults.size() == 4);
   CHECK(r.task_faults[0].task == "a->shelf");
-  CHECK_THAT(r.task_faults[0].problem, Contains("no path: its goal 'shelf' is at fault"));
+  CHECK_THAT(r.task_faults[0].problem, Contains("not usable: its goal 'shelf' is at fault"));
   CHECK(r.task_faults[1].task == "b->shelf");
   CHECK(r.task_faults[2].task == "shelf->a");
   CHECK_THAT(r.task_faults[2].problem, Contains("its start 'shelf'"));
@@ -78,7 +78,7 @@ TEST_CASE("readiness: a point of interest inside an enclosed shelf is named, wit
   CHECK_FALSE(r.coarsest);
   CHECK(r.search.size() == readiness_spacings(1.0).size());
   CHECK_THAT(r.message(), Contains("world 'inline' is not usable for a study at --lattice 1 m") &&
-                              Contains("area 'shelf': its point of interest") && Contains("task shelf->b: no path") &&
+                              Contains("area 'shelf': its point of interest") && Contains("task shelf->b: not usable") &&
                               Contains("no lattice of 1, 0.75, 0.5, 0.35, 0.25, 0.2, 0.15, 0.1 m makes every task work"));
 }
 

@@ -120,11 +120,14 @@ Judgement judge(const World& world, const LatticeGraph& g, double limit_m, const
     const std::string vertex_text =
         "the vertex it snaps to, " + point_text(f.snapped) + " " + fmt("%.2f", f.snap_m) + " m away";
     if (!world.grid.contains(area.poi)) {
+      f.lattice_can_fix = false;
       f.problem = where + " lies off the map, which spans " + world.grid.rect().describe() + "; move it onto the map";
     } else if (!world.traversable(area.poi)) {
+      f.lattice_can_fix = false;
       f.problem = where + " lies " + blocked_text(world, area.poi) +
                   " (inside a shelf or wall as the map draws it); move it into free space beside it";
     } else if (const int c = world.component_of(area.poi); c < 0 || !graph_component[static_cast<std::size_t>(c)]) {
+      f.lattice_can_fix = false;
       f.problem = where + " is enclosed: the free space around it (" + fmt("%.2f", c >= 0 ? region_m2(c) : 0.0) +
                   " m2) is cut off from the free space the graph covers (the inside of a shelf, or a room whose "
                   "door the map draws closed), and " + vertex_text +
@@ -224,7 +227,9 @@ Readiness check_readiness(const World& world, const ScenarioOptions& options) {
   r.areas = std::move(j.areas);
   r.task_faults = std::move(j.tasks);
 
-  // the coarsest spacing at which every task works, the other options unchanged
+  // the coarsest spacing at which every task works, the other options unchanged; none while a point of
+  // interest lies where no lattice reaches it
+  if (std::any_of(r.areas.begin(), r.areas.end(), [](const AreaFault& f) { return !f.lattice_can_fix; })) return r;
   for (const double spacing : readiness_spacings(options.lattice.spacing_m)) {
     LatticeTrial trial;
     trial.spacing_m = spacing;
@@ -282,6 +287,13 @@ std::string Readiness::message() const {
                   "%.3f s)",
                   coarsest->spacing_m, tried.c_str(), coarsest->vertices, coarsest->build_s);
     out += buf;
+  } else if (search.empty()) {
+    std::string ids;
+    for (const AreaFault& f : areas) {
+      if (!f.lattice_can_fix) ids += (ids.empty() ? "'" : ", '") + f.area + "'";
+    }
+    out += "\n  no lattice helps while the point of interest of " + ids +
+           " lies off the map, in an obstacle or enclosed; move it, then check again";
   } else {
     out += "\n  no lattice of " + tried + " m makes every task work; move the points of interest named above";
   }

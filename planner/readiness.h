@@ -29,6 +29,8 @@ struct AreaFault {
   Vec2 snapped = Vec2::Zero();  // that vertex's position [m]
   double snap_m = 0.0;          // |poi - snapped| [m]
   std::string problem;          // what is wrong and what would fix it
+  // False when no lattice can help: the point lies off the map, in an obstacle or enclosed.
+  bool lattice_can_fix = true;
 };
 
 // A task a study cannot ask about.
@@ -65,7 +67,8 @@ struct Readiness {
   std::vector<AreaFault> areas;   // in the world's order
   std::vector<TaskFault> task_faults;
   // The spacings tried, coarsest first, up to the first at which every task works (the given spacing is
-  // tried like any other); empty for a world without tasks.
+  // tried like any other); empty for a world without tasks and when an area's fault is one no lattice
+  // can fix (AreaFault::lattice_can_fix).
   std::vector<LatticeTrial> search;
   std::optional<LatticeTrial> coarsest;  // the first of `search` that is ready
 

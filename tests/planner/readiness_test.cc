@@ -74,12 +74,14 @@ TEST_CASE("readiness: a point of interest inside an enclosed shelf is named, wit
   CHECK(r.task_faults[2].task == "shelf->a");
   CHECK_THAT(r.task_faults[2].problem, Contains("its start 'shelf'"));
   CHECK(r.task_faults[3].task == "shelf->b");
-  // no lattice helps a point that is walled in
+  // no lattice helps a point that is walled in, so none is tried
+  CHECK_FALSE(r.areas[0].lattice_can_fix);
   CHECK_FALSE(r.coarsest);
-  CHECK(r.search.size() == readiness_spacings(1.0).size());
+  CHECK(r.search.empty());
   CHECK_THAT(r.message(), Contains("world 'inline' is not usable for a study at --lattice 1 m") &&
                               Contains("area 'shelf': its point of interest") && Contains("task shelf->b: not usable") &&
-                              Contains("no lattice of 1, 0.75, 0.5, 0.35, 0.25, 0.2, 0.15, 0.1 m makes every task work"));
+                              Contains("no lattice helps while the point of interest of 'shelf' lies off the map, in an "
+                                       "obstacle or enclosed; move it"));
 }
 
 TEST_CASE("readiness: a point of interest in a slot too narrow for the robot snaps behind the shelf wall and is named") {
@@ -93,7 +95,18 @@ TEST_CASE("readiness: a point of interest in a slot too narrow for the robot sna
   CHECK(r.areas[0].snap_m == Approx(std::sqrt(1.5 * 1.5 + 0.5 * 0.5)));
   CHECK_THAT(r.areas[0].problem, Contains("the straight way to the vertex it snaps to") && Contains("is blocked at") &&
                                      Contains("in an obstacle cell (occupied)") && Contains("behind it"));
+  CHECK(r.areas[0].lattice_can_fix);
   CHECK(r.task_faults.size() == 4);
+  // every lattice is tried, and none fits a vertex in the slot
+  CHECK_FALSE(r.coarsest);
+  CHECK(r.search.size() == 8);
+  CHECK_THAT(r.message(), Contains("no lattice of 1, 0.75, 0.5, 0.35, 0.25, 0.2, 0.15, 0.1 m makes every task work"));
+  // a robot of 0.15 m radius fits at 0.1 m, where the slot's own vertex sees the point
+  ScenarioOptions small = at();
+  small.lattice.robot_radius_m = 0.15;
+  const Readiness s = check_readiness(w, small);
+  REQUIRE(s.coarsest);
+  CHECK(s.coarsest->spacing_m < 1.0);
 }
 
 TEST_CASE("readiness: a point of interest in an obstacle or off the map is named") {
@@ -109,6 +122,8 @@ TEST_CASE("readiness: a point of interest in an obstacle or off the map is named
   CHECK_THAT(r.areas[1].problem, Contains("lies off the map") && Contains("move it onto the map"));
   // every task touches one of them but a->b and b->a
   CHECK(r.task_faults.size() == 12 - 2);
+  CHECK(r.search.empty());
+  CHECK_THAT(r.message(), Contains("no lattice helps while the point of interest of 'solid', 'away' lies off the map"));
 }
 
 TEST_CASE("readiness: a snap tolerance the lattice cannot keep names the areas, and the search finds the coarsest that does") {

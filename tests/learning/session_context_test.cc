@@ -62,3 +62,20 @@ TEST_CASE("session context: the keys are those logs have always had, the study's
   CHECK(back.global_metrics);
   CHECK(back.scenario_options().rules_yaml == s.rules_yaml());
 }
+
+TEST_CASE("session context: a snap tolerance is recorded only when it is not the default, and read back") {
+  planner::ScenarioOptions o;
+  o.world = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny";
+  o.rules_path = "none";
+  o.lattice.snap_tolerance_m = 1.5;
+  const SessionContext c = SessionContext::of(planner::Scenario::load(o), false);
+  const nlohmann::json j = c.to_json();
+  CHECK(j["lattice"]["snap_tolerance_m"] == 1.5);
+  CHECK(SessionContext::from_json(j, "here").lattice.snap_tolerance_m == 1.5);
+  CHECK(SessionContext::from_json(j, "here").scenario_options().lattice.snap_tolerance_m == 1.5);
+  nlohmann::json bad = j;
+  bad["lattice"]["snap_tolerance_m"] = "far";
+  CHECK_THROWS_WITH(SessionContext::from_json(bad, "log.jsonl:1"), Catch::Contains("lattice.snap_tolerance_m"));
+  // the default leaves the lattice's four keys as they were
+  CHECK_FALSE(SessionContext::of(tiny_scenario(), false).to_json()["lattice"].contains("snap_tolerance_m"));
+}

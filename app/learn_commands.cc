@@ -118,7 +118,7 @@ int run_learn(const LearnFlags& f, const CLI::App& cmd) {
     if (resume) {
       // every setting comes from the log's header
       std::vector<std::string> fixed = {"--world", "--rules", "--user", "--log", "--beta", "--hidden", "--lattice",
-                                        "--radius", "--v-max", "--connectivity", "--eps", "--no-global"};
+                                        "--radius", "--v-max", "--connectivity", "--eps", "--snap-tolerance", "--no-global"};
       for (const std::string& flag : session_flag_names()) fixed.push_back(flag);
       for (const std::string& flag : fixed) {
         if (cmd.count(flag) > 0) throw InputError("--resume takes every setting from the log's header; drop " + flag);

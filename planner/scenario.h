@@ -2,7 +2,8 @@
 // world, a rule set, the lattice options and eps, with the lattice graph (section 3.1) and the
 // constraints (section 3.3) built from them once, and the warnings of both. Every command, the
 // synthetic study, the study interface and the pictures get their graph and constraints from a
-// Scenario: nothing else calls build_lattice_graph or build_constraints.
+// Scenario: nothing else calls build_lattice_graph or build_constraints but the readiness check
+// (planner/readiness.h), which judges graphs of several spacings of one world before a Scenario exists.
 //
 // Immutable after construction, safe to share between threads and cheap to copy (the parts are
 // shared): a study keeps one world and one graph for all its participants and gives each their own

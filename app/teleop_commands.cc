@@ -157,35 +157,28 @@ int run_teleop(const TeleopFlags& f, const CLI::App& cmd) {
   }
   const auto s = load_setup(f.world, cmd, true);
   const Scenario& sc = *s->scenario;
-  sim::TrialTask task;
   // the robot is placed at the start: its footprint must lie in free space (MuJoCo would throw it out of
   // an obstacle); the goal is a point to reach
-  task.start = sc.point(f.from, "--from", s->robot.footprint_radius_m);
-  task.goal = sc.point(f.to, "--to");
-  task.goal_tolerance_m = f.goal_tolerance_m;
-  const Vec2 toward = task.goal - task.start;
-  task.start_theta_rad = std::atan2(toward.y(), toward.x());
+  const sim::TrialTask task = sim::task_facing_goal(sc.point(f.from, "--from", s->robot.footprint_radius_m),
+                                                    sc.point(f.to, "--to"), f.goal_tolerance_m);
   if (s->v_max_mps > s->robot.max_speed_mps()) {
     throw InputError("--v-max exceeds the robot's top speed of " + std::to_string(s->robot.max_speed_mps()) + " m/s");
   }
 
   // the header: everything replay and analysis need to rebuild the trial
-  nlohmann::ordered_json header;
-  header["participant"] = f.participant;
-  header["world"] = sc.world().name;
-  header["world_dir"] = absolute(sc.world().dir);  // what older aplnav reads
-  header["world_file"] = absolute(sc.world().source_file());
-  header["map_file"] = absolute(sc.world().map.yaml_path);
-  header["map_image"] = absolute(sc.world().map.image_path);
-  header["rules"] = s->rules_path;
-  header["task"] = {{"from", f.from}, {"to", f.to}};
-  header["robot"] = s->robot.name;
-  header["robot_urdf"] = s->robot_urdf;
-  header["wheel_speed_limit_fallback_radps"] = f.world.robot.wheel_speed_limit;
-  header["lattice_m"] = f.world.scenario.lattice_m;
-  header["v_max_mps"] = s->v_max_mps;
-  header["obstacle_height_m"] = f.world.scene.obstacle_height_m;
-  header["wall_height_m"] = f.world.scene.wall_height_m;
+  sim::TrialSetupRecord record;
+  record.participant = f.participant;
+  record.rules_path = s->rules_path;
+  record.from = f.from;
+  record.to = f.to;
+  record.robot_name = s->robot.name;
+  record.robot_urdf = s->robot_urdf;
+  record.wheel_speed_limit_fallback_radps = f.world.robot.wheel_speed_limit;
+  record.lattice_m = f.world.scenario.lattice_m;
+  record.v_max_mps = s->v_max_mps;
+  record.obstacle_height_m = f.world.scene.obstacle_height_m;
+  record.wall_height_m = f.world.scene.wall_height_m;
+  nlohmann::ordered_json header = sim::trial_header(sc.world(), record);
   if (script) header["script"] = absolute(f.script);
 
   sim::Simulation simulation(s->scene.xml_path, s->robot);
@@ -286,33 +279,6 @@ struct AnalyzeFlags {
   bool json = false;
 };
 
-nlohmann::ordered_json figures_json(const sim::TrajectoryFigures& f) {
-  nlohmann::ordered_json j;
-  j["reached"] = f.reached;
-  j["time_to_goal_s"] = f.reached ? nlohmann::ordered_json(f.time_to_goal_s) : nullptr;
-  j["duration_s"] = f.duration_s;
-  j["path_length_m"] = f.path_length_m;
-  nlohmann::ordered_json zones = nlohmann::ordered_json::object();
-  for (const auto& z : f.zones) {
-    nlohmann::ordered_json zj;
-    zj["kind"] = to_string(z.kind);
-    zj["time_inside_s"] = z.time_inside_s;
-    zj["distance_inside_m"] = z.distance_inside_m;
-    if (z.kind == RuleType::kSpeedLimit) {
-      zj["time_over_limit_s"] = z.time_over_limit_s;
-      zj["distance_over_limit_m"] = z.distance_over_limit_m;
-      zj["max_speed_mps"] = z.max_speed_mps;
-    }
-    if (z.kind == RuleType::kOneWayRoad || z.kind == RuleType::kTwoWayRoad) {
-      zj["distance_along_m"] = z.distance_along_m;
-      zj["distance_against_m"] = z.distance_against_m;
-    }
-    zones[z.id] = zj;
-  }
-  j["zones"] = zones;
-  return j;
-}
-
 // Figures of the planner's optimal path for the task under weights w, from the trial's start through
 // the lattice path to its goal, timed by the edges' speeds.
 sim::TrajectoryFigures planned_figures(const Scenario& scenario, const Weights& w, const sim::TrialTask& task,
@@ -372,7 +338,7 @@ int run_analyze(const AnalyzeFlags& f, const CLI::App& cmd) {
     j["outcome"] = log.outcome ? log.outcome->value("outcome", std::string()) : std::string("none (the process died)");
     j["collisions"] = log.outcome ? log.outcome->value("collisions", 0) : 0;
     j["v_max_mps"] = s->v_max_mps;
-    for (const auto& c : columns) j[c.name] = figures_json(c.figures);
+    for (const auto& c : columns) j[c.name] = sim::figures_json(c.figures);
     if (f.session.empty()) j["final"] = nullptr;
     j["final_session"] = final_info;
     std::printf("%s\n", j.dump(2).c_str());

@@ -10,4 +10,5 @@ aplnav_library(aplnav_sim
     teleop_source.cc
     teleop_trial.cc
     teleop_analysis.cc
+    teleop_remote.cc
   DEPS aplnav_worlds aplnav_models mujoco::mujoco nlohmann_json::nlohmann_json)

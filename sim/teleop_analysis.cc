@@ -110,4 +110,31 @@ std::vector<TimedPoint> timed_polyline(const std::vector<Vec2>& points, const st
   return out;
 }
 
+nlohmann::ordered_json figures_json(const sim::TrajectoryFigures& f) {
+  nlohmann::ordered_json j;
+  j["reached"] = f.reached;
+  j["time_to_goal_s"] = f.reached ? nlohmann::ordered_json(f.time_to_goal_s) : nullptr;
+  j["duration_s"] = f.duration_s;
+  j["path_length_m"] = f.path_length_m;
+  nlohmann::ordered_json zones = nlohmann::ordered_json::object();
+  for (const auto& z : f.zones) {
+    nlohmann::ordered_json zj;
+    zj["kind"] = to_string(z.kind);
+    zj["time_inside_s"] = z.time_inside_s;
+    zj["distance_inside_m"] = z.distance_inside_m;
+    if (z.kind == RuleType::kSpeedLimit) {
+      zj["time_over_limit_s"] = z.time_over_limit_s;
+      zj["distance_over_limit_m"] = z.distance_over_limit_m;
+      zj["max_speed_mps"] = z.max_speed_mps;
+    }
+    if (z.kind == RuleType::kOneWayRoad || z.kind == RuleType::kTwoWayRoad) {
+      zj["distance_along_m"] = z.distance_along_m;
+      zj["distance_against_m"] = z.distance_against_m;
+    }
+    zones[z.id] = zj;
+  }
+  j["zones"] = zones;
+  return j;
+}
+
 }  // namespace aplnav::sim

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "worlds/geometry.h"
 #include "worlds/rules.h"
 
@@ -54,5 +56,11 @@ TrajectoryFigures analyze_trajectory(const std::vector<TimedPoint>& samples, con
 // each vertex kept), starting at t = 0: planner paths in the same form as driven trajectories.
 std::vector<TimedPoint> timed_polyline(const std::vector<Vec2>& points, const std::vector<double>& speed_mps,
                                        double spacing_m = 0.05);
+
+// The figures as JSON, as `aplnav teleop analyze --json` prints each column: reached, time_to_goal_s
+// (null if never), duration_s, path_length_m, and per zone id its kind, time and distance inside, for
+// speed limits time and distance over the limit and the fastest speed, for roads the distance along and
+// against.
+nlohmann::ordered_json figures_json(const TrajectoryFigures& figures);
 
 }  // namespace aplnav::sim

@@ -81,6 +81,7 @@ CommandScript load_command_script(const std::string& path);
 struct SourceCommand {
   Twist twist;
   bool end = false;       // the trial ends (Esc, `end`, or the script ran out)
+  std::string outcome;    // with `end`: the outcome to record, e.g. "abandoned"; "" for "ended"
   std::string cause;      // what changed the twist, e.g. "script line 4" or "key left pressed"; "" if nothing did
 };
 

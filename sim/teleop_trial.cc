@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
 #include <thread>
 
@@ -176,8 +177,10 @@ TrialResult run_trial(Simulation& sim, const models::DiffDriveRobot& robot, Comm
     if (options.end_at_goal && to_goal <= task.goal_tolerance_m) {
       outcome = "reached";
       result.time_to_goal_s = t;
+    } else if (options.end_at_collision && hit) {
+      outcome = "collision";
     } else if (!keep || cmd.end) {
-      outcome = "ended";
+      outcome = keep && !cmd.outcome.empty() ? cmd.outcome : "ended";
     } else if (t >= options.max_time_s) {
       outcome = "timeout";
     }
@@ -249,6 +252,39 @@ TrialResult run_trial(Simulation& sim, const models::DiffDriveRobot& robot, Comm
     recorder->flush();
   }
   return result;
+}
+
+nlohmann::ordered_json trial_header(const World& world, const TrialSetupRecord& setup) {
+  const auto absolute = [](const std::string& p) {
+    return p.empty() ? p : std::filesystem::absolute(p).lexically_normal().string();
+  };
+  nlohmann::ordered_json header;
+  header["participant"] = setup.participant;
+  header["world"] = world.name;
+  header["world_dir"] = absolute(world.dir);  // what older aplnav reads
+  header["world_file"] = absolute(world.source_file());
+  header["map_file"] = absolute(world.map.yaml_path);
+  header["map_image"] = absolute(world.map.image_path);
+  header["rules"] = setup.rules_path;
+  header["task"] = {{"from", setup.from}, {"to", setup.to}};
+  header["robot"] = setup.robot_name;
+  header["robot_urdf"] = setup.robot_urdf;
+  header["wheel_speed_limit_fallback_radps"] = setup.wheel_speed_limit_fallback_radps;
+  header["lattice_m"] = setup.lattice_m;
+  header["v_max_mps"] = setup.v_max_mps;
+  header["obstacle_height_m"] = setup.obstacle_height_m;
+  header["wall_height_m"] = setup.wall_height_m;
+  return header;
+}
+
+TrialTask task_facing_goal(const Vec2& start, const Vec2& goal, double goal_tolerance_m) {
+  TrialTask task;
+  task.start = start;
+  task.goal = goal;
+  task.goal_tolerance_m = goal_tolerance_m;
+  const Vec2 toward = goal - start;
+  task.start_theta_rad = std::atan2(toward.y(), toward.x());
+  return task;
 }
 
 double TrialLog::timestep_s() const { return header.at("timestep_s").get<double>(); }

@@ -7,7 +7,9 @@
 //   {"type":"state","step":k,"t_s":..,"x_m":..,"y_m":..,"theta_rad":..,"v_mps":..,"omega_radps":..,
 //    "wheel_left_radps":..,"wheel_right_radps":..}                                   every state period
 //   {"type":"collision","step":k,"t_s":..,"x_m":..,"y_m":..,"event":"begin"|"end"}
-//   {"type":"outcome","outcome":"reached"|"ended"|"timeout","step":k,...}              once, last
+//   {"type":"outcome","outcome":"reached"|"ended"|"timeout"|...,"step":k,...}          once, last
+// (a source may end a trial with an outcome of its own, e.g. "abandoned"; TrialOptions::end_at_collision
+// ends it with "collision")
 // A command takes effect at control step `step` (before MuJoCo step `step` -> `step + 1`); a state is
 // the pose after `step` steps. Since the simulation is deterministic, re-applying the commands at their
 // steps through the same twist limiter reproduces the trajectory (replay_trial). Several trials may be
@@ -25,6 +27,7 @@
 #include "sim/simulation.h"
 #include "sim/teleop_source.h"
 #include "worlds/geometry.h"
+#include "worlds/world.h"
 
 namespace aplnav::sim {
 
@@ -40,6 +43,7 @@ struct TrialOptions {
   double flush_period_s = 0.1;   // log flushed every 0.1 s of simulated time (and of wall-clock time)
   double max_time_s = 1800;      // the trial ends with "timeout" after this long
   bool end_at_goal = true;       // the trial ends with "reached" once within the goal tolerance
+  bool end_at_collision = false; // the trial ends with "collision" when the chassis first touches an obstacle
   KeyMapping keys;
 };
 
@@ -79,7 +83,7 @@ class TrialRecorder {
 };
 
 struct TrialResult {
-  std::string outcome;  // "reached", "ended" or "timeout"
+  std::string outcome;  // "reached", "ended", "timeout", "collision" or the source's own (SourceCommand::outcome)
   long steps = 0;
   double time_s = 0;
   double time_to_goal_s = -1;  // -1: not reached
@@ -101,6 +105,28 @@ struct TrialResult {
 TrialResult run_trial(Simulation& sim, const models::DiffDriveRobot& robot, CommandSource& source,
                       const TrialTask& task, const TrialOptions& options, nlohmann::ordered_json header,
                       TrialRecorder* recorder, const std::function<bool(const TrialFrame&)>& observer = {});
+
+// What a trial's header records so that replay and analysis rebuild its setup: the world (its exact
+// file), the rules file, the robot, the planner's lattice and v_max, the scene's heights. `aplnav
+// teleop` and the study's teleoperation service (study/teleop_service.h) both write it.
+struct TrialSetupRecord {
+  std::string participant;
+  std::string rules_path = "none";  // absolute, or "none"
+  std::string from, to;             // the task as given: area ids or "x,y"
+  std::string robot_name;
+  std::string robot_urdf;           // absolute
+  double wheel_speed_limit_fallback_radps = 0;  // the robot's --wheel-speed-limit
+  double lattice_m = 1.0;
+  double v_max_mps = 1.0;           // the planner's full speed: speed limits are factors of it
+  double obstacle_height_m = 1.2;
+  double wall_height_m = 2.5;
+};
+
+// The header fields of a trial on `world` (run_trial adds its own); callers may add more (a script).
+nlohmann::ordered_json trial_header(const World& world, const TrialSetupRecord& setup);
+
+// The task from start to goal, the robot placed at the start facing the goal.
+TrialTask task_facing_goal(const Vec2& start, const Vec2& goal, double goal_tolerance_m);
 
 // One recorded state.
 struct LoggedState {

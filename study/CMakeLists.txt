@@ -13,5 +13,6 @@ aplnav_library(aplnav_study
     query_renderer.cc
     api.cc
     server.cc
-  DEPS aplnav_worlds aplnav_planner aplnav_learning aplnav_render nlohmann_json::nlohmann_json PkgConfig::SQLITE3
+    teleop_service.cc
+  DEPS aplnav_worlds aplnav_models aplnav_sim aplnav_planner aplnav_learning aplnav_render nlohmann_json::nlohmann_json PkgConfig::SQLITE3
        PkgConfig::HTTPLIB OpenSSL::SSL OpenSSL::Crypto)

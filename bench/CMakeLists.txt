@@ -6,7 +6,8 @@ add_executable(aplnav_bench EXCLUDE_FROM_ALL
   sim_bench.cc
   render_bench.cc
   learning_bench.cc
-  study_bench.cc)
+  study_bench.cc
+  teleop_bench.cc)
 target_link_libraries(aplnav_bench PRIVATE aplnav_worlds aplnav_planner aplnav_sim aplnav_render aplnav_learning
   aplnav_study PkgConfig::HTTPLIB
   Boost::headers benchmark::benchmark)

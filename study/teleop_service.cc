@@ -1,9 +1,11 @@
 // Teleoperation trials of the study's participants, each on a thread of its own.
 #include "study/teleop_service.h"
 
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -21,6 +23,12 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 namespace {
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 TeleopReply error_reply(int status, const std::string& message) { return {status, {{"error", message}}}; }
 
@@ -194,12 +202,10 @@ TeleopReply TeleopService::start(const TeleopStart& request) {
     trial->header["trial_number"] = trial->number;
 
     // the scene in a folder of its own, removed once MuJoCo has compiled it
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      scene_dir = (fs::temp_directory_path() / ("aplnav-teleop-service-" + std::to_string(::getpid()) + "-" +
-                                                std::to_string(++scene_counter_)))
-                      .string();
-    }
+    static std::atomic<std::uint64_t> scenes{0};  // unique among the process's services
+    scene_dir = (fs::temp_directory_path() /
+                 ("aplnav-teleop-service-" + std::to_string(::getpid()) + "-" + std::to_string(++scenes)))
+                    .string();
     sim::SceneOptions so;
     so.timestep_s = options_.timestep_s;
     so.obstacle_height_m = options_.obstacle_height_m;
@@ -252,9 +258,14 @@ void TeleopService::run(const std::shared_ptr<Trial>& trial) {
   const double dt = trial->simulation->model().opt.timestep;
   const long state_every = std::max(1L, std::lround(to.state_period_s / dt));
   Clock::time_point wall0;
+  double cpu0 = 0;
   const auto observer = [&](const sim::TrialFrame& frame) {
     const auto now = Clock::now();
-    if (frame.step == 0) wall0 = now;
+    const double cpu = thread_cpu_s();
+    if (frame.step == 0) {
+      wall0 = now;
+      cpu0 = cpu;
+    }
     const double wall = std::chrono::duration<double>(now - wall0).count();
     const bool colliding = trial->simulation->in_collision();
     const auto applied = trial->source.take_applied();
@@ -266,6 +277,7 @@ void TeleopService::run(const std::shared_ptr<Trial>& trial) {
       TeleopTrialStats& s = trial->stats;
       s.simulated_s = frame.t_s;
       s.wall_s = wall;
+      s.cpu_s = cpu - cpu0;
       s.max_lag_s = std::max(s.max_lag_s, wall - frame.t_s);
       if (frame.behind_real_time) ++s.steps_behind;
     }

@@ -93,6 +93,8 @@ struct TeleopTrialStats {
   std::string outcome;               // "" while running
   double simulated_s = 0;            // the trial's simulated time so far
   double wall_s = 0;                 // wall-clock time from the first step to the latest
+  double cpu_s = 0;                  // CPU time of the trial's thread over wall_s (simulated_s / cpu_s: how
+                                     // many times faster than real time it could run on a core of its own)
   double max_lag_s = 0;              // largest lag of the simulation behind the wall clock
   long steps_behind = 0;             // steps that found the simulation more than one step behind
   // per applied key event: from submission to publishing the first state after the command's step [s]
@@ -174,7 +176,6 @@ class TeleopService {
   std::map<std::string, bool> starting_;                   // participants whose start() is building
   int running_ = 0;                                        // trials started and not ended, starting ones included
   bool stopping_ = false;
-  std::uint64_t scene_counter_ = 0;
 };
 
 }  // namespace aplnav::study

@@ -180,6 +180,19 @@ TEST_CASE("teleop service: a trial driven from another thread reaches the goal a
   }
   CHECK(r.position_error_m == 0.0);
 
+  // the commands read it: replay within 1 cm (exactly), analysis with the participant's rules
+  const auto replayed = aplnav::test::run(aplnav::test::aplnav_binary() + " teleop replay --json '" + file + "'");
+  INFO(replayed.output);
+  CHECK(replayed.exit_code == 0);
+  const json rj = json::parse(replayed.output.substr(replayed.output.find('{')));
+  CHECK(rj["participant"] == "P001");
+  CHECK(rj["position_error_m"] == 0.0);
+  const auto analysed = aplnav::test::run(aplnav::test::aplnav_binary() + " teleop analyze --json '" + file + "'");
+  INFO(analysed.output);
+  CHECK(analysed.exit_code == 0);
+  const json aj = json::parse(analysed.output.substr(analysed.output.find('{')));
+  CHECK(aj.dump().find("north_road") != std::string::npos);
+
   // rule compliance: along the eastbound lane of the two-way road, no rule broken; the planner's
   // path for the same task under the initial specification breaks none either
   const TrialCompliance c = trial_compliance(log, tiny_with_rules(), tiny_with_rules().weights("initial"));

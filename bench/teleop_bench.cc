@@ -7,7 +7,8 @@
 //   BM_TeleopFacility/4   per trial: rtf = simulated time / wall time from the first step to the
 //                         last (the trial is paced to the wall clock, so 1.0 means it kept real time;
 //                         a simulation that fell behind would show less), max_lag_ms (largest lag of
-//                         the simulation behind the wall clock), cpu_rtf (simulated time / the trial
+//                         the simulation behind the wall clock) and max_lag_at_s (the simulated time
+//                         it occurred at), cpu_rtf (simulated time / the trial
 //                         thread's CPU time: how many times real time it could run on a core of its
 //                         own), and over every trial's key events the command-to-pose latency p50, p95
 //                         and max (from an event's submission to the publication of the first state
@@ -87,7 +88,7 @@ void BM_TeleopFacility(benchmark::State& state) {
     for (int i = 0; i < participants; ++i) {
       // the keys
       threads.emplace_back([&service, id = ids[i], i] {
-        std::mt19937 rng(1234u + static_cast<unsigned>(i));
+        std::mt19937_64 rng(1234u + static_cast<unsigned>(i));
         std::uniform_int_distribution<int> pause_ms(100, 300), which(0, 4);
         const char* keys[] = {"up", "down", "left", "right", "space"};
         bool held[5] = {false, false, false, false, false};
@@ -125,6 +126,7 @@ void BM_TeleopFacility(benchmark::State& state) {
       state.counters["rtf_" + ids[i]] = rtf;
       state.counters["cpu_rtf_" + ids[i]] = cpu_rtf;
       state.counters["max_lag_ms_" + ids[i]] = 1000 * s->max_lag_s;
+      state.counters["max_lag_at_s_" + ids[i]] = s->max_lag_t_s;
       rtf_min = std::min(rtf_min, rtf);
       cpu_rtf_min = std::min(cpu_rtf_min, cpu_rtf);
       lag_max = std::max(lag_max, s->max_lag_s);

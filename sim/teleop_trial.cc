@@ -73,7 +73,7 @@ nlohmann::ordered_json state_line(long step, double t, const RobotPose& p, const
 
 }  // namespace
 
-TrialRecorder::TrialRecorder(const std::string& path) : path_(path) {
+TrialRecorder::TrialRecorder(const std::string& path, bool background) : path_(path), background_(background) {
   // a torn last line of an earlier trial gets its newline, so that the next header starts a line
   bool needs_newline = false;
   if (std::FILE* existing = std::fopen(path.c_str(), "rb")) {
@@ -83,19 +83,86 @@ TrialRecorder::TrialRecorder(const std::string& path) : path_(path) {
   file_ = std::fopen(path.c_str(), "ab");
   if (!file_) throw InputError("cannot open trial log '" + path + "' for appending");
   if (needs_newline) std::fputc('\n', file_);
+  if (background_) writer_ = std::thread([this] { writer_loop(); });
 }
 
 TrialRecorder::~TrialRecorder() {
-  if (file_) std::fclose(file_);
+  try {
+    close();
+  } catch (const InputError&) {
+    // reported by close() to a caller that asks
+  }
 }
 
 void TrialRecorder::write(const nlohmann::ordered_json& line) {
   const std::string text = line.dump() + "\n";
-  std::fwrite(text.data(), 1, text.size(), file_);
+  if (background_) {
+    pending_ += text;
+  } else {
+    std::fwrite(text.data(), 1, text.size(), file_);
+  }
 }
 
 void TrialRecorder::flush() {
-  if (std::fflush(file_) != 0 || std::ferror(file_)) throw InputError("failed writing trial log '" + path_ + "'");
+  if (!background_) {
+    if (std::fflush(file_) != 0 || std::ferror(file_)) throw InputError("failed writing trial log '" + path_ + "'");
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (failed_) throw InputError("failed writing trial log '" + path_ + "'");
+  handed_ += pending_;
+  pending_.clear();
+  ++handed_count_;
+  handed_cv_.notify_one();
+}
+
+void TrialRecorder::writer_loop() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    handed_cv_.wait(lock, [&] { return written_count_ < handed_count_ || closing_; });
+    if (written_count_ == handed_count_ && closing_) return;
+    // write outside the lock, so that flush() never waits for the disk
+    std::string text;
+    text.swap(handed_);
+    const long count = handed_count_;
+    lock.unlock();
+    std::fwrite(text.data(), 1, text.size(), file_);
+    const bool ok = std::fflush(file_) == 0 && !std::ferror(file_);
+    lock.lock();
+    if (!ok) failed_ = true;
+    written_count_ = count;
+    written_cv_.notify_all();
+  }
+}
+
+void TrialRecorder::wait_written() {
+  if (!background_) return;
+  std::unique_lock<std::mutex> lock(mutex_);
+  const long count = handed_count_;
+  written_cv_.wait(lock, [&] { return written_count_ >= count; });
+  if (failed_) throw InputError("failed writing trial log '" + path_ + "'");
+}
+
+void TrialRecorder::close() {
+  if (!file_) return;
+  bool failed = false;
+  if (background_) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      handed_ += pending_;
+      pending_.clear();
+      ++handed_count_;
+      closing_ = true;
+      handed_cv_.notify_one();
+    }
+    writer_.join();
+    failed = failed_;
+  } else {
+    failed = std::fflush(file_) != 0 || std::ferror(file_);
+  }
+  failed = std::fclose(file_) != 0 || failed;
+  file_ = nullptr;
+  if (failed) throw InputError("failed writing trial log '" + path_ + "'");
 }
 
 TrialResult run_trial(Simulation& sim, const models::DiffDriveRobot& robot, CommandSource& source,

@@ -16,9 +16,12 @@
 // appended to one file; each starts with its header.
 #pragma once
 
+#include <condition_variable>
 #include <functional>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -64,10 +67,16 @@ struct TrialFrame {
 // Appends JSON lines to a file and flushes them to the operating system on request, so that a killed
 // process leaves every flushed line in the file. A file that does not end with a newline (a torn line
 // of an earlier, killed trial) gets one first.
+//
+// With `background`, a thread of the recorder's own does the writing: write() and flush() never wait
+// for the disk (on a loaded machine a write can be held back for a tenth of a second, which a
+// real-time trial must not wait for); flush() hands the lines written so far to that thread, which
+// writes and flushes them at once. A write error surfaces at the next flush() or at close().
 class TrialRecorder {
  public:
   // @throws InputError if the file cannot be opened for appending.
-  explicit TrialRecorder(const std::string& path);
+  explicit TrialRecorder(const std::string& path, bool background = false);
+  // Closes the file (background: after writing every line); errors are lost here, close() reports them.
   ~TrialRecorder();
   TrialRecorder(const TrialRecorder&) = delete;
   TrialRecorder& operator=(const TrialRecorder&) = delete;
@@ -75,11 +84,28 @@ class TrialRecorder {
   void write(const nlohmann::ordered_json& line);
   // @throws InputError if writing failed (disk full).
   void flush();
+  // Background: waits until every line handed over by flush() is in the file. Otherwise a no-op.
+  // @throws InputError if writing failed.
+  void wait_written();
+  // Writes every line (flushed or not) and closes the file; later calls do nothing.
+  // @throws InputError if writing failed.
+  void close();
   const std::string& path() const { return path_; }
 
  private:
+  void writer_loop();
+
   std::string path_;
   std::FILE* file_ = nullptr;
+  const bool background_;
+  std::string pending_;  // background: written, not yet handed over (the writing thread's only)
+  std::mutex mutex_;
+  std::condition_variable handed_cv_, written_cv_;
+  // guarded by mutex_ (background)
+  std::string handed_;
+  long handed_count_ = 0, written_count_ = 0;
+  bool closing_ = false, failed_ = false;
+  std::thread writer_;
 };
 
 struct TrialResult {

@@ -1,15 +1,15 @@
 // Teleoperation trials of the study's participants, each on a thread of its own.
 #include "study/teleop_service.h"
 
+#include <stdlib.h>
 #include <time.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <stdexcept>
 
 #include "render/planner_drawing.h"
 #include "sim/scene_builder.h"
@@ -202,21 +202,28 @@ TeleopReply TeleopService::start(const TeleopStart& request) {
     trial->header["trial_number"] = trial->number;
 
     // the scene in a folder of its own, removed once MuJoCo has compiled it
-    static std::atomic<std::uint64_t> scenes{0};  // unique among the process's services
-    scene_dir = (fs::temp_directory_path() /
-                 ("aplnav-teleop-service-" + std::to_string(::getpid()) + "-" + std::to_string(++scenes)))
-                    .string();
+    std::string pattern = (fs::temp_directory_path() / "aplnav-teleop-scene-XXXXXX").string();
+    if (!::mkdtemp(pattern.data())) throw std::runtime_error("cannot make a folder for the trial's scene under " +
+                                                             fs::temp_directory_path().string());
+    scene_dir = pattern;
     sim::SceneOptions so;
     so.timestep_s = options_.timestep_s;
     so.obstacle_height_m = options_.obstacle_height_m;
     so.wall_height_m = options_.wall_height_m;
     so.overlays = render::rule_floor_overlays(sc.rules());
-    const sim::SceneInfo scene = sim::write_scene(sc.world(), robot_, so, scene_dir);
-    trial->simulation = std::make_unique<sim::Simulation>(scene.xml_path, robot_);
+    {
+      // one scene built and compiled at a time in the process: MuJoCo's XML compiler keeps global
+      // state, and a start then takes one core, not both, from the trials that run
+      static std::mutex build_mutex;
+      std::lock_guard<std::mutex> lock(build_mutex);
+      const sim::SceneInfo scene = sim::write_scene(sc.world(), robot_, so, scene_dir);
+      trial->simulation = std::make_unique<sim::Simulation>(scene.xml_path, robot_);
+    }
     std::error_code ec;
     fs::remove_all(scene_dir, ec);
     scene_dir.clear();
-    trial->recorder = std::make_unique<sim::TrialRecorder>(trial->file);
+    // written by a thread of its own: the simulation never waits for the disk
+    trial->recorder = std::make_unique<sim::TrialRecorder>(trial->file, /*background=*/true);
   } catch (const std::exception& e) {
     if (!scene_dir.empty()) {
       std::error_code ec;
@@ -278,7 +285,10 @@ void TeleopService::run(const std::shared_ptr<Trial>& trial) {
       s.simulated_s = frame.t_s;
       s.wall_s = wall;
       s.cpu_s = cpu - cpu0;
-      s.max_lag_s = std::max(s.max_lag_s, wall - frame.t_s);
+      if (wall - frame.t_s > s.max_lag_s) {
+        s.max_lag_s = wall - frame.t_s;
+        s.max_lag_t_s = frame.t_s;
+      }
       if (frame.behind_real_time) ++s.steps_behind;
     }
     // every event taken here took effect at an earlier step (the source is polled after the
@@ -300,12 +310,13 @@ void TeleopService::run(const std::shared_ptr<Trial>& trial) {
                             trial->recorder.get(), observer);
     outcome = result.outcome;
     time_to_goal = result.time_to_goal_s;
+    trial->recorder->close();
   } catch (const std::exception& e) {
     outcome = "failed";
     error = e.what();
   }
   trial->source.finished();
-  trial->recorder.reset();  // closes the log
+  trial->recorder.reset();
   {
     std::lock_guard<std::mutex> lock(trial->mutex);
     trial->outcome = outcome;

@@ -1,8 +1,9 @@
 // Teleoperation in the browser, the server's side: a participant's trial runs the MuJoCo simulation
 // in real time on a thread of its own with the desktop's teleoperation core (sim::run_trial, the same
 // robot and TwistLimiter), fed by the key events their page sends, and is recorded as it happens in
-// the format of `aplnav teleop --record` (sim::TrialRecorder: flushed every 0.1 s, so a killed server
-// loses at most the last 0.15 s), one file per trial, so `aplnav teleop replay` and `aplnav teleop
+// the format of `aplnav teleop --record` (sim::TrialRecorder, its background writer: every 0.1 s the
+// lines go to a thread that writes and flushes them at once, so a killed server loses about the last
+// 0.15 s and a slow disk never holds up the simulation), one file per trial, so `aplnav teleop replay` and `aplnav teleop
 // analyze` work on it. Nothing here knows HTTP: each method answers a status and a JSON body that a
 // route sends as they are.
 //
@@ -96,6 +97,7 @@ struct TeleopTrialStats {
   double cpu_s = 0;                  // CPU time of the trial's thread over wall_s (simulated_s / cpu_s: how
                                      // many times faster than real time it could run on a core of its own)
   double max_lag_s = 0;              // largest lag of the simulation behind the wall clock
+  double max_lag_t_s = 0;            // the simulated time it occurred at
   long steps_behind = 0;             // steps that found the simulation more than one step behind
   // per applied key event: from submission to publishing the first state after the command's step [s]
   std::vector<double> latencies_s;

@@ -152,6 +152,63 @@ TEST_CASE("teleop trial: the log on disk never lags the simulation by more than 
   CHECK(worst_lag <= 0.1 + 0.05 + 1e-9);  // flush period plus one state period, far below 0.5 s
 }
 
+TEST_CASE("teleop trial: a background recorder writes the same log, handing over every line at each flush") {
+  Tiny t;
+  const auto record = [&](const std::string& name, bool background) {
+    Simulation sim(t.scene.xml_path, t.robot);
+    ScriptSource src(parse_command_script(kDrive, "drive.txt"), KeyMapping{0.5, 1.0});
+    const std::string path = t.dir.file(name);
+    TrialRecorder rec(path, background);
+    double worst_lag = 0;
+    // what a kill -9 would leave once the writer has caught up with the last flush
+    auto observer = [&](const TrialFrame& f) {
+      if (f.step == 0 || f.step % 37 != 0) return true;
+      rec.wait_written();
+      std::ifstream in(path);
+      std::string line, last_state;
+      while (std::getline(in, line)) {
+        if (line.find("\"type\":\"state\"") != std::string::npos) last_state = line;
+      }
+      const double on_disk = last_state.empty() ? -1 : nlohmann::json::parse(last_state)["t_s"].get<double>();
+      worst_lag = std::max(worst_lag, f.t_s - on_disk);
+      return true;
+    };
+    run_trial(sim, t.robot, src, t.task, TrialOptions{}, header(), &rec, observer);
+    rec.close();
+    rec.close();  // a second close does nothing
+    CHECK(worst_lag <= 0.1 + 0.05 + 1e-9);
+    // the text without the start time, which differs
+    std::ifstream in(path);
+    std::string line, text;
+    while (std::getline(in, line)) {
+      auto j = nlohmann::ordered_json::parse(line);
+      j.erase("start_time");
+      text += j.dump() + "\n";
+    }
+    return text;
+  };
+  const std::string direct = record("direct.jsonl", false);
+  const std::string background = record("background.jsonl", true);
+  CHECK(direct.size() > 1000);
+  CHECK(background == direct);
+}
+
+TEST_CASE("teleop trial: a recorder reports a failed write, directly and from its background thread") {
+  if (!std::ifstream("/dev/full")) return;  // Linux's always-full device
+  {
+    TrialRecorder rec("/dev/full");
+    rec.write(header());
+    REQUIRE_THROWS_WITH(rec.flush(), Contains("failed writing trial log '/dev/full'"));
+  }
+  TrialRecorder rec("/dev/full", true);
+  rec.write(header());
+  rec.flush();  // handed over; the writer finds the device full
+  REQUIRE_THROWS_WITH(rec.wait_written(), Contains("failed writing trial log '/dev/full'"));
+  REQUIRE_THROWS_WITH(rec.flush(), Contains("failed writing trial log"));
+  REQUIRE_THROWS_WITH(rec.close(), Contains("failed writing trial log"));
+  CHECK_NOTHROW(rec.close());
+}
+
 TEST_CASE("teleop trial: reaching the goal ends the trial with the time to goal") {
   Tiny t;
   Simulation sim(t.scene.xml_path, t.robot);

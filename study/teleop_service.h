@@ -75,8 +75,9 @@ struct TeleopServiceOptions {
 struct TeleopStart {
   std::string participant;   // the normalised participant id (recorded in the header)
   std::string kind;          // "training" or "main" (recorded in the header as "trial_kind")
-  // the world and the participant's rules to draw on the floor and record (Scenario::with_rules of
-  // their specification, or the study's scenario without rules); not kept after start() returns
+  // the world and the participant's rules to draw on the floor and record: the study's scenario with
+  // their current specification (base.with_rules(rules_yaml, name)), or without rules (training
+  // before any rule, or a condition without); not kept after start() returns
   const planner::Scenario* scenario = nullptr;
   std::string from, to;      // area ids or "x,y" (Scenario::point); the robot starts facing the goal
 };
@@ -106,8 +107,10 @@ struct TeleopTrialStats {
 // The rule compliance of a recorded trial against a specification: the driven path's figures for the
 // rules' zones (up to the goal), and the planner's path for the same start and goal under the
 // weights, both judged by the same zones (as `aplnav teleop analyze` does per column). `scenario`
-// holds the rules (the participant's initial rules; for the final specification the same rules with
-// w_final); the speed limits are factors of the scenario's v_max.
+// holds the participant's rules (the study's scenario with_rules of their specification); the
+// export calls it with scenario.weights("initial") for the initial specification and with the
+// learning session's w_final for the final one (the driven figures are the same for both: they
+// depend on the rules, not on the weights). Speed limits are factors of the scenario's v_max.
 struct TrialCompliance {
   sim::TrajectoryFigures driven;
   sim::TrajectoryFigures planned;
@@ -137,7 +140,8 @@ class TeleopService {
   // (keys: sim::parse_remote_key; "end" ends the trial, "space" stops). 200 {"accepted": true,
   // "sequence": k}; 400 for a body that is not such an object (an unknown or missing field, a wrong
   // type, an unknown key or action, each named); 404 if the participant never started a trial; 409 if
-  // N is not their latest trial or it has ended.
+  // N is not their latest trial or it has ended. An event that arrives in the instant between the
+  // trial's last control step and its end is accepted and never applied.
   TeleopReply key(const std::string& participant, const nlohmann::json& event);
   // Ends the participant's running trial ("ended"), e.g. an end button; 200 with state(); 404; 409 ended.
   TeleopReply end(const std::string& participant);

@@ -47,6 +47,7 @@ TeleopServiceOptions options(const TempDir& dir) {
   TeleopServiceOptions o;
   o.folder = dir.file("trials");
   o.keys.v_mps = 1.0;
+  o.idle_timeout_s = 600;  // no abandonment but where a test asks for it
   return o;
 }
 
@@ -202,6 +203,8 @@ TEST_CASE("teleop service: a trial driven from another thread reaches the goal a
   CHECK(c.driven.zones[1].distance_along_m > 1.0);
   CHECK(c.driven.zones[1].distance_against_m == 0.0);
   for (const auto& z : c.planned.zones) CHECK(z.distance_against_m == 0.0);
+  REQUIRE_THROWS_WITH(trial_compliance(sim::TrialLog{}, tiny_with_rules(), tiny_with_rules().weights("initial")),
+                      Contains("recorded no state"));
   const auto cj = compliance_json(c);
   CHECK(cj["driven"]["reached"] == true);
   CHECK(cj["driven"]["zones"]["north_road"]["kind"] == "two_way_road");

@@ -250,6 +250,7 @@ TeleopReply TeleopService::start(const TeleopStart& request) {
     std::lock_guard<std::mutex> lock(mutex_);
     starting_.erase(request.participant);
     trials_[request.participant] = trial;
+    trial->source.touch();  // the idle time counts from here, not from before the scene was built
     trial->thread = std::thread([this, trial] { run(trial); });
     ended_.notify_all();  // a stop() waits for starts in progress
   }

@@ -66,15 +66,17 @@ json key(int trial, const std::string& name, const std::string& action) {
   return {{"trial", trial}, {"key", name}, {"action", action}};
 }
 
-// waits (polling the state, a sign of life) until the trial has taken `steps` steps
-void wait_for_step(TeleopService& service, const std::string& participant, long steps) {
+// waits (polling the state, a sign of life) until the trial has taken `steps` steps; false if it
+// ended before or the guard ran out. Throws nothing (a page thread calls it).
+bool wait_for_step(TeleopService& service, const std::string& participant, long steps) {
   const auto until = std::chrono::steady_clock::now() + kGuard;
   while (std::chrono::steady_clock::now() < until) {
     const TeleopReply r = service.state(participant);
-    if (r.body["step"].get<long>() >= steps || !r.body["outcome"].is_null()) return;
+    if (r.body["step"].get<long>() >= steps) return true;
+    if (!r.body["outcome"].is_null()) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  FAIL("the trial did not reach step " << steps);
+  return false;
 }
 
 // the scene a trial of the tiny world with these rules ran in, for replay
@@ -108,16 +110,19 @@ TEST_CASE("teleop service: a trial driven from another thread reaches the goal a
   CHECK(again.status == 409);
   CHECK_THAT(again.body["error"].get<std::string>(), Contains("is running"));
 
-  // the page: press forward, poll the state with the trail since the last poll, until the outcome
+  // the page: once the robot stands at the start, press forward, then poll the state with the trail
+  // since the last poll, until the outcome
   std::vector<std::array<double, 2>> trail;
   json last;
   std::thread page([&] {
+    CHECK(wait_for_step(service, "P001", 1));
     CHECK(service.key("P001", key(1, "ArrowUp", "press")).status == 200);
     const auto until = std::chrono::steady_clock::now() + kGuard;
     while (std::chrono::steady_clock::now() < until) {
+      // (CHECK, not REQUIRE: an exception must not leave this thread)
       const TeleopReply r = service.state("P001", static_cast<long>(trail.size()));
-      REQUIRE(r.status == 200);
-      REQUIRE(r.body["trail_from"].get<std::size_t>() == trail.size());
+      CHECK(r.status == 200);
+      CHECK(r.body["trail_from"].get<std::size_t>() == trail.size());
       for (const auto& p : r.body["trail"]) trail.push_back({p[0].get<double>(), p[1].get<double>()});
       last = r.body;
       if (!r.body["outcome"].is_null()) break;
@@ -332,7 +337,7 @@ TEST_CASE("teleop service: stopping the service mid-trial leaves a complete, rep
     REQUIRE(s.status == 201);
     file = s.body["file"];
     REQUIRE(service.key("P5", key(1, "d", "press")).status == 200);  // turn on the spot
-    wait_for_step(service, "P5", 100);
+    REQUIRE(wait_for_step(service, "P5", 100));
     service.stop();
     CHECK(service.state("P5").body["outcome"] == "stopped");
     const TeleopReply after = service.start(straight("P6"));

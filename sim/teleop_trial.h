@@ -98,7 +98,7 @@ class TrialRecorder {
   std::string path_;
   std::FILE* file_ = nullptr;
   const bool background_;
-  std::string pending_;  // background: written, not yet handed over (the writing thread's only)
+  std::string pending_;  // background: written, not yet handed over (the caller's thread only)
   std::mutex mutex_;
   std::condition_variable handed_cv_, written_cv_;
   // guarded by mutex_ (background)

@@ -1,10 +1,14 @@
 // `aplnav serve` (the study interface for real participants) and `aplnav study export` (its database as files).
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "app/commands.h"
 #include "app/flags.h"
@@ -17,17 +21,21 @@
 #include "study/learner.h"
 #include "study/query_renderer.h"
 #include "study/results.h"
+#include "study/scenarios.h"
 #include "study/server.h"
 #include "learning/study.h"
 #include "worlds/data_dir.h"
 #include "worlds/errors.h"
 #include "worlds/world.h"
+#include "worlds/yaml_io.h"
 
 namespace aplnav::app {
 namespace {
 
 struct ServeOptions {
-  std::string world;
+  ScenarioFlags scenario;  // the conditions' scenario where the design does not set it (no --rules, --session)
+  RobotFlags robot;        // --robot: its footprint and top speed give --radius and --v-max
+  bool radius_given = false, v_max_given = false;
   std::string db = "study.db";
   std::string host = "127.0.0.1";
   int port = 8080;
@@ -54,10 +62,51 @@ extern "C" void stop_on_signal(int) {
   if (g_server) g_server->stop();
 }
 
+// The scenario options of a condition: its design fields over the flags; a robot's (the condition's,
+// else --robot) footprint radius + 2 cm and min(1.0, 80% of its top speed) as radius and v_max where
+// neither the design nor a flag sets them (scenario_options, as aplnav teleop).
+// @throws InputError naming the flag or the design file's line for a bad value or robot.
+planner::ScenarioOptions condition_options(const ServeOptions& opt, const study::StudyCondition& c) {
+  // the flags, checked by name
+  ScenarioFlags f = opt.scenario;
+  const std::string urdf = c.robot.empty() ? opt.robot.robot : c.robot;
+  const std::string robot_where = c.robot.empty() ? "--robot" : c.field_where.at("robot") + ": condition '" + c.name + "': robot";
+  std::optional<models::DiffDriveRobot> robot;
+  if (!urdf.empty()) {
+    RobotFlags rf = opt.robot;
+    rf.robot = urdf;
+    try {
+      robot = load_robot(rf);
+    } catch (const InputError& e) {
+      throw InputError(robot_where + " " + urdf + ": " + e.what());
+    }
+    if (!opt.radius_given) f.radius_m = 0;  // the robot's
+    if (!opt.v_max_given) f.v_max_mps = 0;
+  }
+  planner::ScenarioOptions o = robot ? scenario_options(f, robot->footprint_radius_m, robot->max_speed_mps())
+                                     : scenario_options(f);
+  o.rules_path = "none";
+  const nlohmann::json flags = nlohmann::json::parse(study::scenario_record(o));
+  for (const auto& [key, value] : flags.items()) {
+    if (const std::string problem = study::scenario_field_problem(key, value); !problem.empty()) {
+      std::string flag = "--" + key;
+      std::replace(flag.begin(), flag.end(), '_', '-');
+      throw InputError(flag + " " + problem);
+    }
+  }
+
+  // the design's fields over them
+  study::apply_scenario_fields(o, c.scenario, c.where.empty() ? "the server's flags" : c.where);
+  if (robot && o.lattice.v_max_mps > robot->max_speed_mps() + 1e-9) {
+    const std::string field = c.scenario.contains("v_max") ? c.field_where.at("v_max") + ": condition '" + c.name + "': v_max"
+                                                           : std::string("--v-max");
+    throw InputError(field + " " + std::to_string(o.lattice.v_max_mps) + " m/s exceeds the top speed of robot " +
+                     robot->name + " (" + std::to_string(robot->max_speed_mps()) + " m/s); give a lower speed");
+  }
+  return o;
+}
+
 int run_serve(const ServeOptions& opt) {
-  // the study's world and graph; each participant's rules come with them
-  const planner::Scenario base = study::load_study_scenario(opt.world);
-  const World& world = base.world();
   const study::ServeLock lock(opt.db);  // one server per database
   study::StudyDb db(opt.db);
   study::ServerOptions sopt;
@@ -86,27 +135,36 @@ int run_serve(const ServeOptions& opt) {
     learning::check_session_options(check);
     sopt.design = study::single_condition_design(c);
   }
+  // each condition's scenario (conditions with equal ones share one graph), kept with the study
+  std::vector<study::ConditionScenario> wanted;
+  for (const study::StudyCondition& c : sopt.design.conditions) {
+    wanted.push_back({c.name, condition_options(opt, c), c.where.empty() ? "the server's flags" : c.where});
+  }
+  const study::StudyScenarios scenarios = study::StudyScenarios::build(wanted);
+  for (int k = 0; k < scenarios.size(); ++k) print_warnings(scenarios.at(k));
+  study::keep_condition_scenarios(db, wanted);
+  const study::ConditionWorlds worlds = scenarios.worlds();
   // the preview on the planner, the interaction on the learning session with OSMesa query images
-  study::PlannerPreview preview(base);
+  study::PlannerPreview preview(scenarios);
   std::unique_ptr<study::OsmesaQueryRenderer> renderer;
-  if (opt.images) renderer = std::make_unique<study::OsmesaQueryRenderer>(world);
+  if (opt.images) renderer = std::make_unique<study::OsmesaQueryRenderer>(worlds.all());
   study::LearnerSettings threads;
   threads.workers = opt.workers;
   std::map<std::string, study::LearnerSettings> conditions;
   for (const study::StudyCondition& c : sopt.design.conditions) conditions[c.name] = study::condition_settings(c, threads);
-  study::LearnerInteraction interaction(base, threads, conditions, renderer.get());
+  study::LearnerInteraction interaction(scenarios, threads, conditions, renderer.get());
   // finished participants measured for the export in the background, at the lowest priority
-  study::BackgroundMeasurer measurer(db, base);
+  study::BackgroundMeasurer measurer(db, scenarios);
   sopt.on_interaction_end = [&measurer](std::int64_t id) { measurer.add(id); };
   for (const study::ParticipantRecord& p : db.participants()) measurer.add(p.id);
   // the experimenter's view: its token, its exports, and a withdrawal's session forgotten
   sopt.admin_token = study::random_token();
-  study::BackgroundExport exporter(db, base, opt.export_dir.empty() ? opt.db + ".exports" : opt.export_dir);
+  study::BackgroundExport exporter(db, scenarios, opt.export_dir.empty() ? opt.db + ".exports" : opt.export_dir);
   sopt.exporter = &exporter;
   sopt.on_withdraw = [&interaction](std::int64_t id) { interaction.forget(id); };
-  study::StudyServer server(world, db, &interaction, &preview, sopt);
+  study::StudyServer server(worlds, db, &interaction, &preview, sopt);
   server.bind(opt.host, opt.port);
-  std::printf("aplnav serve: world %s, database %s, %zu participant(s) so far\n", world.name.c_str(),
+  std::printf("aplnav serve: world %s, database %s, %zu participant(s) so far\n", scenarios.world_names().c_str(),
               opt.db.c_str(), db.participants().size());
   std::printf("aplnav serve: consent text version %s (%s)\n", study::consent_version(sopt.consent_text).c_str(),
               opt.consent.empty() ? "built in" : opt.consent.c_str());
@@ -116,7 +174,13 @@ int run_serve(const ServeOptions& opt) {
   }
   std::printf("aplnav serve: %zu condition(s)", sopt.design.conditions.size());
   for (const study::StudyCondition& c : sopt.design.conditions) {
-    std::printf(" %s (%s, %s, %d iterations)", c.name.c_str(), c.policy.c_str(), c.learner.c_str(), c.iterations);
+    const planner::Scenario& sc = scenarios.of(c.name);
+    std::printf(" %s (%s, %s, %d iterations; %s, lattice %s m, radius %s m, v_max %s m/s, %d-connected, eps %s: "
+                "%d vertices)",
+                c.name.c_str(), c.policy.c_str(), c.learner.c_str(), c.iterations, sc.world().name.c_str(),
+                shortest_number(sc.lattice().spacing_m).c_str(), shortest_number(sc.lattice().robot_radius_m).c_str(),
+                shortest_number(sc.lattice().v_max_mps).c_str(), sc.lattice().connectivity,
+                shortest_number(sc.eps()).c_str(), sc.graph().num_vertices());
   }
   std::printf(", assignment %s\n", study::to_string(sopt.design.assignment).c_str());
   std::printf("aplnav serve: experimenter's view %s/admin#token=%s (the token changes at each start; "
@@ -140,7 +204,20 @@ void add_serve_commands(CLI::App& app, Action& action) {
   auto serve = std::make_shared<ServeOptions>();
   CLI::App* s = app.add_subcommand("serve", "Run the study interface: a web page for participants (draw rules, "
                                             "choose between paths, questionnaires) backed by SQLite");
-  s->add_option("--world", serve->world, "World folder (default: the embedded facility)");
+  // the scenario: the shared flags without --rules (each participant draws theirs) and --session
+  ScenarioFlagSet scenario_set;
+  scenario_set.rules = false;
+  scenario_set.session = false;
+  add_scenario_flags(s, serve->scenario, scenario_set);
+  s->get_option("--radius")->description(
+      "Robot radius kept clear of obstacles [m] (default 0.3; with --robot or a condition's robot: its footprint "
+      "radius + 0.02)");
+  s->get_option("--v-max")->description(
+      "Full speed [m/s]; the parallel edges run at half of it (default 1.0; with --robot or a condition's robot: "
+      "min(1.0, 80% of its top speed))");
+  add_robot_flags(s, serve->robot);
+  s->get_option("--robot")->description(
+      "Robot URDF whose footprint radius and top speed give --radius and --v-max (default: none, 0.3 m and 1.0 m/s)");
   s->add_option("--db", serve->db, "SQLite study database, created if missing (default: study.db)");
   s->add_option("--host", serve->host, "Address to listen on (default: 127.0.0.1, this machine only)");
   s->add_option("--port", serve->port, "TCP port (default: 8080; 0 picks a free one)");
@@ -174,7 +251,8 @@ void add_serve_commands(CLI::App& app, Action& action) {
                                              "(default 2; each participant stays on one)");
   s->add_flag("!--no-images", serve->images, "Show no rendered query images (the page draws the paths itself)");
   s->add_option("--design", serve->design,
-                "Study design file: conditions (policy, learner, sample, iterations, seed rule) and how "
+                "Study design file: conditions (policy, learner, sample, iterations, seed rule, and their own "
+                "world, lattice, radius, v_max, connectivity, eps or robot over the scenario flags) and how "
                 "participants are assigned to them (balanced, latin_square or a table); instead of --policy, "
                 "--learner, --sample and --iterations")
       ->excludes(iterations)
@@ -184,7 +262,11 @@ void add_serve_commands(CLI::App& app, Action& action) {
   s->add_option("--export-dir", serve->export_dir,
                 "Folder of the exports started from the experimenter's view (default: DB.exports beside the "
                 "database)");
-  s->callback([serve, &action] { action = [serve] { return run_serve(*serve); }; });
+  s->callback([serve, s, &action] {
+    serve->radius_given = s->count("--radius") > 0;
+    serve->v_max_given = s->count("--v-max") > 0;
+    action = [serve] { return run_serve(*serve); };
+  });
 
   // export
   auto db_path = std::make_shared<std::string>();
@@ -198,15 +280,28 @@ void add_serve_commands(CLI::App& app, Action& action) {
                                              "questionnaires and rules");
   e->add_option("--db", *db_path, "The study database")->required()->check(CLI::ExistingFile);
   e->add_option("--out", *out_dir, "Folder to write into")->required();
-  e->add_option("--world", *export_world, "The world the study ran on (default: the embedded facility)");
+  e->add_option("--world", *export_world,
+                 "The world of conditions the database keeps no scenario for (a database of an aplnav serve from "
+                 "before scenarios were kept; default: the embedded facility); stored scenarios are used as stored");
   e->add_flag("--no-global", *no_global, "Leave out the global time ratio (one search per vertex, the slow part)");
   e->callback([db_path, out_dir, export_world, no_global, &action] {
     action = [db_path, out_dir, export_world, no_global] {
       study::StudyDb db(*db_path);
       study::StudyResultsOptions ropt;
       ropt.global_metrics = !*no_global;
-      const study::ExportSummary summary =
-          study::export_study(db, study::load_study_scenario(*export_world), *out_dir, ropt);
+      // each condition's scenario as the database keeps it; --world for those it keeps none of
+      planner::ScenarioOptions fallback;
+      fallback.world = *export_world;
+      fallback.rules_path = "none";
+      bool used_fallback = false;
+      const auto stored = study::stored_condition_scenarios(db, fallback, &used_fallback);
+      if (!used_fallback && !export_world->empty()) {
+        std::fprintf(stderr, "aplnav: warning: --world %s is not used: the database keeps every condition's scenario\n",
+                     export_world->c_str());
+      }
+      const study::StudyScenarios scenarios = study::StudyScenarios::build(stored);
+      for (int k = 0; k < scenarios.size(); ++k) print_warnings(scenarios.at(k));
+      const study::ExportSummary summary = study::export_study(db, scenarios, *out_dir, ropt);
       std::printf("exported %d participant(s), %d answer(s) to %s\n", summary.participants, summary.answers,
                   out_dir->c_str());
       for (const std::string& f : summary.files) std::printf("  %s\n", f.c_str());

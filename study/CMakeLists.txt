@@ -10,6 +10,7 @@ aplnav_library(aplnav_study
     planner_preview.cc
     learner.cc
     results.cc
+    scenarios.cc
     query_renderer.cc
     api.cc
     server.cc

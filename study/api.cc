@@ -103,7 +103,8 @@ std::string css_colour(const render::Rgba& c) {
 
 json point_json(const Vec2& p) { return json::array({p.x(), p.y()}); }
 
-json world_json(const World& world, const ApiOptions& options, PreviewEngine* preview) {
+json world_json(const World& world, const std::string& condition, const std::string& map_url,
+                const ApiOptions& options, PreviewEngine* preview) {
   // the areas and tasks
   json areas = json::array();
   for (const Area& a : world.areas) {
@@ -116,12 +117,13 @@ json world_json(const World& world, const ApiOptions& options, PreviewEngine* pr
   for (const Task& t : world.tasks) tasks.push_back(world.task_name(t));
   json preview_tasks = json::array();
   if (preview) {
-    for (const std::string& t : preview->preview_tasks()) preview_tasks.push_back(t);
+    for (const std::string& t : preview->preview_tasks(condition)) preview_tasks.push_back(t);
   }
 
   // the map's extent, the rule kinds, the scales, limits and questionnaires
   const OccupancyGrid& g = world.grid;
   return {{"name", world.name},
+          {"map_url", map_url},
           {"origin", point_json(g.origin())},
           {"yaw_rad", g.yaw()},
           {"width_m", g.width_m()},
@@ -327,9 +329,22 @@ json rule_kinds_json() {
   return out;
 }
 
-StudyApi::StudyApi(const World& world, StudyDb& db, InteractionEngine* interaction, PreviewEngine* preview,
+ConditionWorlds::ConditionWorlds(const World& world) : worlds_{&world} {}
+
+ConditionWorlds::ConditionWorlds(std::vector<const World*> worlds, std::map<std::string, int> index)
+    : worlds_(std::move(worlds)), index_(std::move(index)) {
+  APLNAV_DEMAND(!worlds_.empty());
+  for (const auto& [condition, i] : index_) APLNAV_DEMAND(i >= 0 && i < static_cast<int>(worlds_.size()));
+}
+
+int ConditionWorlds::index_of(const std::string& condition) const {
+  const auto it = index_.find(condition.empty() ? "default" : condition);
+  return it == index_.end() ? 0 : it->second;
+}
+
+StudyApi::StudyApi(ConditionWorlds worlds, StudyDb& db, InteractionEngine* interaction, PreviewEngine* preview,
                    ApiOptions options)
-    : world_(world), db_(db), interaction_(interaction), preview_(preview), options_(options) {
+    : worlds_(std::move(worlds)), db_(db), interaction_(interaction), preview_(preview), options_(options) {
   // the options
   if (options_.iterations < 1 || options_.iterations > 20) {
     throw InputError("--iterations is " + std::to_string(options_.iterations) + "; the study allows 1 to 20");
@@ -367,8 +382,14 @@ StudyApi::StudyApi(const World& world, StudyDb& db, InteractionEngine* interacti
 
   // what every participant gets alike, made once; the consent text kept under its version
   consent_version_ = db_.store_consent_text(options_.consent_text);
-  map_png_ = map_png(world_);
-  world_json_ = world_json(world_, options_, preview_).dump();
+  for (const World* w : worlds_.all()) map_png_.push_back(map_png(*w));
+  // the page's view of each condition's world; before registration the default (first) condition's
+  for (const StudyCondition& c : options_.design.conditions) {
+    const int k = worlds_.index_of(c.name);
+    const std::string map_url = "/api/world/" + std::to_string(k) + "/map.png";
+    world_json_[c.name] = world_json(*worlds_.all()[static_cast<std::size_t>(k)], c.name, map_url, options_, preview_).dump();
+  }
+  default_condition_ = options_.design.conditions.front().name;
 }
 
 // --- helpers
@@ -559,15 +580,30 @@ json StudyApi::state_json(ParticipantRecord& p) {
 
 // --- routes
 
-ApiReply StudyApi::world() const {
+ApiReply StudyApi::world(const ApiRequest& request) {
+  // a participant's condition's world; without a (known) token the default condition's
+  std::string condition = default_condition_;
+  static const std::regex token_pattern("[0-9a-f]{32}");
+  if (std::regex_match(request.token, token_pattern)) {
+    if (const auto p = db_.participant_by_token(request.token)) {
+      if (const auto it = world_json_.find(p->condition.empty() ? "default" : p->condition); it != world_json_.end()) {
+        condition = it->first;
+      }
+    }
+  }
   ApiReply r;
-  r.body = world_json_;
+  r.body = world_json_.at(condition);
+  r.cache_control = "no-store";  // it depends on the token
   return r;
 }
 
-ApiReply StudyApi::map_image() const {
+ApiReply StudyApi::map_image(int world) const {
+  if (world < 0 || world >= static_cast<int>(map_png_.size())) {
+    return json_reply(404, {{"error", "no world " + std::to_string(world) + " in this study (it has " +
+                                          std::to_string(map_png_.size()) + ")"}});
+  }
   ApiReply r;
-  r.body = map_png_;
+  r.body = map_png_[static_cast<std::size_t>(world)];
   r.content_type = "image/png";
   return r;
 }
@@ -609,7 +645,8 @@ ApiReply StudyApi::join(const ApiRequest& request) {
       throw ApiError{403, "participant id " + code + " is not in the study design's table of participants; check the "
                           "id with the researcher"};
     }
-    auto p = db_.create_participant(code, new_token(), world_.name, session_seed(*condition, options_.seed, code),
+    auto p = db_.create_participant(code, new_token(), worlds_.of(condition->name).name,
+                                    session_seed(*condition, options_.seed, code),
                                     to_string(Phase::kTrust), consent_version_, condition->name);
     if (!p) {
       throw ApiError{409, "participant id " + code + " is registered already; continue in the browser that "
@@ -661,7 +698,7 @@ ApiReply StudyApi::save_rules(const ApiRequest& request) {
     const json body = parse_body(request, {"rules"});
     LockedParticipant l = lock(request);
     require_phase(l.p, Phase::kSpecification);
-    const CheckedRules checked = check_rules(body, world_);
+    const CheckedRules checked = check_rules(body, world_of(l.p));
     const int revision = db_.save_rules(l.p.id, checked.yaml, checked.json.dump(), false);
     return json_reply(200, {{"revision", revision}, {"rules", checked.json["rules"]}});
   });
@@ -674,7 +711,7 @@ ApiReply StudyApi::preview(const ApiRequest& request) {
     const json body = parse_body(request, {"rules", "tasks"});
     require_phase(p, Phase::kSpecification);
     if (!preview_) throw ApiError{503, "this aplnav has no planner wired in, so no preview paths can be computed"};
-    const CheckedRules checked = check_rules(body, world_);
+    const CheckedRules checked = check_rules(body, world_of(p));
 
     // the tasks asked for, or the default ones
     std::vector<std::string> tasks;
@@ -687,9 +724,9 @@ ApiReply StudyApi::preview(const ApiRequest& request) {
         tasks.push_back(t);
       }
     } else {
-      tasks = preview_->preview_tasks();
+      tasks = preview_->preview_tasks(condition_of(p).name);
     }
-    return json_reply(200, preview_->preview(checked.yaml, tasks));
+    return json_reply(200, preview_->preview(condition_of(p).name, checked.yaml, tasks));
   });
 }
 
@@ -794,10 +831,13 @@ ApiReply StudyApi::admin_participants(const ApiRequest& request) {
     json conditions = json::array();
     for (const ConditionRecord& c : db_.conditions()) {
       if (!options_.design.find(c.name)) continue;  // kept from an earlier design, with no participant
-      conditions.push_back({{"name", c.name}, {"settings", json::parse(c.settings)}, {"participants", c.participants}});
+      json condition = {{"name", c.name}, {"settings", json::parse(c.settings)}, {"participants", c.participants},
+                        {"world", worlds_.of(c.name).name}};
+      if (const auto scenario = db_.condition_scenario(c.name)) condition["scenario"] = json::parse(*scenario);
+      conditions.push_back(std::move(condition));
     }
     return json_reply(200, {{"now", now},
-                            {"world", world_.name},
+                            {"world", worlds_.default_world().name},
                             {"design", {{"assignment", to_string(options_.design.assignment)},
                                         {"source", options_.design.source},
                                         {"conditions", conditions}}},

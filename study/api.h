@@ -6,8 +6,11 @@
 // missing. The HTTP binding is study/server.h; the tests call it directly.
 //
 // Routes (JSON bodies; every route but GET /api/world* and POST /api/participants needs the token):
-//   GET  /api/world                world(): world, areas, tasks, rule kinds, questionnaires, limits
-//   GET  /api/world/map.png        map_image(): the occupancy map as an image
+//   GET  /api/world                world(): world, areas, tasks, rule kinds, questionnaires, limits: the
+//                                  default condition's world, or with a participant's token their
+//                                  condition's; "map_url" is its map image
+//   GET  /api/world/map.png        map_image(): the default condition's occupancy map as an image
+//   GET  /api/world/N/map.png      map_image(N): the map of the N-th world of the study (0-based)
 //   POST /api/participants         join(): {"participant_id", "consent": true} -> 201 {"token", "state"}
 //   GET  /api/state                state(): where the participant is: phase, rules, current query
 //   POST /api/questionnaire/NAME   questionnaire(): {"answers": {...}} for the phase's questionnaire
@@ -54,6 +57,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -85,6 +89,28 @@ class ExportService {
   // The latest export: {"state": "none"|"running"|"done"|"failed", "folder", "started_at",
   // "finished_at", "files", "left_out", "error"}.
   virtual nlohmann::json status() = 0;
+};
+
+// The world of each condition of the study: what the page draws on and the drawn rules are checked
+// on. Holds pointers: the worlds must outlive it.
+class ConditionWorlds {
+ public:
+  // Every condition on `world`.
+  ConditionWorlds(const World& world);  // NOLINT: implicit, as every one-world caller has one
+  // `worlds` each once (the default condition's first), `index` condition name -> its world's place in
+  // `worlds`; a condition it does not list is on the first.
+  ConditionWorlds(std::vector<const World*> worlds, std::map<std::string, int> index);
+
+  // The place in all() of the condition's world ("" = "default").
+  int index_of(const std::string& condition) const;
+  const World& of(const std::string& condition) const { return *worlds_[static_cast<std::size_t>(index_of(condition))]; }
+  // The default condition's world (what the page shows before registration).
+  const World& default_world() const { return *worlds_.front(); }
+  const std::vector<const World*>& all() const { return worlds_; }
+
+ private:
+  std::vector<const World*> worlds_;
+  std::map<std::string, int> index_;
 };
 
 struct ApiOptions {
@@ -134,17 +160,17 @@ struct ApiReply {
 
 class StudyApi {
  public:
-  // The world and database must outlive the API; the engines may be null (their phase then answers
+  // The worlds and database must outlive the API; the engines may be null (their phase then answers
   // 503).
   // @throws InputError if an option is out of range.
-  StudyApi(const World& world, StudyDb& db, InteractionEngine* interaction, PreviewEngine* preview,
+  StudyApi(ConditionWorlds worlds, StudyDb& db, InteractionEngine* interaction, PreviewEngine* preview,
            ApiOptions options);
   StudyApi(const StudyApi&) = delete;
   StudyApi& operator=(const StudyApi&) = delete;
 
   // The routes, in the order of the table above. None throws: every error is a reply.
-  ApiReply world() const;
-  ApiReply map_image() const;
+  ApiReply world(const ApiRequest& request = {});
+  ApiReply map_image(int world = 0) const;
   ApiReply join(const ApiRequest& request);
   ApiReply state(const ApiRequest& request);
   ApiReply questionnaire(const ApiRequest& request, const std::string& name);
@@ -190,14 +216,18 @@ class StudyApi {
   std::optional<QueryRecord> current_query(ParticipantRecord& p);
   nlohmann::json state_json(ParticipantRecord& p);
 
-  const World& world_;
+  // The world of the participant's condition.
+  const World& world_of(const ParticipantRecord& p) const { return worlds_.of(p.condition); }
+
+  ConditionWorlds worlds_;
   StudyDb& db_;
   InteractionEngine* interaction_;
   PreviewEngine* preview_;
   ApiOptions options_;
-  std::string world_json_;
+  std::map<std::string, std::string> world_json_;  // per condition ("default" for the default world)
+  std::string default_condition_;  // the design's first condition
   std::string consent_version_;  // of options_.consent_text, as stored
-  std::string map_png_;
+  std::vector<std::string> map_png_;  // per world of worlds_
 
   // one lock per participant: their answer and the next query are computed one at a time
   std::mutex locks_mutex_;

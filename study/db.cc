@@ -19,8 +19,8 @@ namespace {
 
 // Bump when the schema changes; an existing database of another version is refused. Tables added
 // with CREATE TABLE IF NOT EXISTS that older servers need not read keep the version (the consent
-// tables came so, and the condition and withdrawal tables: a version-1 database made before them opens
-// and gains them).
+// tables came so, and the condition, withdrawal and condition scenario tables: a version-1 database
+// made before them opens and gains them).
 constexpr int kSchemaVersion = 1;
 
 constexpr const char* kSchema = R"sql(
@@ -48,6 +48,10 @@ CREATE TABLE IF NOT EXISTS participant_consent(
 CREATE TABLE IF NOT EXISTS conditions(
   name TEXT PRIMARY KEY,
   settings TEXT NOT NULL,
+  defined_at TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS condition_scenarios(
+  name TEXT PRIMARY KEY,
+  scenario TEXT NOT NULL,
   defined_at TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS participant_condition(
   participant_id INTEGER PRIMARY KEY REFERENCES participants(id),
@@ -594,6 +598,23 @@ void StudyDb::define_condition(const std::string& name, const std::string& setti
     put.bind(1, name).bind(2, settings).bind(3, utc_now()).step();
   }
   tx.commit();
+}
+
+void StudyDb::store_condition_scenario(const std::string& name, const std::string& scenario) {
+  std::lock_guard lock(mutex_);
+  Statement get(db_, "SELECT scenario FROM condition_scenarios WHERE name = ?");
+  get.bind(1, name);
+  if (get.step() && get.text(0) == scenario) return;
+  Statement put(db_, "INSERT OR REPLACE INTO condition_scenarios(name, scenario, defined_at) VALUES(?, ?, ?)");
+  put.bind(1, name).bind(2, scenario).bind(3, utc_now()).step();
+}
+
+std::optional<std::string> StudyDb::condition_scenario(const std::string& name) {
+  std::lock_guard lock(mutex_);
+  Statement s(db_, "SELECT scenario FROM condition_scenarios WHERE name = ?");
+  s.bind(1, name);
+  if (!s.step()) return std::nullopt;
+  return s.text(0);
 }
 
 std::vector<ConditionRecord> StudyDb::conditions() {

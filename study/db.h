@@ -202,6 +202,12 @@ class StudyDb {
   // @throws InputError if the name is kept with other settings and participants are in it.
   void define_condition(const std::string& name, const std::string& settings);
   std::vector<ConditionRecord> conditions();  // in order of definition
+  // Keeps the scenario a condition's participants run on (study/scenarios.h scenario_record()), replacing
+  // the one kept; the check that it may change is the caller's (keep_condition_scenarios).
+  void store_condition_scenario(const std::string& name, const std::string& scenario);
+  // The scenario kept for the condition; nullopt for none (a database of a server from before
+  // scenarios were kept, or a condition never served).
+  std::optional<std::string> condition_scenario(const std::string& name);
   // Participants registered so far, withdrawn ones included: the next one's place in the order of
   // arrival (0-based).
   std::int64_t arrivals();

@@ -2,6 +2,8 @@
 #include "study/design.h"
 
 #include <algorithm>
+#include <filesystem>
+#include <type_traits>
 #include <numeric>
 #include <random>
 #include <regex>
@@ -13,11 +15,14 @@
 #include "learning/policy.h"
 #include "learning/session.h"
 #include "study/api.h"
+#include "study/scenarios.h"
 #include "worlds/errors.h"
 #include "worlds/yaml_io.h"
 
 namespace aplnav::study {
 namespace {
+
+namespace fs = std::filesystem;
 
 // splitmix64 of x: spreads a study seed and a name into a seed.
 std::uint64_t mix(std::uint64_t x) {
@@ -38,10 +43,63 @@ const std::regex& name_pattern() {
   return pattern;
 }
 
+// A path of the design file, resolved against its folder; it must exist.
+// @throws InputError naming file:line and the field for a missing file.
+std::string design_path(const YamlDoc& doc, const YAML::Node& node, const std::string& at, const char* key) {
+  const std::string given = read_string(doc, node, at + " " + key);
+  if (given.empty()) throw InputError(where(doc, node) + ": " + at + ": " + key + " is empty; give a path");
+  fs::path p(given);
+  if (p.is_relative()) p = fs::absolute(doc.path).parent_path() / p;
+  p = p.lexically_normal();
+  std::error_code ec;
+  if (!fs::exists(p, ec)) {
+    throw InputError(where(doc, node) + ": " + at + ": " + key + " '" + given + "' not found (" + p.string() +
+                     "; a relative path is read from the design file's folder)");
+  }
+  return p.string();
+}
+
+// The condition's scenario fields (study/scenarios.h), each checked where the planner would only
+// name the value: numbers in range, paths that exist.
+void read_scenario_fields(const YamlDoc& doc, const YAML::Node& node, const std::string& at, StudyCondition& c) {
+  planner::ScenarioOptions typed;
+  for_each_scenario_field(typed, [&](const char* key, auto& field, bool design) {
+    const YAML::Node v = node[key];
+    if (!design || !v) return;
+    using T = std::decay_t<decltype(field)>;
+    const std::string what = at + " " + key;
+    const std::string here = where(doc, v) + ": " + at + ": " + key + " ";
+    if constexpr (std::is_same_v<T, std::string>) {
+      c.scenario[key] = design_path(doc, v, at, key);
+    } else if constexpr (std::is_same_v<T, bool>) {
+      c.scenario[key] = read_bool(doc, v, what);
+    } else if constexpr (std::is_same_v<T, int>) {
+      c.scenario[key] = read_int(doc, v, what);
+    } else {
+      c.scenario[key] = read_double(doc, v, what);
+    }
+    if (const std::string problem = scenario_field_problem(key, c.scenario[key]); !problem.empty()) {
+      throw InputError(here + problem);
+    }
+    c.field_where[key] = where(doc, v);
+  });
+  if (node["robot"]) {
+    c.robot = design_path(doc, node["robot"], at, "robot");
+    c.field_where["robot"] = where(doc, node["robot"]);
+  }
+}
+
 StudyCondition read_condition(const YamlDoc& doc, const YAML::Node& node, std::size_t index) {
   const std::string context = "condition " + std::to_string(index + 1);
   require_map(doc, node, context);
-  reject_unknown_keys(doc, node, {"name", "policy", "learner", "sample", "iterations", "seed"}, context);
+  std::vector<std::string> keys = {"name", "policy", "learner", "sample", "iterations", "seed", "robot"};
+  {
+    planner::ScenarioOptions names;
+    for_each_scenario_field(names, [&](const char* key, const auto&, bool design) {
+      if (design) keys.push_back(key);
+    });
+  }
+  reject_unknown_keys(doc, node, keys, context);
   StudyCondition c;
   const YAML::Node name = require_field(doc, node, "name", context);
   c.name = read_string(doc, name, context + " name");
@@ -107,6 +165,11 @@ StudyCondition read_condition(const YamlDoc& doc, const YAML::Node& node, std::s
       c.seed_rule = SeedRule::kFixed;
       c.fixed_seed = std::stoull(text);
     }
+  }
+  read_scenario_fields(doc, node, at, c);
+  c.where = where(doc, node);
+  if (const auto colon = c.where.rfind(':'); colon != std::string::npos && colon > doc.path.size()) {
+    c.where = c.where.substr(0, colon);  // file:line, without the column
   }
   return c;
 }

@@ -11,6 +11,15 @@
 //       sample: 5               # |L'| of Algorithm 3, a positive number or all, default 5
 //       iterations: 20          # the query budget, 1..20, default 20
 //       seed: participant       # participant (default) | condition | a number, see SeedRule
+//       # the condition's scenario (study/scenarios.h), each field unset: `aplnav serve`'s flag
+//       world: ../site           # world folder, world.yaml or map.yaml (--world), relative to this file
+//       lattice: 0.5            # lattice step [m] (--lattice)
+//       radius: 0.25            # clearance kept from obstacles [m] (--radius)
+//       v_max: 0.8              # full speed [m/s] (--v-max)
+//       connectivity: 16        # 8 or 16 (--connectivity)
+//       eps: 0.01               # in (0, 1) (--eps)
+//       robot: robot.urdf       # a URDF whose footprint and top speed give radius and v_max when
+//                               # neither is set here nor by a flag (--robot), relative to this file
 //     - name: random
 //       policy: random
 //   assignment: balanced        # balanced (default) | latin_square | table
@@ -23,6 +32,8 @@
 #include <map>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 namespace aplnav::study {
 
@@ -41,9 +52,17 @@ struct StudyCondition {
   int iterations = 20;  // 1..20
   SeedRule seed_rule = SeedRule::kParticipant;
   std::uint64_t fixed_seed = 0;  // with kFixed
+  // The condition's own scenario fields as the design file gives them: an object of some of the
+  // design keys of study/scenarios.h for_each_scenario_field (world absolute); the others come from
+  // `aplnav serve`'s flags.
+  nlohmann::json scenario = nlohmann::json::object();
+  std::string robot;  // the condition's URDF (absolute), "" for serve's --robot
+  std::string where;  // "design.yaml:LINE" of the condition, "" for a condition of flags
+  std::map<std::string, std::string> field_where;  // file:line of each field set (scenario keys, "robot")
 
   // What a condition is, as the database keeps it: a condition's settings may not change while
-  // participants are in it (their sessions are rebuilt with them).
+  // participants are in it (their sessions are rebuilt with them). Its scenario is kept apart
+  // (study/scenarios.h), resolved against the server's flags.
   std::string settings_json() const;
 };
 

@@ -13,6 +13,7 @@
 
 #include "study/db.h"
 #include "worlds/rules.h"
+#include "worlds/world.h"
 
 namespace aplnav::study {
 
@@ -60,10 +61,10 @@ class QueryImageRenderer {
   virtual ~QueryImageRenderer() = default;
   // Called once on the thread that will render, before the first image (e.g. to make a GL context).
   virtual void prepare() {}
-  // The PNG of the query image: both paths (A and B with their points [m], durations and violated rule
-  // ids), the start and goal, every rule. Thread-safe.
-  virtual std::vector<std::uint8_t> render_png(const RuleSet& rules, const nlohmann::json& query_info,
-                                               const std::string& subtitle) = 0;
+  // The PNG of the query image on `world` (the participant's condition's): both paths (A and B with
+  // their points [m], durations and violated rule ids), the start and goal, every rule. Thread-safe.
+  virtual std::vector<std::uint8_t> render_png(const World& world, const RuleSet& rules,
+                                               const nlohmann::json& query_info, const std::string& subtitle) = 0;
 };
 
 // The planner behind the specification phase's preview: the initial-specification path of a few
@@ -71,12 +72,16 @@ class QueryImageRenderer {
 class PreviewEngine {
  public:
   virtual ~PreviewEngine() = default;
-  // Task names the page may ask for, and the ones it shows by default.
-  virtual std::vector<std::string> preview_tasks() const = 0;
+  // Task names the page may ask for in the condition (design.h; "" = "default"), and the ones it shows
+  // by default.
+  // @throws InputError for a condition the engine does not know.
+  virtual std::vector<std::string> preview_tasks(const std::string& condition) const = 0;
   // {"tasks": [{"task", "time_s", "base_time_s", "points": [[x, y], ...], "violated": [rule ids],
-  //  "roads": [rule ids]}]} for each task asked for (names from preview_tasks()).
-  // @throws InputError for rules the planner rejects or an unknown task.
-  virtual nlohmann::json preview(const std::string& rules_yaml, const std::vector<std::string>& tasks) = 0;
+  //  "roads": [rule ids]}]} for each task asked for (names from preview_tasks(condition)), on the
+  // condition's scenario.
+  // @throws InputError for rules the planner rejects, an unknown task or condition.
+  virtual nlohmann::json preview(const std::string& condition, const std::string& rules_yaml,
+                                 const std::vector<std::string>& tasks) = 0;
 };
 
 }  // namespace aplnav::study

@@ -221,10 +221,10 @@ ExportSummary export_study(StudyDb& db, const std::string& out_dir) {
   return summary;
 }
 
-ExportSummary export_study(StudyDb& db, const planner::Scenario& base, const std::string& out_dir,
+ExportSummary export_study(StudyDb& db, const StudyScenarios& scenarios, const std::string& out_dir,
                            const StudyResultsOptions& options) {
   ExportSummary summary = export_study(db, out_dir);
-  const StudyResults results = study_results(db, base, options);
+  const StudyResults results = study_results(db, scenarios, options);
   const std::filesystem::path dir(out_dir);
   auto write = [&](const std::string& path, const std::string& text) {
     std::ofstream out(path, std::ios::binary);
@@ -238,7 +238,7 @@ ExportSummary export_study(StudyDb& db, const planner::Scenario& base, const std
         with_participant_ids(learning::participants_csv(results.rows), results.rows, participants));
   write((dir / "results.txt").string(),
         learning::results_table(results.rows, "Study interface: " + std::to_string(results.rows.size()) +
-                                                  " participant(s) on " + base.world().name));
+                                                  " participant(s) on " + scenarios.world_names()));
 
   // the same per condition (a row's participant number is its place among `participants`, 1-based)
   for (const ConditionRecord& c : db.conditions()) {
@@ -256,7 +256,9 @@ ExportSummary export_study(StudyDb& db, const planner::Scenario& base, const std
           with_participant_ids(learning::participants_csv(rows), rows, participants));
     write((cdir / "results.txt").string(),
           learning::results_table(rows, "Study interface, condition " + c.name + " (" + c.settings + "): " +
-                                            std::to_string(rows.size()) + " participant(s) on " + base.world().name));
+                                            std::to_string(rows.size()) + " participant(s) on " +
+                                            (scenarios.has(c.name) ? scenarios.of(c.name).world().name
+                                                                   : scenarios.world_names())));
   }
   summary.left_out = results.left_out;
   return summary;
@@ -264,9 +266,9 @@ ExportSummary export_study(StudyDb& db, const planner::Scenario& base, const std
 
 // --- the experimenter's exports
 
-BackgroundExport::BackgroundExport(StudyDb& db, const planner::Scenario& base, std::string root,
+BackgroundExport::BackgroundExport(StudyDb& db, StudyScenarios scenarios, std::string root,
                                    StudyResultsOptions options)
-    : db_(db), base_(base), root_(std::move(root)), options_(options) {}
+    : db_(db), scenarios_(std::move(scenarios)), root_(std::move(root)), options_(options) {}
 
 BackgroundExport::~BackgroundExport() {
   if (thread_.joinable()) thread_.join();
@@ -310,7 +312,7 @@ nlohmann::json BackgroundExport::start() {
     std::string error;
     ExportSummary summary;
     try {
-      summary = export_study(db_, base_, folder_, options_);
+      summary = export_study(db_, scenarios_, folder_, options_);
     } catch (const std::exception& e) {
       error = e.what();
     }

@@ -15,6 +15,7 @@
 #include "study/api.h"
 #include "study/db.h"
 #include "study/results.h"
+#include "study/scenarios.h"
 
 namespace aplnav::study {
 
@@ -41,11 +42,12 @@ struct ExportSummary {
 ExportSummary export_study(StudyDb& db, const std::string& out_dir);
 
 // The same, and beside it the synthetic study's participants.csv and results.txt (learning/study.h)
-// for every participant whose interaction phase is over, their sessions rebuilt on `base` (the
-// study's world and graph) and measured as study_results() does; and the same two files for each
-// condition's participants alone, in conditions/<name>/.
+// for every participant whose interaction phase is over, their sessions rebuilt on their condition's
+// scenario of `scenarios` (world and graph; one for all, or study/scenarios.h) and measured as
+// study_results() does; and the same two files for each condition's participants alone, in
+// conditions/<name>/.
 // @throws InputError if the folder cannot be written or a stored session does not fit.
-ExportSummary export_study(StudyDb& db, const planner::Scenario& base, const std::string& out_dir,
+ExportSummary export_study(StudyDb& db, const StudyScenarios& scenarios, const std::string& out_dir,
                            const StudyResultsOptions& options = {});
 
 // A text field of the CSV files, safe to open in a spreadsheet: control characters (bytes below 0x20
@@ -58,10 +60,10 @@ std::string csv_field(const std::string& s);
 // The experimenter's exports (the /admin page): each start() writes a new folder
 // `root`/export-<UTC time>/ with export_study() on a thread of its own at the lowest CPU priority
 // (nice 19, as BackgroundMeasurer), so that live participants' queries come first. One export at a
-// time. The database and scenario must outlive it.
+// time. The database must outlive it.
 class BackgroundExport : public ExportService {
  public:
-  BackgroundExport(StudyDb& db, const planner::Scenario& base, std::string root, StudyResultsOptions options = {});
+  BackgroundExport(StudyDb& db, StudyScenarios scenarios, std::string root, StudyResultsOptions options = {});
   ~BackgroundExport() override;  // waits for a running export
   BackgroundExport(const BackgroundExport&) = delete;
   BackgroundExport& operator=(const BackgroundExport&) = delete;
@@ -74,7 +76,7 @@ class BackgroundExport : public ExportService {
  private:
   nlohmann::json status_locked() const;
   StudyDb& db_;
-  const planner::Scenario& base_;
+  StudyScenarios scenarios_;
   std::string root_;
   StudyResultsOptions options_;
   std::mutex mutex_;

@@ -186,8 +186,8 @@ LearnerSettings condition_settings(const StudyCondition& condition, const Learne
   return s;
 }
 
-LearnerInteraction::LearnerInteraction(planner::Scenario base, LearnerSettings settings, QueryImageRenderer* renderer)
-    : LearnerInteraction(std::move(base), settings, {{"default", settings}}, renderer) {}
+LearnerInteraction::LearnerInteraction(StudyScenarios scenarios, LearnerSettings settings, QueryImageRenderer* renderer)
+    : LearnerInteraction(std::move(scenarios), settings, {{"default", settings}}, renderer) {}
 
 const LearnerSettings& LearnerInteraction::settings_for(const ParticipantRecord& p) const {
   const auto it = conditions_.find(p.condition.empty() ? "default" : p.condition);
@@ -198,16 +198,16 @@ const LearnerSettings& LearnerInteraction::settings_for(const ParticipantRecord&
   return it->second;
 }
 
-LearnerInteraction::LearnerInteraction(planner::Scenario base, LearnerSettings settings,
+LearnerInteraction::LearnerInteraction(StudyScenarios scenarios, LearnerSettings settings,
                                        std::map<std::string, LearnerSettings> conditions, QueryImageRenderer* renderer)
-    : base_(std::move(base)), settings_(std::move(settings)), conditions_(std::move(conditions)), renderer_(renderer) {
+    : scenarios_(std::move(scenarios)), settings_(std::move(settings)), conditions_(std::move(conditions)), renderer_(renderer) {
   if (conditions_.empty()) throw InputError("the learner needs at least one condition");
   if (settings_.workers < 1) {
     throw InputError("the learner needs at least one worker thread, not " + std::to_string(settings_.workers));
   }
   planner::MetricsOptions metrics;
   metrics.global = false;
-  baseline_ = planner::compute_baseline(base_.graph(), metrics);
+  for (int k = 0; k < scenarios_.size(); ++k) baselines_.push_back(planner::compute_baseline(scenarios_.at(k).graph(), metrics));
   for (int i = 0; i < settings_.workers; ++i) workers_.push_back(std::make_unique<Worker>());
   // the renderer's context belongs to its thread, and its start-up is not a participant's wait
   if (renderer_) {
@@ -276,7 +276,9 @@ ReplayedSession& LearnerInteraction::up_to_date(Slot& slot_ref, const Participan
   }
   if (!fits && !pending_fits) {
     slot.reset();  // the old session's memory first, on this thread
-    slot = replay_session(base_, baseline_, settings_for(p), p, rules_yaml, queries, answers);
+    const int k = scenarios_.index_of(p.condition);
+    slot = replay_session(scenarios_.at(k), baselines_[static_cast<std::size_t>(k)], settings_for(p), p, rules_yaml,
+                          queries, answers);
   }
   return *slot;
 }
@@ -301,6 +303,7 @@ std::optional<PreparedQuery> LearnerInteraction::next_query(const ParticipantRec
                                                             const std::vector<AnswerRecord>& answers) {
   std::optional<PreparedQuery> out;
   std::shared_ptr<const RuleSet> rules;  // the participant's rules, for the image
+  const World* world = nullptr;          // and their condition's world
   int worker = -1;
   Slot& slot_ref = slot_for(p.id, worker);
   workers_[static_cast<std::size_t>(worker)]->run([&] {
@@ -315,19 +318,19 @@ std::optional<PreparedQuery> LearnerInteraction::next_query(const ParticipantRec
     const std::string alt = alternative_label(p.seed, iteration);
     const learning::PathInfo& path_a = alt == "A" ? q->alternative : q->best;
     const learning::PathInfo& path_b = alt == "A" ? q->best : q->alternative;
-    const planner::LatticeGraph& graph = base_.graph();
-    const World& world = base_.world();
+    const planner::LatticeGraph& graph = s.scenario->graph();
+    world = &s.scenario->world();
     const planner::GraphTask& task = graph.tasks()[static_cast<std::size_t>(q->task)];
     PreparedQuery prepared;
     prepared.task = task.name;
     prepared.info = {{"task", task.name},
-                     {"from", world.areas[static_cast<std::size_t>(task.from_area)].id},
-                     {"to", world.areas[static_cast<std::size_t>(task.to_area)].id},
+                     {"from", world->areas[static_cast<std::size_t>(task.from_area)].id},
+                     {"to", world->areas[static_cast<std::size_t>(task.to_area)].id},
                      {"alternative", alt},
                      {"paths", {{"A", path_json(*s.problem, *s.scenario, path_a)}, {"B", path_json(*s.problem, *s.scenario, path_b)}}},
                      {"time_saving_s", q->time_saving_s},
                      {"image", renderer_ != nullptr}};
-    if (iteration == 1) prepared.session_records.push_back(session_header_record(settings_for(p), p.seed, world.name));
+    if (iteration == 1) prepared.session_records.push_back(session_header_record(settings_for(p), p.seed, world->name));
     prepared.session_records.push_back(json{{"type", "query"},
                                             {"iteration", iteration},
                                             {"task", task.name},
@@ -343,7 +346,7 @@ std::optional<PreparedQuery> LearnerInteraction::next_query(const ParticipantRec
   // the image on the render thread, while the worker goes on with other participants
   if (out && renderer_) {
     const std::string subtitle = "query " + std::to_string(answers.size() + 1) + ": " + out->task;
-    render_worker_->run([&] { out->image_png = renderer_->render_png(*rules, out->info, subtitle); });
+    render_worker_->run([&] { out->image_png = renderer_->render_png(*world, *rules, out->info, subtitle); });
   }
   return out;
 }

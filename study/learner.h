@@ -20,6 +20,7 @@
 
 #include "study/design.h"
 #include "study/engine.h"
+#include "study/scenarios.h"
 #include "learning/learner.h"
 #include "learning/planner_problem.h"
 #include "learning/session.h"
@@ -105,15 +106,16 @@ std::string alternative_label(std::uint64_t participant_seed, int iteration);
 // to it), after the worker has let the session go, so a worker is not held by a picture.
 class LearnerInteraction : public InteractionEngine {
  public:
-  // `base` is the study's scenario (world and graph); `renderer` (may be null: queries then carry no
-  // image and say so) must outlive it.
+  // `scenarios` gives each condition's scenario (world and graph; one for all, or study/scenarios.h);
+  // `renderer` (may be null: queries then carry no image and say so; else it draws every world of
+  // `scenarios`) must outlive it.
   // @throws InputError if settings.workers < 1.
-  LearnerInteraction(planner::Scenario base, LearnerSettings settings, QueryImageRenderer* renderer);
+  LearnerInteraction(StudyScenarios scenarios, LearnerSettings settings, QueryImageRenderer* renderer);
   // Sessions in several conditions (study/design.h): each participant's session runs with the
-  // settings of their record's condition (a record without one is in "default"); `settings` gives
-  // the threads (workers, jobs).
+  // settings and on the scenario of their record's condition (a record without one is in "default");
+  // `settings` gives the threads (workers, jobs).
   // @throws InputError if settings.workers < 1 or there is no condition.
-  LearnerInteraction(planner::Scenario base, LearnerSettings settings,
+  LearnerInteraction(StudyScenarios scenarios, LearnerSettings settings,
                      std::map<std::string, LearnerSettings> conditions, QueryImageRenderer* renderer);
   ~LearnerInteraction() override;
   LearnerInteraction(const LearnerInteraction&) = delete;
@@ -168,11 +170,11 @@ class LearnerInteraction : public InteractionEngine {
   // @throws InputError for a condition this engine was not given.
   const LearnerSettings& settings_for(const ParticipantRecord& p) const;
 
-  planner::Scenario base_;
+  StudyScenarios scenarios_;
   LearnerSettings settings_;
   std::map<std::string, LearnerSettings> conditions_;
   QueryImageRenderer* renderer_;
-  planner::MetricsBaseline baseline_;
+  std::vector<planner::MetricsBaseline> baselines_;  // per scenario of scenarios_
   std::mutex slots_mutex_;  // guards the map and each slot's worker, not the sessions
   std::map<std::int64_t, Slot> slots_;
   std::vector<std::unique_ptr<Worker>> workers_;

@@ -25,21 +25,29 @@ std::vector<std::string> ids_of(const planner::ConstraintSet& constraints, const
 
 }  // namespace
 
-PlannerPreview::PlannerPreview(planner::Scenario base) : base_(std::move(base)) {
-  const int n = static_cast<int>(base_.graph().tasks().size());
-  if (n == 0) throw InputError(base_.world().name + ": the world has no tasks, so there is nothing to preview or learn");
-  const int count = std::min(n, 5);
-  for (int i = 0; i < count; ++i) preview_task_indices_.push_back(i * n / count);
+PlannerPreview::PlannerPreview(StudyScenarios scenarios) : scenarios_(std::move(scenarios)) {
+  for (int k = 0; k < scenarios_.size(); ++k) {
+    const planner::Scenario& base = scenarios_.at(k);
+    const int n = static_cast<int>(base.graph().tasks().size());
+    if (n == 0) throw InputError(base.world().name + ": the world has no tasks, so there is nothing to preview or learn");
+    const int count = std::min(n, 5);
+    std::vector<int>& indices = preview_task_indices_.emplace_back();
+    for (int i = 0; i < count; ++i) indices.push_back(i * n / count);
+  }
 }
 
-std::vector<std::string> PlannerPreview::preview_tasks() const {
+std::vector<std::string> PlannerPreview::preview_tasks(const std::string& condition) const {
+  const int k = scenarios_.index_of(condition);
   std::vector<std::string> out;
-  for (const int i : preview_task_indices_) out.push_back(base_.graph().tasks()[static_cast<std::size_t>(i)].name);
+  for (const int i : preview_task_indices_[static_cast<std::size_t>(k)]) {
+    out.push_back(scenarios_.at(k).graph().tasks()[static_cast<std::size_t>(i)].name);
+  }
   return out;
 }
 
-json PlannerPreview::preview(const std::string& rules_yaml, const std::vector<std::string>& tasks) {
-  const planner::Scenario scenario = base_.with_rules(rules_yaml, "rules");
+json PlannerPreview::preview(const std::string& condition, const std::string& rules_yaml,
+                             const std::vector<std::string>& tasks) {
+  const planner::Scenario scenario = scenarios_.of(condition).with_rules(rules_yaml, "rules");
   const planner::LatticeGraph& graph = scenario.graph();
   const planner::ConstraintSet& constraints = scenario.constraints();
   const planner::Weights w_init = constraints.initial_weights();
@@ -48,7 +56,7 @@ json PlannerPreview::preview(const std::string& rules_yaml, const std::vector<st
   json out = {{"tasks", json::array()}};
   for (const std::string& name : tasks) {
     // only the offered tasks
-    const auto offered = preview_tasks();
+    const auto offered = preview_tasks(condition);
     if (std::find(offered.begin(), offered.end(), name) == offered.end()) {
       throw InputError("preview: task '" + name + "' is not one of the preview tasks");
     }

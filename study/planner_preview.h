@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "study/engine.h"
+#include "study/scenarios.h"
 #include "planner/scenario.h"
 #include "worlds/world.h"
 
@@ -14,22 +15,23 @@ namespace aplnav::study {
 
 // The preview of the specification phase: for the rules being drawn, the initial-specification path
 // (penalties at u, rewards at l: the path that follows every rule, paper section 4.2.3) of a few
-// tasks, next to its base (time-only) duration, on the study's scenario (its world and graph, built
-// once; each call gives it the rules being drawn).
+// tasks, next to its base (time-only) duration, on the scenario of the participant's condition (its
+// world and graph, built once; each call gives it the rules being drawn).
 class PlannerPreview : public PreviewEngine {
  public:
-  // @throws InputError if the world has no tasks.
-  explicit PlannerPreview(planner::Scenario base);
+  // @throws InputError if a scenario's world has no tasks.
+  explicit PlannerPreview(StudyScenarios scenarios);
 
-  // Up to five tasks spread over the world's task list (every k-th task), in that order.
-  std::vector<std::string> preview_tasks() const override;
-  nlohmann::json preview(const std::string& rules_yaml, const std::vector<std::string>& tasks) override;
+  // Up to five tasks spread over the condition's world's task list (every k-th task), in that order.
+  std::vector<std::string> preview_tasks(const std::string& condition) const override;
+  nlohmann::json preview(const std::string& condition, const std::string& rules_yaml,
+                         const std::vector<std::string>& tasks) override;
 
-  const planner::Scenario& scenario() const { return base_; }
+  const StudyScenarios& scenarios() const { return scenarios_; }
 
  private:
-  planner::Scenario base_;
-  std::vector<int> preview_task_indices_;
+  StudyScenarios scenarios_;
+  std::vector<std::vector<int>> preview_task_indices_;  // per scenario
 };
 
 }  // namespace aplnav::study

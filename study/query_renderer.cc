@@ -1,8 +1,10 @@
 // Query images for the study interface through render/query_image.h (study/query_renderer.h).
 #include "study/query_renderer.h"
 
+#include <algorithm>
 #include <cstdlib>
 
+#include "render/gl_context.h"
 #include "render/map_drawing.h"
 #include "render/planner_drawing.h"
 #include "render/query_image.h"
@@ -37,32 +39,28 @@ render::PathDrawing path_drawing(const json& path, const std::string& name, cons
 
 }  // namespace
 
-struct OsmesaQueryRenderer::Impl {
+// One world's scene, its renderer on the shared context and its cache of maps with rules.
+struct OsmesaQueryRenderer::Scene {
   const World& world;
-  int width;
-  int height;
   render::ScratchDir dir{"aplnav-serve-scene"};
   render::WorldModel model;
-  std::unique_ptr<render::GlContext> gl;
   std::unique_ptr<render::Renderer> renderer;
   // the map with a participant's rules, drawn at their first query and kept for the next ones
   std::unique_ptr<render::QueryImageCache> cache;
 
-  Impl(const World& w, int wd, int ht) : world(w), width(wd), height(ht), model(render::build_world_model(w, dir.path())) {}
-
-  void prepare() {
-    if (renderer) return;
-    gl = std::make_unique<render::GlContext>();
-    render::RendererOptions options;
-    options.max_width = width;
-    options.max_height = height;
-    renderer = std::make_unique<render::Renderer>(*gl, *model.model, options);
-    cache = std::make_unique<render::QueryImageCache>(*renderer, world, render::QueryImageOptions{width, height});
-  }
+  explicit Scene(const World& w) : world(w), model(render::build_world_model(w, dir.path())) {}
 };
 
-OsmesaQueryRenderer::OsmesaQueryRenderer(const World& world, int width, int height)
-    : impl_(std::make_unique<Impl>(world, width, height)) {
+OsmesaQueryRenderer::OsmesaQueryRenderer(const std::vector<const World*>& worlds, int width, int height)
+    : width_(width), height_(height) {
+  if (worlds.empty()) throw InputError("the query renderer needs at least one world");
+  // each world's scene once (worlds loaded from one file draw alike)
+  for (const World* w : worlds) {
+    const bool known = std::any_of(scenes_.begin(), scenes_.end(), [&](const auto& s) {
+      return s->world.source_file() == w->source_file() && s->world.unknown_is_obstacle == w->unknown_is_obstacle;
+    });
+    if (!known) scenes_.push_back(std::make_unique<Scene>(*w));
+  }
   // llvmpipe rasterises on the thread that draws, with no threads of its own, unless the user says
   // otherwise: the images are drawn on one thread while the learners' workers use the other cores,
   // and llvmpipe's own threads only added their overhead (BM_StudyNoPause/20 on 2 cores: median
@@ -72,18 +70,38 @@ OsmesaQueryRenderer::OsmesaQueryRenderer(const World& world, int width, int heig
   setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
 }
 
-OsmesaQueryRenderer::~OsmesaQueryRenderer() = default;
+OsmesaQueryRenderer::~OsmesaQueryRenderer() {
+  // the renderers before the context they live in
+  scenes_.clear();
+  gl_.reset();
+}
+
+void OsmesaQueryRenderer::ready(Scene& sc) {
+  if (!gl_) gl_ = std::make_unique<render::GlContext>();
+  if (sc.renderer) return;
+  render::RendererOptions options;
+  options.max_width = width_;
+  options.max_height = height_;
+  sc.renderer = std::make_unique<render::Renderer>(*gl_, *sc.model.model, options);
+  sc.cache = std::make_unique<render::QueryImageCache>(*sc.renderer, sc.world, render::QueryImageOptions{width_, height_});
+}
 
 void OsmesaQueryRenderer::prepare() {
   std::lock_guard lock(mutex_);
-  impl_->prepare();
+  for (auto& sc : scenes_) ready(*sc);
 }
 
-std::vector<std::uint8_t> OsmesaQueryRenderer::render_png(const RuleSet& rules, const json& info,
+std::vector<std::uint8_t> OsmesaQueryRenderer::render_png(const World& world, const RuleSet& rules, const json& info,
                                                           const std::string& subtitle) {
   std::lock_guard lock(mutex_);
-  impl_->prepare();
-  const World& world = impl_->world;
+  // the world's scene, ready
+  const auto it = std::find_if(scenes_.begin(), scenes_.end(), [&](const auto& s) {
+    return &s->world == &world ||
+           (s->world.source_file() == world.source_file() && s->world.unknown_is_obstacle == world.unknown_is_obstacle);
+  });
+  if (it == scenes_.end()) throw InputError("the query renderer has no scene of world '" + world.name + "'");
+  Scene& sc = **it;
+  ready(sc);
   render::QueryScene scene;
   scene.subtitle = subtitle;
   scene.rules = render::rule_drawings(rules);
@@ -93,7 +111,7 @@ std::vector<std::uint8_t> OsmesaQueryRenderer::render_png(const RuleSet& rules, 
   scene.goal = scene.a.points.back();
   scene.start_label = info.at("from");
   scene.goal_label = info.at("to");
-  const render::QueryImage image = impl_->cache->render(scene);
+  const render::QueryImage image = sc.cache->render(scene);
   return encode_png(image.image.width, image.image.height, image.image.channels, image.image.pixels);
 }
 

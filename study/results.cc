@@ -190,23 +190,27 @@ MeasuredSession measure(StudyDb& db, const planner::Scenario& base, const planne
 
 }  // namespace
 
-StudyResults study_results(StudyDb& db, const planner::Scenario& base, const StudyResultsOptions& options) {
+StudyResults study_results(StudyDb& db, const StudyScenarios& scenarios, const StudyResultsOptions& options) {
   StudyResults out;
-  const World& world = base.world();
-  const planner::LatticeGraph& graph = base.graph();
   planner::MetricsOptions metrics;
   metrics.global = options.global_metrics;
   metrics.threads = options.threads;
-  // the baseline of the metrics, made when a participant's session has to be measured
-  std::optional<planner::MetricsBaseline> baseline;
+  // the baselines of the metrics (per scenario), made when a participant's session has to be measured
+  std::vector<std::optional<planner::MetricsBaseline>> baselines(static_cast<std::size_t>(scenarios.size()));
   const double nan = std::numeric_limits<double>::quiet_NaN();
   int index = 0;
   for (const ParticipantRecord& p : db.participants()) {
     ++index;
-    // a finished participant of another world: the wrong --world
+    // the participant's condition's scenario
+    const int k = scenarios.index_of(p.condition);
+    const planner::Scenario& base = scenarios.at(k);
+    const World& world = base.world();
+    std::optional<planner::MetricsBaseline>& baseline = baselines[static_cast<std::size_t>(k)];
+    // a finished participant of another world: the wrong --world (for a database that stores no scenario)
     if (unfinished_phase(p).empty() && p.world != world.name) {
       throw InputError("participant " + p.code + " worked on world '" + p.world + "', not '" + world.name +
-                       "'; give --world the world the study ran on");
+                       "' (condition '" + (p.condition.empty() ? std::string("default") : p.condition) +
+                       "'); give --world the world the study ran on");
     }
     if (const std::string why = left_out_because(db, p); !why.empty()) {
       out.left_out.push_back(why);
@@ -222,7 +226,7 @@ StudyResults study_results(StudyDb& db, const planner::Scenario& base, const Stu
     std::optional<MeasuredSession> stored =
         stored_measured(records, db.answers(p.id).size(), options.global_metrics, p.code);
     if (!stored) {
-      if (!baseline) baseline = planner::compute_baseline(graph, metrics);
+      if (!baseline) baseline = planner::compute_baseline(base.graph(), metrics);
       stored = measure(db, base, *baseline, metrics, p, options.threads);
     }
     const MeasuredSession& m = *stored;
@@ -289,8 +293,8 @@ void store_measured_session(StudyDb& db, const planner::Scenario& base, const pl
   db.append_session_record(p->id, measured_record(measure(db, base, baseline, metrics, *p, options.threads)));
 }
 
-BackgroundMeasurer::BackgroundMeasurer(StudyDb& db, const planner::Scenario& base, StudyResultsOptions options)
-    : db_(db), base_(base), options_(options), thread_([this] { work(); }) {}
+BackgroundMeasurer::BackgroundMeasurer(StudyDb& db, StudyScenarios scenarios, StudyResultsOptions options)
+    : db_(db), scenarios_(std::move(scenarios)), options_(options), thread_([this] { work(); }) {}
 
 BackgroundMeasurer::~BackgroundMeasurer() {
   {
@@ -323,7 +327,7 @@ void BackgroundMeasurer::work() {
   // the lowest priority, so that live participants' queries come first. On Linux the nice value is per
   // thread and `who` 0 names the calling thread (not the whole process), inherited by threads it starts
   setpriority(PRIO_PROCESS, 0, 19);
-  std::optional<planner::MetricsBaseline> baseline;
+  std::vector<std::optional<planner::MetricsBaseline>> baselines(static_cast<std::size_t>(scenarios_.size()));
   for (;;) {
     std::int64_t id = 0;
     {
@@ -337,13 +341,18 @@ void BackgroundMeasurer::work() {
       busy_ = true;
     }
     try {
+      // the participant's condition's scenario and its baseline
+      const auto p = db_.participant(id);
+      if (!p) continue;  // withdrawn meanwhile
+      const int k = scenarios_.index_of(p->condition);
+      std::optional<planner::MetricsBaseline>& baseline = baselines[static_cast<std::size_t>(k)];
       if (!baseline) {
         planner::MetricsOptions metrics;
         metrics.global = options_.global_metrics;
         metrics.threads = options_.threads;
-        baseline = planner::compute_baseline(base_.graph(), metrics);
+        baseline = planner::compute_baseline(scenarios_.at(k).graph(), metrics);
       }
-      store_measured_session(db_, base_, *baseline, id, options_);
+      store_measured_session(db_, scenarios_.at(k), *baseline, id, options_);
     } catch (const std::exception& e) {
       // the export measures the participant again and reports the error there
       std::lock_guard lock(mutex_);

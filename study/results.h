@@ -14,6 +14,7 @@
 
 #include "study/db.h"
 #include "study/learner.h"
+#include "study/scenarios.h"
 #include "learning/study.h"
 #include "worlds/world.h"
 
@@ -29,30 +30,32 @@ struct StudyResults {
   std::vector<std::string> left_out;           // "P07: still in the specification phase", ...
 };
 
-// The rows of the participants of `db` on the world of `base` (the study's scenario: world and graph)
-// whose interaction phase is over. Columns that only simulated participants have (strictness,
+// The rows of the participants of `db` whose interaction phase is over, each measured on their
+// condition's scenario of `scenarios` (world and graph; one for all, or study/scenarios.h). Columns that only simulated participants have (strictness,
 // hidden-weight costs) are NaN / false.
 // @throws InputError if a participant's stored session does not fit the learner, or belongs to
 //   another world.
 // Participants measured by store_measured_session() (a "measured" record for their answers, with the
 // global ratio if asked for) are read, not measured again.
-StudyResults study_results(StudyDb& db, const planner::Scenario& base, const StudyResultsOptions& options = {});
+StudyResults study_results(StudyDb& db, const StudyScenarios& scenarios, const StudyResultsOptions& options = {});
 
 // Measures a finished participant's session as study_results() does (the slow part of an export: the
 // metrics of w^0, the final and the no-learning specification, with the global ratio if
 // options.global_metrics) and stores it as a "measured" session record, which study_results() then
 // reads instead; nothing if the participant has no row yet, is of another world or is measured
-// already. `baseline` is compute_baseline() of the study's graph with the options' metrics.
+// already. `base` is the scenario of the participant's condition, `baseline` compute_baseline() of its
+// graph with the options' metrics.
 // @throws InputError as study_results().
 void store_measured_session(StudyDb& db, const planner::Scenario& base, const planner::MetricsBaseline& baseline,
                             std::int64_t participant_id, const StudyResultsOptions& options);
 
 // A thread at the lowest CPU priority (nice 19) that measures participants as their interaction
 // phase ends (store_measured_session), so that an export of a running study finds them measured and
-// live participants' queries are not slowed by it. The database and scenario must outlive it.
+// live participants' queries are not slowed by it, each on their condition's scenario. The database
+// must outlive it.
 class BackgroundMeasurer {
  public:
-  BackgroundMeasurer(StudyDb& db, const planner::Scenario& base, StudyResultsOptions options = {});
+  BackgroundMeasurer(StudyDb& db, StudyScenarios scenarios, StudyResultsOptions options = {});
   ~BackgroundMeasurer();  // stops after the participant being measured
   BackgroundMeasurer(const BackgroundMeasurer&) = delete;
   BackgroundMeasurer& operator=(const BackgroundMeasurer&) = delete;
@@ -67,7 +70,7 @@ class BackgroundMeasurer {
  private:
   void work();
   StudyDb& db_;
-  const planner::Scenario& base_;
+  StudyScenarios scenarios_;
   StudyResultsOptions options_;
   std::mutex mutex_;
   std::condition_variable cv_, idle_cv_;

@@ -631,9 +631,9 @@ struct StudyServer::Impl {
     return it->second;
   }
 
-  Impl(const World& world, StudyDb& db, InteractionEngine* interaction, PreviewEngine* preview,
+  Impl(ConditionWorlds worlds, StudyDb& db, InteractionEngine* interaction, PreviewEngine* preview,
        const ServerOptions& opt)
-      : api(world, db, interaction, preview, opt),
+      : api(std::move(worlds), db, interaction, preview, opt),
         options(opt),
         tls(opt.tls_cert_file.empty() ? nullptr : load_tls_context(opt.tls_cert_file, opt.tls_key_file)),
         http(GuardedHttpServer::Settings{
@@ -712,8 +712,11 @@ struct StudyServer::Impl {
 
     // the API, route by route (study/api.h)
     using Req = httplib::Request;
-    http.Get("/api/world", handler([this](const ApiRequest&, const Req&) { return api.world(); }));
+    http.Get("/api/world", handler([this](const ApiRequest& r, const Req&) { return api.world(r); }));
     http.Get("/api/world/map.png", handler([this](const ApiRequest&, const Req&) { return api.map_image(); }));
+    http.Get(R"(/api/world/(\d{1,2})/map.png)", handler([this](const ApiRequest&, const Req& req) {
+      return api.map_image(std::stoi(req.matches[1].str()));
+    }));
     http.Post("/api/participants", body_handler([this](const ApiRequest& r, const Req&) { return api.join(r); }));
     http.Get("/api/state", handler([this](const ApiRequest& r, const Req&) { return api.state(r); }));
     http.Post(R"(/api/questionnaire/([a-z_]+))", body_handler([this](const ApiRequest& r, const Req& req) {
@@ -890,7 +893,7 @@ struct StudyServer::Impl {
   }
 };
 
-StudyServer::StudyServer(const World& world, StudyDb& db, InteractionEngine* interaction, PreviewEngine* preview,
+StudyServer::StudyServer(ConditionWorlds worlds, StudyDb& db, InteractionEngine* interaction, PreviewEngine* preview,
                          ServerOptions options) {
   // the options
   const auto check = [](bool ok, const std::string& what) {
@@ -907,7 +910,7 @@ StudyServer::StudyServer(const World& world, StudyDb& db, InteractionEngine* int
   check(!options.tls_cert_file.empty() || options.tls_key_file.empty(),
         "--tls-key " + options.tls_key_file + " needs --tls-cert, the certificate chain the key belongs to");
   for (const std::string& o : options.allowed_origins) checked_origin(o);
-  impl_ = std::make_unique<Impl>(world, db, interaction, preview, options);
+  impl_ = std::make_unique<Impl>(std::move(worlds), db, interaction, preview, options);
 
   // the page, loaded once
   Impl& m = *impl_;

@@ -45,11 +45,11 @@ struct ServerOptions : ApiOptions {
 
 class StudyServer {
  public:
-  // The world and database must outlive the server; the engines may be null (their phase then
-  // answers 503).
+  // The worlds (one for every condition, or each condition's: study/api.h ConditionWorlds) and the
+  // database must outlive the server; the engines may be null (their phase then answers 503).
   // @throws InputError if a page file is missing, an option is out of range, or only one of the TLS
   // files is given, or one cannot be read or parsed, or the key is not the certificate's.
-  StudyServer(const World& world, StudyDb& db, InteractionEngine* interaction, PreviewEngine* preview,
+  StudyServer(ConditionWorlds worlds, StudyDb& db, InteractionEngine* interaction, PreviewEngine* preview,
               ServerOptions options);
   ~StudyServer();
   StudyServer(const StudyServer&) = delete;

@@ -76,7 +76,9 @@ function renderOverview(data) {
   document.getElementById('design').textContent =
     `World ${data.world}. Assignment ${d.assignment}` + (d.source ? ` (${d.source})` : '') + '. Conditions: ' +
     d.conditions.map((c) => `${c.name} (${c.settings.policy}, ${c.settings.learner}, ` +
-      `${c.settings.iterations} iterations; ${c.participants} participant(s))`).join('; ') + '.';
+      `${c.settings.iterations} iterations; ` +
+      (c.scenario ? `${c.world}, lattice ${c.scenario.lattice} m; ` : '') +
+      `${c.participants} participant(s))`).join('; ') + '.';
 
   const body = document.getElementById('participant-rows');
   body.replaceChildren();

@@ -152,7 +152,7 @@ function drawBase(svg) {
   svg.setAttribute('viewBox', `0 0 ${w.width_m} ${w.height_m}`);
   // text, corner handles and arrow heads in proportion to the map, strokes in pixels (style.css)
   svg.style.fontSize = `${Math.max(w.width_m, w.height_m) / 70}px`;
-  el('image', { href: '/api/world/map.png', x: 0, y: 0, width: w.width_m, height: w.height_m,
+  el('image', { href: w.map_url || '/api/world/map.png', x: 0, y: 0, width: w.width_m, height: w.height_m,
     preserveAspectRatio: 'none' }, svg);
   const areas = el('g', { class: 'areas' }, svg);
   const colours = { high_pedestrian_traffic: '#8e24aa', loading_dock: '#fdd835', storage: '#fb8c00',
@@ -267,6 +267,8 @@ document.getElementById('consent-form').addEventListener('submit', async (ev) =>
     });
     app.token = res.token;
     localStorage.setItem(TOKEN_KEY, res.token);
+    // the world of the participant's condition (a study's conditions may run on different maps)
+    app.world = await api('GET', '/api/world');
     render(res.state);
   } catch (e) { showError(e.message); }
 });
@@ -756,7 +758,7 @@ document.getElementById('answer-form').addEventListener('submit', async (ev) => 
   } catch (e) { await resync(e.message); }
 });
 
-// --- start: the world, then wherever the participant is
+// --- start: the world (with a token, the participant's condition's), then wherever the participant is
 
 (async function start() {
   try {

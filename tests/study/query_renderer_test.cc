@@ -48,7 +48,7 @@ TEST_CASE("study render: a query image is a 1280 x 720 PNG with both paths' colo
       parse_rules("rules:\n  - id: z\n    type: avoid\n    polygon: [[5, 5.8], [7.5, 5.8], [7.5, 7.5], [5, 7.5]]\n", "r");
   study::OsmesaQueryRenderer renderer(tiny());
   renderer.prepare();
-  const auto png = renderer.render_png(rules, query_info(), "query 1: west->east");
+  const auto png = renderer.render_png(tiny(), rules, query_info(), "query 1: west->east");
   REQUIRE(png.size() > 8);
   CHECK(png[1] == 'P');
   const Image image = decode(png);
@@ -69,7 +69,7 @@ TEST_CASE("study render: a query image is a 1280 x 720 PNG with both paths' colo
 
 TEST_CASE("study render: a path naming a rule that is not drawn is refused") {
   study::OsmesaQueryRenderer renderer(tiny());
-  CHECK_THROWS_AS(renderer.render_png(no_rules(), query_info(), "q"), InputError);
+  CHECK_THROWS_AS(renderer.render_png(tiny(), no_rules(), query_info(), "q"), InputError);
 }
 
 TEST_CASE("study render: llvmpipe is told to draw on the render thread alone, unless the user said otherwise") {

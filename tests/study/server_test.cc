@@ -305,7 +305,7 @@ TEST_CASE("study server: the preview gives the planner's initial-specification p
   Running s(db, nullptr, &preview);
   const std::string t = join(s, "P1");
   REQUIRE(call(s, "POST", "/api/questionnaire/trust", t, json{{"answers", {{"trust", 5}}}}).status == 200);
-  const auto tasks = preview.preview_tasks();
+  const auto tasks = preview.preview_tasks("default");
   REQUIRE(tasks.size() == 5);
   const Reply none = call(s, "POST", "/api/preview", t, json{{"rules", json::array()}, {"tasks", {tasks[0]}}});
   REQUIRE(none.status == 200);

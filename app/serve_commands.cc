@@ -174,15 +174,17 @@ int run_serve(const ServeOptions& opt) {
   }
   std::printf("aplnav serve: %zu condition(s)", sopt.design.conditions.size());
   for (const study::StudyCondition& c : sopt.design.conditions) {
-    const planner::Scenario& sc = scenarios.of(c.name);
-    std::printf(" %s (%s, %s, %d iterations; %s, lattice %s m, radius %s m, v_max %s m/s, %d-connected, eps %s: "
-                "%d vertices)",
-                c.name.c_str(), c.policy.c_str(), c.learner.c_str(), c.iterations, sc.world().name.c_str(),
-                shortest_number(sc.lattice().spacing_m).c_str(), shortest_number(sc.lattice().robot_radius_m).c_str(),
-                shortest_number(sc.lattice().v_max_mps).c_str(), sc.lattice().connectivity,
-                shortest_number(sc.eps()).c_str(), sc.graph().num_vertices());
+    std::printf(" %s (%s, %s, %d iterations)", c.name.c_str(), c.policy.c_str(), c.learner.c_str(), c.iterations);
   }
   std::printf(", assignment %s\n", study::to_string(sopt.design.assignment).c_str());
+  for (const study::StudyCondition& c : sopt.design.conditions) {
+    const planner::Scenario& sc = scenarios.of(c.name);
+    std::printf("aplnav serve: condition %s on world %s, lattice %s m, radius %s m, v_max %s m/s, %d-connected, "
+                "eps %s (%d vertices)\n",
+                c.name.c_str(), sc.world().name.c_str(), shortest_number(sc.lattice().spacing_m).c_str(),
+                shortest_number(sc.lattice().robot_radius_m).c_str(), shortest_number(sc.lattice().v_max_mps).c_str(),
+                sc.lattice().connectivity, shortest_number(sc.eps()).c_str(), sc.graph().num_vertices());
+  }
   std::printf("aplnav serve: experimenter's view %s/admin#token=%s (the token changes at each start; "
               "keep it from participants)\n",
               server.origin().c_str(), sopt.admin_token.c_str());

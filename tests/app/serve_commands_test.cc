@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "study/db.h"
+#include "study/design.h"
 #include "tests/test_tls.h"
 #include "tests/test_util.h"
 
@@ -157,4 +158,134 @@ TEST_CASE("aplnav serve: --design is read before the server starts and excludes 
   CHECK(both.exit_code == 2);
   CHECK_THAT(both.output, Catch::Contains("--design") && Catch::Contains("--policy"));
   CHECK(run(base + " --design " + dir.file("missing.yaml")).exit_code == 2);
+}
+
+TEST_CASE("aplnav serve: a design's conditions on two lattices of one world, kept with the study; a change refused") {
+  TempDir dir;
+  const std::string tiny = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny";
+  {
+    std::ofstream(dir.file("design.yaml")) << "conditions:\n"
+                                              "  - name: coarse\n"
+                                              "  - name: fine\n"
+                                              "    lattice: 0.5\n"
+                                              "assignment: latin_square\n";
+  }
+  const std::string args = "--world " + tiny + " --db " + dir.file("s.db") + " --port 0 --no-images";
+  {
+    Serving serve(args + " --design " + dir.file("design.yaml"), dir.file("serve.log"));
+    REQUIRE_THAT(serve.output, Catch::Contains("listening on"));
+    CHECK_THAT(serve.output, Catch::Contains("condition coarse on world tiny, lattice 1 m, radius 0.3 m, v_max 1 m/s, "
+                                             "16-connected, eps 0.01 (") &&
+                                 Catch::Contains("condition fine on world tiny, lattice 0.5 m"));
+    // the second participant is in "fine" (latin square: coarse, fine)
+    httplib::Client client("127.0.0.1", std::stoi(serve.port()));
+    for (const char* id : {"P1", "P2"}) {
+      const auto r = client.Post("/api/participants", std::string("{\"participant_id\":\"") + id + "\",\"consent\":true}",
+                                 "application/json");
+      REQUIRE(r);
+      CHECK(r->status == 201);
+    }
+    serve.stop();
+  }
+  {
+    aplnav::study::StudyDb db(dir.file("s.db"));
+    REQUIRE(db.participant_by_code("P2")->condition == "fine");
+    CHECK_THAT(*db.condition_scenario("fine"), Catch::Contains("\"lattice\":0.5"));
+    CHECK_THAT(*db.condition_scenario("coarse"), Catch::Contains("\"lattice\":1.0"));
+  }
+
+  // a restart with another lattice for a condition with participants: refused naming it and both values
+  {
+    std::ofstream(dir.file("changed.yaml")) << "conditions:\n"
+                                               "  - name: coarse\n"
+                                               "  - name: fine\n"
+                                               "    lattice: 0.25\n"
+                                               "assignment: latin_square\n";
+  }
+  const auto changed = run(aplnav_binary() + " serve " + args + " --design " + dir.file("changed.yaml"));
+  CHECK(changed.exit_code == 2);
+  CHECK_THAT(changed.output, Catch::Contains("condition 'fine' has 1 participant(s) who ran on lattice 0.5 (stored) "
+                                             "and 0.25 (given)") &&
+                                 Catch::Contains("changed.yaml:3"));
+  // so is a flag that changes a condition the design leaves to it
+  const auto flag = run(aplnav_binary() + " serve " + args + " --design " + dir.file("design.yaml") + " --lattice 0.8");
+  CHECK(flag.exit_code == 2);
+  CHECK_THAT(flag.output, Catch::Contains("condition 'coarse'") && Catch::Contains("lattice 1 (stored) and 0.8 (given)") &&
+                              Catch::Contains("the server's flags"));
+
+  // the export reads the stored scenarios: no --world needed, and one given is not used
+  const auto exported = run(aplnav_binary() + " study export --db " + dir.file("s.db") + " --out " + dir.file("out"));
+  CHECK(exported.exit_code == 0);
+  CHECK_THAT(read_file(dir.file("out/results.txt")), Catch::Contains("participant(s) on tiny"));
+  CHECK_THAT(read_file(dir.file("out/conditions/fine/results.txt")), Catch::Contains("participant(s) on tiny"));
+  const auto with_world = run(aplnav_binary() + " study export --db " + dir.file("s.db") + " --out " +
+                              dir.file("out2") + " --world " + tiny);
+  CHECK(with_world.exit_code == 0);
+  CHECK_THAT(with_world.output, Catch::Contains("--world " + tiny + " is not used"));
+}
+
+TEST_CASE("aplnav serve: a database from before scenarios were kept takes the flags' scenario and keeps it") {
+  TempDir dir;
+  const std::string tiny = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny";
+  {
+    aplnav::study::StudyDb db(dir.file("s.db"));
+    db.define_condition("default", aplnav::study::StudyCondition{}.settings_json());
+    REQUIRE(db.create_participant("P01", "t", "tiny", 1, "trust", "", "default"));
+  }
+  // its export needs --world, as before
+  const auto before = run(aplnav_binary() + " study export --db " + dir.file("s.db") + " --out " + dir.file("o1") +
+                          " --world " + tiny);
+  CHECK(before.exit_code == 0);
+  CHECK_THAT(read_file(dir.file("o1/results.txt")), Catch::Contains("participant(s) on tiny"));
+  {
+    Serving serve("--world " + tiny + " --lattice 0.5 --db " + dir.file("s.db") + " --port 0 --no-images",
+                  dir.file("serve.log"));
+    REQUIRE_THAT(serve.output, Catch::Contains("condition default on world tiny, lattice 0.5 m"));
+    serve.stop();
+  }
+  aplnav::study::StudyDb db(dir.file("s.db"));
+  CHECK_THAT(*db.condition_scenario("default"), Catch::Contains("\"lattice\":0.5") && Catch::Contains("worlds/tiny"));
+}
+
+TEST_CASE("aplnav serve: bad scenario flags and design fields are refused naming them, exit 2") {
+  TempDir dir;
+  const std::string base = aplnav_binary() + " serve --world " + APLNAV_SOURCE_DIR + "/worlds/tiny --db " +
+                           dir.file("s.db") + " --port 0 --no-images";
+  const auto lattice = run(base + " --lattice -1");
+  CHECK(lattice.exit_code == 2);
+  CHECK_THAT(lattice.output, Catch::Contains("--lattice is -1; give a positive lattice step"));
+  const auto connectivity = run(base + " --connectivity 12");
+  CHECK(connectivity.exit_code == 2);
+  CHECK_THAT(connectivity.output, Catch::Contains("--connectivity is 12; give 8 or 16"));
+  const auto v_max = run(base + " --v-max 0");
+  CHECK(v_max.exit_code == 2);
+  CHECK_THAT(v_max.output, Catch::Contains("--v-max is 0"));
+  const auto robot = run(base + " --robot " + dir.file("none.urdf"));
+  CHECK(robot.exit_code == 2);
+  CHECK_THAT(robot.output, Catch::Contains("--robot") && Catch::Contains("none.urdf"));
+  CHECK(run(base + " --rules none").exit_code != 0);    // each participant draws theirs
+  CHECK(run(base + " --session s.jsonl").exit_code != 0);
+  {
+    std::ofstream(dir.file("bad.yaml")) << "conditions:\n  - name: a\n    lattice: coarse\n";
+  }
+  const auto field = run(base + " --design " + dir.file("bad.yaml"));
+  CHECK(field.exit_code == 2);
+  CHECK_THAT(field.output, Catch::Contains("bad.yaml:3:") && Catch::Contains("lattice"));
+  {
+    std::ofstream(dir.file("fine.yaml")) << "conditions:\n  - name: a\n    lattice: 0.001\n";
+  }
+  const auto too_fine = run(base + " --design " + dir.file("fine.yaml"));
+  CHECK(too_fine.exit_code == 2);
+  CHECK_THAT(too_fine.output, Catch::Contains("fine.yaml:2: condition 'a':"));
+}
+
+TEST_CASE("aplnav serve: --robot gives the clearance and the speed unless --radius or --v-max do") {
+  TempDir dir;
+  const std::string urdf = std::string(APLNAV_SOURCE_DIR) + "/models/diffdrive/urdf/diffdrive.urdf";
+  Serving serve("--world " + std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny --db " + dir.file("s.db") +
+                    " --port 0 --no-images --robot " + urdf + " --v-max 0.5",
+                dir.file("serve.log"));
+  REQUIRE_THAT(serve.output, Catch::Contains("listening on"));
+  CHECK_THAT(serve.output, Catch::Contains("v_max 0.5 m/s") && !Catch::Contains("radius 0.3 m"));
+  serve.stop();
 }

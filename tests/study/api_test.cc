@@ -232,7 +232,7 @@ TEST_CASE("study api: the world lists every rule kind of worlds/rules.h, as the 
   StudyApi api(tiny(), db, nullptr, nullptr, {});
   const ApiReply world = api.world();
   CHECK(world.status == 200);
-  CHECK(world.cache_control.empty());
+  CHECK(world.cache_control == "no-store");  // a participant's token may pick another world
   const json kinds = world.json()["rule_kinds"];
   REQUIRE(kinds.size() == aplnav::rule_kinds().size());
   for (std::size_t i = 0; i < kinds.size(); ++i) {
@@ -259,6 +259,47 @@ TEST_CASE("study api: the world lists every rule kind of worlds/rules.h, as the 
   const ApiReply map = api.map_image();
   CHECK(map.content_type == "image/png");
   CHECK(map.body.substr(1, 3) == "PNG");
+}
+
+TEST_CASE("study api: each condition's world is the page's and checks the rules; the default one before registering") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  static const aplnav::World facility = aplnav::load_world(std::string(APLNAV_SOURCE_DIR) + "/worlds/facility");
+  ApiOptions options;
+  StudyCondition small, large;
+  small.name = "small";
+  large.name = "large";
+  options.design.conditions = {small, large};
+  options.design.assignment = AssignmentRule::kTable;
+  options.design.table = {{"P1", "small"}, {"P2", "large"}};
+  StudyApi api(ConditionWorlds({&tiny(), &facility}, {{"small", 0}, {"large", 1}}), db, nullptr, nullptr, options);
+
+  // before registration (and with a token nobody has) the first condition's world
+  CHECK(api.world().json()["name"] == "tiny");
+  CHECK(api.world().json()["map_url"] == "/api/world/0/map.png");
+  CHECK(api.world(with(std::string(32, 'a'))).json()["name"] == "tiny");
+  const std::string t1 = join(api, "P1");
+  const std::string t2 = join(api, "P2");
+  CHECK(api.world(with(t1)).json()["name"] == "tiny");
+  const json w2 = api.world(with(t2)).json();
+  CHECK(w2["name"] == facility.name);
+  CHECK(w2["map_url"] == "/api/world/1/map.png");
+  CHECK(w2["width_m"] == facility.grid.width_m());
+  CHECK(db.participant_by_code("P2")->world == facility.name);
+
+  // each world's map; one the study does not have is 404
+  CHECK(api.map_image(1).body.substr(1, 3) == "PNG");
+  CHECK(api.map_image(1).body != api.map_image(0).body);
+  CHECK(api.map_image(0).body == api.map_image().body);
+  CHECK(api.map_image(2).status == 404);
+
+  // a rule beyond the tiny map lies on the facility's
+  const json far = {{"rules", {{{"id", "z"}, {"type", "avoid"}, {"polygon", {{20, 20}, {22, 20}, {22, 22}, {20, 22}}}}}}};
+  for (const std::string& t : {t1, t2}) {
+    REQUIRE(api.questionnaire(with(t, {{"answers", {{"trust", 6}}}}), "trust").status == 200);
+  }
+  CHECK(api.save_rules(with(t1, far)).status == 400);
+  CHECK(api.save_rules(with(t2, far)).status == 200);
 }
 
 TEST_CASE("study api: a submit racing a rules save leaves no draft after the submitted rules (phase checked under the lock)") {

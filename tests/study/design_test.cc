@@ -2,6 +2,7 @@
 // assignments (balanced blocks, the Latin square, the table) and seed rules.
 #include <catch2/catch.hpp>
 
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -64,6 +65,57 @@ TEST_CASE("design: a file of two conditions and a table is read with every field
   CHECK(d.assign(5, "P01", 1)->name == "paper");
   CHECK(d.assign(0, "P03", 1) == nullptr);
   CHECK(session_seed(d.conditions[1], 1, "P02") == 42);
+}
+
+TEST_CASE("design: a condition's scenario fields are read, paths from the design file's folder") {
+  TempDir dir;
+  std::filesystem::create_directories(dir.file("site"));
+  std::ofstream(dir.file("robot.urdf")) << "<robot name='r'/>\n";
+  const StudyDesign d = load_design(write(dir,
+                                          "conditions:\n"
+                                          "  - name: coarse\n"
+                                          "    lattice: 1.0\n"
+                                          "  - name: fine\n"
+                                          "    world: site\n"
+                                          "    lattice: 0.5\n"
+                                          "    radius: 0.25\n"
+                                          "    v_max: 0.8\n"
+                                          "    connectivity: 8\n"
+                                          "    eps: 0.02\n"
+                                          "    robot: robot.urdf\n"));
+  REQUIRE(d.conditions.size() == 2);
+  CHECK(d.conditions[0].scenario == nlohmann::json{{"lattice", 1.0}});
+  CHECK(d.conditions[0].robot.empty());
+  CHECK_THAT(d.conditions[0].where, Catch::EndsWith("design.yaml:2"));
+  const std::string site = std::filesystem::path(dir.file("site")).lexically_normal().string();
+  CHECK(d.conditions[1].scenario == nlohmann::json{{"world", site}, {"lattice", 0.5}, {"radius", 0.25},
+                                                   {"v_max", 0.8}, {"connectivity", 8}, {"eps", 0.02}});
+  CHECK(d.conditions[1].robot == std::filesystem::path(dir.file("robot.urdf")).lexically_normal().string());
+  CHECK_THAT(d.conditions[1].field_where.at("lattice"), Catch::EndsWith("design.yaml:6:14"));
+  // the settings the database compares do not hold the scenario (it is kept apart)
+  CHECK(d.conditions[1].settings_json() == StudyCondition{}.settings_json());
+}
+
+TEST_CASE("design: malformed scenario fields are refused naming the line and the field") {
+  TempDir dir;
+  const auto fails = [&](const std::string& field, const std::string& message) {
+    INFO(field);
+    CHECK_THROWS_WITH(load_design(write(dir, "conditions:\n  - name: a\n    " + field + "\n")),
+                      Catch::Contains("design.yaml:3:") && Catch::Contains(message));
+  };
+  fails("lattice: fine", "lattice");
+  fails("lattice: 0", "lattice is 0; give a positive lattice step [m]");
+  fails("lattice: -0.5", "lattice is -0.5");
+  fails("radius: -1", "radius is -1; give a clearance of 0 or more");
+  fails("v_max: 0", "v_max is 0; give a positive speed");
+  fails("connectivity: 12", "connectivity is 12; give 8 or 16");
+  fails("connectivity: 8.5", "connectivity");
+  fails("eps: 1", "eps is 1; give a number between 0 and 1");
+  fails("world: nowhere", "world 'nowhere' not found");
+  fails("world: [a]", "world");
+  fails("robot: none.urdf", "robot 'none.urdf' not found");
+  fails("snap: 1", "snap");
+  fails("unknown_is_obstacle: false", "unknown_is_obstacle");
 }
 
 TEST_CASE("design: malformed files are refused naming the line and the field") {

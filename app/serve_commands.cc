@@ -62,6 +62,12 @@ extern "C" void stop_on_signal(int) {
   if (g_server) g_server->stop();
 }
 
+// The flag of a scenario field (study/scenarios.h): "v_max" -> "--v-max".
+std::string flag_name(std::string key) {
+  std::replace(key.begin(), key.end(), '_', '-');
+  return "--" + key;
+}
+
 // The scenario options of a condition: its design fields over the flags; a robot's (the condition's,
 // else --robot) footprint radius + 2 cm and min(1.0, 80% of its top speed) as radius and v_max where
 // neither the design nor a flag sets them (scenario_options, as aplnav teleop).
@@ -89,9 +95,7 @@ planner::ScenarioOptions condition_options(const ServeOptions& opt, const study:
   const nlohmann::json flags = nlohmann::json::parse(study::scenario_record(o));
   for (const auto& [key, value] : flags.items()) {
     if (const std::string problem = study::scenario_field_problem(key, value); !problem.empty()) {
-      std::string flag = "--" + key;
-      std::replace(flag.begin(), flag.end(), '_', '-');
-      throw InputError(flag + " " + problem);
+      throw InputError(flag_name(key) + " " + problem);
     }
   }
 
@@ -138,7 +142,19 @@ int run_serve(const ServeOptions& opt) {
   // each condition's scenario (conditions with equal ones share one graph), kept with the study
   std::vector<study::ConditionScenario> wanted;
   for (const study::StudyCondition& c : sopt.design.conditions) {
-    wanted.push_back({c.name, condition_options(opt, c), c.where.empty() ? "the server's flags" : c.where});
+    // where each field comes from: the design's line, else its flag
+    std::map<std::string, std::string> field_where;
+    planner::ScenarioOptions keys;
+    study::for_each_scenario_field(keys, [&](const char* key, const auto&, bool design) {
+      if (!design) return;
+      if (const auto it = c.field_where.find(key); it != c.field_where.end()) {
+        field_where[key] = it->second;
+      } else {
+        field_where[key] = flag_name(key) + ", the server's flags";
+      }
+    });
+    wanted.push_back({c.name, condition_options(opt, c), c.where.empty() ? "the server's flags" : c.where,
+                      field_where});
   }
   const study::StudyScenarios scenarios = study::StudyScenarios::build(wanted);
   for (int k = 0; k < scenarios.size(); ++k) print_warnings(scenarios.at(k));

@@ -33,10 +33,10 @@
 
 namespace aplnav::study {
 
-// The study's scenario: the world (a folder, world.yaml or map.yaml; "" = the embedded facility) and
-// its graph, without rules; each participant's rules come with them (Scenario::with_rules).
-// `aplnav serve` and `aplnav study export` both load it here, so that an export rebuilds every
-// session on the graph it ran on.
+// A study's scenario on the default lattice: the world (a folder, world.yaml or map.yaml; "" = the
+// embedded facility) and its graph, without rules; each participant's rules come with them
+// (Scenario::with_rules). `aplnav serve` builds each condition's from its flags and design instead,
+// and `aplnav study export` from the database (study/scenarios.h).
 // @throws InputError as planner::Scenario::load for a bad world.
 planner::Scenario load_study_scenario(const std::string& world);
 

@@ -96,7 +96,7 @@ void apply_scenario_fields(planner::ScenarioOptions& options, const json& fields
   }
 }
 
-std::string scenario_change(const std::string& stored, const std::string& given) {
+std::string scenario_change(const std::string& stored, const std::string& given, std::string* changed_key) {
   const json a = json::parse(stored, nullptr, false);
   const json b = json::parse(given, nullptr, false);
   if (a == b) return "";
@@ -107,7 +107,9 @@ std::string scenario_change(const std::string& stored, const std::string& given)
     if (!out.empty() || !a.is_object() || !b.is_object()) return;
     const json va = a.contains(key) ? a[key] : json(nullptr);
     const json vb = b.contains(key) ? b[key] : json(nullptr);
-    if (va != vb) out = std::string(key) + " " + shown(va) + " (stored) and " + shown(vb) + " (given)";
+    if (va == vb) return;
+    out = std::string(key) + " " + shown(va) + " (stored) and " + shown(vb) + " (given)";
+    if (changed_key) *changed_key = key;
   });
   return out.empty() ? "the scenario " + stored + " (stored) and " + given + " (given)" : out;
 }
@@ -189,10 +191,13 @@ void keep_condition_scenarios(StudyDb& db, const std::vector<ConditionScenario>&
   for (const ConditionScenario& c : conditions) {
     const auto stored = db.condition_scenario(c.condition);
     if (!stored) continue;
-    const std::string change = scenario_change(*stored, scenario_record(c.options));
+    std::string key;
+    const std::string change = scenario_change(*stored, scenario_record(c.options), &key);
     if (change.empty() || participants[c.condition] == 0) continue;
+    const auto field = c.field_where.find(key);
     throw InputError(db.path() + ": condition '" + c.condition + "' has " + std::to_string(participants[c.condition]) +
-                     " participant(s) who ran on " + change + " (" + c.where +
+                     " participant(s) who ran on " + change + " (" +
+                     (field == c.field_where.end() ? c.where : field->second) +
                      "); a condition's scenario cannot change during a study (serve it with the stored values, or "
                      "give the new scenario a new condition name)");
   }

@@ -54,15 +54,17 @@ planner::ScenarioOptions scenario_from_record(const std::string& record, const s
 void apply_scenario_fields(planner::ScenarioOptions& options, const nlohmann::json& fields, const std::string& where);
 
 // "" when the two records are the same scenario; else the first field that differs with both values,
-// e.g. "lattice 1 (stored) and 0.5 (given)".
-std::string scenario_change(const std::string& stored, const std::string& given);
+// e.g. "lattice 1 (stored) and 0.5 (given)", and that field's key in `key` (may be null).
+std::string scenario_change(const std::string& stored, const std::string& given, std::string* key = nullptr);
 
 // A condition's scenario to build: its options and where they come from (the design file's
-// file:line of the condition, or "the server's flags"), for messages.
+// file:line of the condition, or "the server's flags"; and where a field comes from when that is
+// elsewhere, e.g. "lattice" -> "--lattice"), for messages.
 struct ConditionScenario {
   std::string condition;
   planner::ScenarioOptions options;
   std::string where;
+  std::map<std::string, std::string> field_where;
 };
 
 // Condition name -> the scenario its participants run on (without rules). Cheap to copy (the

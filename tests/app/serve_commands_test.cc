@@ -160,7 +160,7 @@ TEST_CASE("aplnav serve: --design is read before the server starts and excludes 
   CHECK(run(base + " --design " + dir.file("missing.yaml")).exit_code == 2);
 }
 
-TEST_CASE("aplnav serve: a design's conditions on two lattices of one world, kept with the study; a change refused") {
+TEST_CASE("aplnav serve: a design's conditions on two lattices of one world, kept with the study, a change refused") {
   TempDir dir;
   const std::string tiny = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny";
   {
@@ -206,12 +206,12 @@ TEST_CASE("aplnav serve: a design's conditions on two lattices of one world, kep
   CHECK(changed.exit_code == 2);
   CHECK_THAT(changed.output, Catch::Contains("condition 'fine' has 1 participant(s) who ran on lattice 0.5 (stored) "
                                              "and 0.25 (given)") &&
-                                 Catch::Contains("changed.yaml:3"));
+                                 Catch::Contains("changed.yaml:4:14"));
   // so is a flag that changes a condition the design leaves to it
   const auto flag = run(aplnav_binary() + " serve " + args + " --design " + dir.file("design.yaml") + " --lattice 0.8");
   CHECK(flag.exit_code == 2);
   CHECK_THAT(flag.output, Catch::Contains("condition 'coarse'") && Catch::Contains("lattice 1 (stored) and 0.8 (given)") &&
-                              Catch::Contains("the server's flags"));
+                              Catch::Contains("(--lattice, the server's flags)"));
 
   // the export reads the stored scenarios: no --world needed, and one given is not used
   const auto exported = run(aplnav_binary() + " study export --db " + dir.file("s.db") + " --out " + dir.file("out"));

@@ -37,6 +37,7 @@ fs.writeFileSync(design, [
   '    policy: random',
   '    iterations: 3',
   '    seed: condition',
+  '    lattice: 0.5',  // its own scenario: a finer graph of the same map
   'assignment: latin_square',
   '',
 ].join('\n'));
@@ -153,6 +154,7 @@ async function main() {
   assert.equal(new URL(admin.url()).hash, '', 'the token stays in the address bar');
   assert.match(await admin.textContent('[data-testid="design"]'), /latin_square/);
   assert.match(await admin.textContent('[data-testid="design"]'), /paper \(minvertex, feasible, 2 iterations/);
+  assert.match(await admin.textContent('[data-testid="design"]'), /random \(random, feasible, 3 iterations; tiny, lattice 0\.5 m/);
   assert.equal(await admin.locator('#participant-rows tr').count(), 0);
 
   // two participants: the Latin square's first block puts them in paper, then random

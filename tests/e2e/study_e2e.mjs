@@ -277,7 +277,8 @@ async function main() {
   step('the rows, through');
   // the rows, through the export
   const out = path.join(tmp, 'export');
-  execFileSync(aplnav, ['study', 'export', '--db', db, '--out', out, '--world', world]);
+  // the database keeps the study's scenario: no --world needed
+  execFileSync(aplnav, ['study', 'export', '--db', db, '--out', out]);
   const study = readCsv(path.join(out, 'participants.csv'));  // the synthetic study's format
   assert.equal(study.length, 1);
   assert.equal(study[0].n_rules, '2');

@@ -261,7 +261,7 @@ TEST_CASE("study api: the world lists every rule kind of worlds/rules.h, as the 
   CHECK(map.body.substr(1, 3) == "PNG");
 }
 
-TEST_CASE("study api: each condition's world is the page's and checks the rules; the default one before registering") {
+TEST_CASE("study api: each condition's world is the page's and checks the rules, the default one before registering") {
   TempDir dir;
   StudyDb db(dir.file("s.db"));
   static const aplnav::World facility = aplnav::load_world(std::string(APLNAV_SOURCE_DIR) + "/worlds/facility");

@@ -1,6 +1,7 @@
 // The scenarios of a study's conditions (study/scenarios.h).
 #include "study/scenarios.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -210,7 +211,12 @@ std::vector<ConditionScenario> stored_condition_scenarios(StudyDb& db, const pla
   std::vector<ConditionScenario> out;
   bool fell_back = false;
   std::set<std::string> names;
-  for (const ConditionRecord& c : db.conditions()) {
+  // the conditions participants are in (one without, e.g. of an earlier design, need not load; all of
+  // them when none has a participant)
+  const std::vector<ConditionRecord> conditions = db.conditions();
+  const bool any = std::any_of(conditions.begin(), conditions.end(), [](const auto& c) { return c.participants > 0; });
+  for (const ConditionRecord& c : conditions) {
+    if (any && c.participants == 0) continue;
     names.insert(c.name);
     if (const auto record = db.condition_scenario(c.name)) {
       out.push_back({c.name, scenario_from_record(*record, db.path() + ": condition '" + c.name + "'"),

@@ -64,7 +64,7 @@ struct ConditionScenario {
   std::string condition;
   planner::ScenarioOptions options;
   std::string where;
-  std::map<std::string, std::string> field_where;
+  std::map<std::string, std::string> field_where = {};
 };
 
 // Condition name -> the scenario its participants run on (without rules). Cheap to copy (the
@@ -112,8 +112,8 @@ class StudyScenarios {
 //   participants has another scenario stored.
 void keep_condition_scenarios(StudyDb& db, const std::vector<ConditionScenario>& conditions);
 
-// The scenarios a study database stores for its conditions, for the export: each condition's stored
-// record, and `fallback` (e.g. `aplnav study export --world`) for conditions without one (a database
+// The scenarios a study database stores for its conditions, for the export: the stored record of
+// each condition with participants (of every condition when none has any), and `fallback` (e.g. `aplnav study export --world`) for conditions without one (a database
 // of a server from before scenarios were kept) and for participants in no condition. `used_fallback`
 // (may be null) tells whether it was needed.
 std::vector<ConditionScenario> stored_condition_scenarios(StudyDb& db, const planner::ScenarioOptions& fallback,

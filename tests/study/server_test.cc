@@ -180,6 +180,14 @@ TEST_CASE("study server: serves exactly the page's files and a JSON 404 for anyt
   const Reply map = call(s, "GET", "/api/world/map.png");
   CHECK(map.status == 200);
   CHECK(map.raw.substr(1, 3) == "PNG");
+  // the world's own address, as world's map_url gives it; a world the study does not have is a JSON 404
+  CHECK(world.body["map_url"] == "/api/world/0/map.png");
+  const Reply first = call(s, "GET", "/api/world/0/map.png");
+  CHECK(first.status == 200);
+  CHECK(first.raw == map.raw);
+  const Reply none = call(s, "GET", "/api/world/3/map.png");
+  CHECK(none.status == 404);
+  CHECK(none.body["error"] == "no world 3 in this study (it has 1)");
 }
 
 TEST_CASE("study server: registering needs a valid id and consent, and an id only once") {

@@ -146,3 +146,27 @@ TEST_CASE("study db: a database another process keeps locked is named as locked,
   sqlite3_close(other);
   CHECK_NOTHROW(StudyDb(path));
 }
+
+TEST_CASE("study db: a condition's scenario is kept, and a database made before that table opens and gains it") {
+  TempDir dir;
+  const std::string path = dir.file("s.db");
+  {
+    StudyDb db(path);
+    CHECK_FALSE(db.condition_scenario("a"));
+    db.store_condition_scenario("a", "{\"lattice\":1.0}");
+    db.store_condition_scenario("a", "{\"lattice\":0.5}");
+  }
+  {
+    StudyDb db(path);
+    CHECK(db.condition_scenario("a") == std::optional<std::string>("{\"lattice\":0.5}"));
+  }
+  // an older server's file: no condition_scenarios table
+  sqlite3* old = nullptr;
+  REQUIRE(sqlite3_open(path.c_str(), &old) == SQLITE_OK);
+  REQUIRE(sqlite3_exec(old, "DROP TABLE condition_scenarios", nullptr, nullptr, nullptr) == SQLITE_OK);
+  sqlite3_close(old);
+  StudyDb db(path);
+  CHECK_FALSE(db.condition_scenario("a"));
+  db.store_condition_scenario("a", "{\"lattice\":2.0}");
+  CHECK(db.condition_scenario("a") == std::optional<std::string>("{\"lattice\":2.0}"));
+}

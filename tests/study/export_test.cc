@@ -3,9 +3,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "study/export.h"
 #include "study/learner.h"
+#include "study/scenarios.h"
 #include "tests/study/tiny_study.h"
 #include "tests/test_util.h"
 
@@ -215,6 +217,54 @@ TEST_CASE("export: each condition gets its own tables, and withdrawals and condi
   CHECK_THAT(read_file(dir.file("out/withdrawals.csv")),
              Catch::StartsWith("participant_id,condition,phase,registered_at,withdrawn_at\nGONE,minv,interaction_assessment,"));
   CHECK_FALSE(std::filesystem::exists(dir.file("out/rules/GONE.yaml")));
+}
+
+TEST_CASE("export: each participant is measured on their condition's scenario") {
+  std::ifstream in(std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny/rules.yaml");
+  const std::string rules((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto tiny = [](double lattice_m) {
+    aplnav::planner::ScenarioOptions o;
+    o.world = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny";
+    o.lattice.spacing_m = lattice_m;
+    return o;
+  };
+  const StudyScenarios both = StudyScenarios::build({{"coarse", tiny(1.0), "t"}, {"fine", tiny(0.5), "t"}});
+  StudyCondition coarse, fine;
+  coarse.name = "coarse";
+  coarse.iterations = 2;
+  fine.name = "fine";
+  fine.iterations = 2;
+  LearnerSettings threads;
+  const std::map<std::string, LearnerSettings> settings = {{"coarse", condition_settings(coarse, threads)},
+                                                           {"fine", condition_settings(fine, threads)}};
+  StudyResultsOptions options;
+  options.global_metrics = false;
+
+  // a study of both conditions, and one of the fine participant alone on the fine scenario only
+  TempDir dir;
+  const auto fine_row = [](const std::string& csv) { return csv.substr(csv.find("\nF1,")); };
+  StudyDb db(dir.file("both.db"));
+  StudyDb alone(dir.file("alone.db"));
+  for (StudyDb* d : {&db, &alone}) {
+    d->define_condition("coarse", coarse.settings_json());
+    d->define_condition("fine", fine.settings_json());
+  }
+  {
+    LearnerInteraction engine(both, threads, settings, nullptr);
+    finish_two_queries(db, engine, *db.create_participant("C1", "tc", "tiny", 21, "interaction", "", "coarse"), rules);
+    finish_two_queries(db, engine, *db.create_participant("F1", "tf", "tiny", 22, "interaction", "", "fine"), rules);
+    LearnerInteraction engine_fine(both.of("fine"), threads, settings, nullptr);
+    finish_two_queries(alone, engine_fine, *alone.create_participant("F1", "tf", "tiny", 22, "interaction", "", "fine"),
+                       rules);
+  }
+  export_study(db, both, dir.file("both"), options);
+  export_study(alone, both.of("fine"), dir.file("alone"), options);
+  const std::string mixed = read_file(dir.file("both/participants.csv"));
+  CHECK(fine_row(mixed) == fine_row(read_file(dir.file("alone/participants.csv"))));
+  CHECK_THAT(mixed, Catch::Contains("\nC1,"));
+  // on the coarse graph the fine participant's stored queries are not the learner's
+  CHECK_THROWS_WITH(export_study(alone, both.of("coarse"), dir.file("coarse"), options),
+                    Catch::Contains("participant F1, iteration 1"));
 }
 
 TEST_CASE("export: the experimenter's background export writes a new folder each time and reports it") {

@@ -76,7 +76,8 @@ planner::ScenarioOptions condition_options(const ServeOptions& opt, const study:
   // the flags, checked by name
   ScenarioFlags f = opt.scenario;
   const std::string urdf = c.robot.empty() ? opt.robot.robot : c.robot;
-  const std::string robot_where = c.robot.empty() ? "--robot" : c.field_where.at("robot") + ": condition '" + c.name + "': robot";
+  const std::string robot_where =
+      c.robot.empty() ? "--robot" : c.field_where.at("robot") + ": condition '" + c.name + "': robot";
   std::optional<models::DiffDriveRobot> robot;
   if (!urdf.empty()) {
     RobotFlags rf = opt.robot;
@@ -102,8 +103,9 @@ planner::ScenarioOptions condition_options(const ServeOptions& opt, const study:
   // the design's fields over them
   study::apply_scenario_fields(o, c.scenario, c.where.empty() ? "the server's flags" : c.where);
   if (robot && o.lattice.v_max_mps > robot->max_speed_mps() + 1e-9) {
-    const std::string field = c.scenario.contains("v_max") ? c.field_where.at("v_max") + ": condition '" + c.name + "': v_max"
-                                                           : std::string("--v-max");
+    const std::string field = c.scenario.contains("v_max")
+                                  ? c.field_where.at("v_max") + ": condition '" + c.name + "': v_max"
+                                  : std::string("--v-max");
     throw InputError(field + " " + std::to_string(o.lattice.v_max_mps) + " m/s exceeds the top speed of robot " +
                      robot->name + " (" + std::to_string(robot->max_speed_mps()) + " m/s); give a lower speed");
   }

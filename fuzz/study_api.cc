@@ -39,8 +39,12 @@ class FixedEngine : public InteractionEngine {
 
 class EmptyPreview : public PreviewEngine {
  public:
-  std::vector<std::string> preview_tasks(const std::string&) const override { return {tiny().task_name(tiny().tasks.front())}; }
-  json preview(const std::string&, const std::string&, const std::vector<std::string>&) override { return {{"tasks", json::array()}}; }
+  std::vector<std::string> preview_tasks(const std::string&) const override {
+    return {tiny().task_name(tiny().tasks.front())};
+  }
+  json preview(const std::string&, const std::string&, const std::vector<std::string>&) override {
+    return {{"tasks", json::array()}};
+  }
 };
 
 void require(bool ok, const char* what) {

@@ -387,7 +387,8 @@ StudyApi::StudyApi(ConditionWorlds worlds, StudyDb& db, InteractionEngine* inter
   for (const StudyCondition& c : options_.design.conditions) {
     const int k = worlds_.index_of(c.name);
     const std::string map_url = "/api/world/" + std::to_string(k) + "/map.png";
-    world_json_[c.name] = world_json(*worlds_.all()[static_cast<std::size_t>(k)], c.name, map_url, options_, preview_).dump();
+    const World& world = *worlds_.all()[static_cast<std::size_t>(k)];
+    world_json_[c.name] = world_json(world, c.name, map_url, options_, preview_).dump();
   }
   default_condition_ = options_.design.conditions.front().name;
 }

@@ -200,14 +200,19 @@ const LearnerSettings& LearnerInteraction::settings_for(const ParticipantRecord&
 
 LearnerInteraction::LearnerInteraction(StudyScenarios scenarios, LearnerSettings settings,
                                        std::map<std::string, LearnerSettings> conditions, QueryImageRenderer* renderer)
-    : scenarios_(std::move(scenarios)), settings_(std::move(settings)), conditions_(std::move(conditions)), renderer_(renderer) {
+    : scenarios_(std::move(scenarios)),
+      settings_(std::move(settings)),
+      conditions_(std::move(conditions)),
+      renderer_(renderer) {
   if (conditions_.empty()) throw InputError("the learner needs at least one condition");
   if (settings_.workers < 1) {
     throw InputError("the learner needs at least one worker thread, not " + std::to_string(settings_.workers));
   }
   planner::MetricsOptions metrics;
   metrics.global = false;
-  for (int k = 0; k < scenarios_.size(); ++k) baselines_.push_back(planner::compute_baseline(scenarios_.at(k).graph(), metrics));
+  for (int k = 0; k < scenarios_.size(); ++k) {
+    baselines_.push_back(planner::compute_baseline(scenarios_.at(k).graph(), metrics));
+  }
   for (int i = 0; i < settings_.workers; ++i) workers_.push_back(std::make_unique<Worker>());
   // the renderer's context belongs to its thread, and its start-up is not a participant's wait
   if (renderer_) {

@@ -31,8 +31,8 @@ struct StudyResults {
 };
 
 // The rows of the participants of `db` whose interaction phase is over, each measured on their
-// condition's scenario of `scenarios` (world and graph; one for all, or study/scenarios.h). Columns that only simulated participants have (strictness,
-// hidden-weight costs) are NaN / false.
+// condition's scenario of `scenarios` (world and graph; one for all, or study/scenarios.h). Columns
+// that only simulated participants have (strictness, hidden-weight costs) are NaN / false.
 // @throws InputError if a participant's stored session does not fit the learner, or belongs to
 //   another world.
 // Participants measured by store_measured_session() (a "measured" record for their answers, with the

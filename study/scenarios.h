@@ -113,9 +113,10 @@ class StudyScenarios {
 void keep_condition_scenarios(StudyDb& db, const std::vector<ConditionScenario>& conditions);
 
 // The scenarios a study database stores for its conditions, for the export: the stored record of
-// each condition with participants (of every condition when none has any), and `fallback` (e.g. `aplnav study export --world`) for conditions without one (a database
-// of a server from before scenarios were kept) and for participants in no condition. `used_fallback`
-// (may be null) tells whether it was needed.
+// each condition with participants (of every condition when none has any), and `fallback` (e.g.
+// `aplnav study export --world`) for conditions without one (a database of a server from before
+// scenarios were kept) and for participants in no condition. `used_fallback` (may be null) tells
+// whether it was needed.
 std::vector<ConditionScenario> stored_condition_scenarios(StudyDb& db, const planner::ScenarioOptions& fallback,
                                                           bool* used_fallback = nullptr);
 

@@ -151,7 +151,8 @@ TEST_CASE("study learner: the bayes learner with volume is recorded in the heade
 // A renderer that counts its images and checks it is only ever called from one thread at a time.
 class CountingRenderer : public QueryImageRenderer {
  public:
-  std::vector<std::uint8_t> render_png(const World&, const RuleSet& rules, const json& info, const std::string&) override {
+  std::vector<std::uint8_t> render_png(const World&, const RuleSet& rules, const json& info,
+                                       const std::string&) override {
     CHECK(busy_.exchange(true) == false);
     CHECK(!rules.rules.empty());
     CHECK(info.contains("paths"));

@@ -289,3 +289,43 @@ TEST_CASE("aplnav serve: --robot gives the clearance and the speed unless --radi
   CHECK_THAT(serve.output, Catch::Contains("v_max 0.5 m/s") && !Catch::Contains("radius 0.3 m"));
   serve.stop();
 }
+
+TEST_CASE("aplnav serve: a condition on another world gives its participants that world's page") {
+  TempDir dir;
+  {
+    std::ofstream(dir.file("design.yaml")) << "conditions:\n"
+                                              "  - name: small\n"
+                                              "  - name: large\n"
+                                              "    world: " << APLNAV_SOURCE_DIR << "/worlds/facility\n"
+                                              "assignment: latin_square\n";
+  }
+  Serving serve("--world " + std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny --db " + dir.file("s.db") +
+                    " --port 0 --no-images --design " + dir.file("design.yaml"),
+                dir.file("serve.log"));
+  REQUIRE_THAT(serve.output, Catch::Contains("listening on"));
+  CHECK_THAT(serve.output, Catch::Contains("world tiny, facility, database") &&
+                               Catch::Contains("condition large on world facility, lattice 1 m"));
+  httplib::Client client("127.0.0.1", std::stoi(serve.port()));
+  std::string token;
+  for (const char* id : {"P1", "P2"}) {
+    const auto r = client.Post("/api/participants", std::string("{\"participant_id\":\"") + id + "\",\"consent\":true}",
+                               "application/json");
+    REQUIRE(r);
+    REQUIRE(r->status == 201);
+    token = r->body.substr(r->body.find("\"token\":\"") + 9, 32);
+  }
+  // before registering the first condition's world; P2 (in "large") gets the facility and its map
+  const auto anyone = client.Get("/api/world");
+  REQUIRE(anyone);
+  CHECK_THAT(anyone->body, Catch::Contains("\"name\":\"tiny\"") && Catch::Contains("\"map_url\":\"/api/world/0/map.png\""));
+  const auto p2 = client.Get("/api/world", {{"Authorization", "Bearer " + token}});
+  REQUIRE(p2);
+  CHECK_THAT(p2->body, Catch::Contains("\"name\":\"facility\"") && Catch::Contains("\"map_url\":\"/api/world/1/map.png\""));
+  const auto map = client.Get("/api/world/1/map.png");
+  REQUIRE(map);
+  CHECK(map->status == 200);
+  CHECK(map->get_header_value("Content-Type") == "image/png");
+  serve.stop();
+  aplnav::study::StudyDb db(dir.file("s.db"));
+  CHECK(db.participant_by_code("P2")->world == "facility");
+}

@@ -77,9 +77,9 @@ planner::ScenarioOptions scenario_from_record(const std::string& record, const s
   if (!j.is_object()) throw InputError(where + ": the stored scenario is not a JSON object: " + record);
   planner::ScenarioOptions o;
   o.rules_path = "none";
+  // a field the record lacks was added after it was written: its default, as when it was written
   for_each_scenario_field(o, [&](const char* key, auto& field, bool) {
-    if (!j.contains(key)) throw InputError(where + ": the stored scenario has no " + key + ": " + record);
-    read_field(j[key], field, key, where + ": stored scenario");
+    if (j.contains(key)) read_field(j[key], field, key, where + ": stored scenario");
   });
   return o;
 }
@@ -98,8 +98,16 @@ void apply_scenario_fields(planner::ScenarioOptions& options, const json& fields
 }
 
 std::string scenario_change(const std::string& stored, const std::string& given, std::string* changed_key) {
-  const json a = json::parse(stored, nullptr, false);
-  const json b = json::parse(given, nullptr, false);
+  json a = json::parse(stored, nullptr, false);
+  json b = json::parse(given, nullptr, false);
+  // a field one record lacks (added after it was written) has its default there
+  if (a.is_object() && b.is_object()) {
+    const json defaults = record_json(planner::ScenarioOptions{});
+    for (const auto& [key, value] : defaults.items()) {
+      if (!a.contains(key)) a[key] = value;
+      if (!b.contains(key)) b[key] = value;
+    }
+  }
   if (a == b) return "";
   // the first field of the list that differs (a record of another version: the whole records)
   std::string out;

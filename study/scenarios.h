@@ -44,7 +44,8 @@ std::string scenario_field_problem(const std::string& key, const nlohmann::json&
 // absolute and normalised ("" stays the embedded facility), the rules left out.
 std::string scenario_record(const planner::ScenarioOptions& options);
 
-// The options of a record (rules "none").
+// The options of a record (rules "none"); a field the record lacks (one added to
+// for_each_scenario_field after the record was written) keeps its default.
 // @throws InputError naming `where` and the field for a malformed record.
 planner::ScenarioOptions scenario_from_record(const std::string& record, const std::string& where);
 
@@ -53,8 +54,9 @@ planner::ScenarioOptions scenario_from_record(const std::string& record, const s
 // @throws InputError naming `where` and the key for an unknown key or a value of the wrong type.
 void apply_scenario_fields(planner::ScenarioOptions& options, const nlohmann::json& fields, const std::string& where);
 
-// "" when the two records are the same scenario; else the first field that differs with both values,
-// e.g. "lattice 1 (stored) and 0.5 (given)", and that field's key in `key` (may be null).
+// "" when the two records are the same scenario (a field one lacks counting as its default); else the
+// first field that differs with both values, e.g. "lattice 1 (stored) and 0.5 (given)", and that
+// field's key in `key` (may be null).
 std::string scenario_change(const std::string& stored, const std::string& given, std::string* key = nullptr);
 
 // A condition's scenario to build: its options and where they come from (the design file's

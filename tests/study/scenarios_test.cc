@@ -55,8 +55,14 @@ TEST_CASE("study scenarios: a record holds every field but the rules and reads b
   bad["lattice"] = "fine";
   CHECK_THROWS_WITH(scenario_from_record(bad.dump(), "s.db: condition 'a'"),
                     Contains("s.db: condition 'a'") && Contains("lattice must be a number"));
-  bad.erase("lattice");
-  CHECK_THROWS_WITH(scenario_from_record(bad.dump(), "s.db"), Contains("no lattice"));
+  // a record written before a field was added: that field's default, and no change
+  json older = r;
+  older.erase("eps");
+  CHECK(scenario_from_record(older.dump(), "s.db").eps == planner::ScenarioOptions{}.eps);
+  planner::ScenarioOptions same = o;
+  same.eps = planner::ScenarioOptions{}.eps;
+  CHECK(scenario_change(older.dump(), scenario_record(same)).empty());
+  CHECK(scenario_change(older.dump(), scenario_record(o)) == "eps 0.01 (stored) and 0.02 (given)");
 }
 
 TEST_CASE("study scenarios: a change names the first field that differs with both values") {

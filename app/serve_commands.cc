@@ -236,6 +236,7 @@ void add_serve_commands(CLI::App& app, Action& action) {
       "Full speed [m/s]; the parallel edges run at half of it (default 1.0; with --robot or a condition's robot: "
       "min(1.0, 80% of its top speed))");
   add_robot_flags(s, serve->robot);
+  s->remove_option(s->get_option("--max-accel"));  // nothing is driven here
   s->get_option("--robot")->description(
       "Robot URDF whose footprint radius and top speed give --radius and --v-max (default: none, 0.3 m and 1.0 m/s)");
   s->add_option("--db", serve->db, "SQLite study database, created if missing (default: study.db)");

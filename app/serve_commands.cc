@@ -195,7 +195,8 @@ void add_serve_commands(CLI::App& app, Action& action) {
   // registers first (add_learn_commands runs before add_serve_commands in main.cc)
   CLI::App* e = app.get_subcommand("study")->add_subcommand("export", "Write the database of a study run with aplnav serve as files: the "
                                              "study's participants.csv and results table, the responses, answers, "
-                                             "questionnaires and rules");
+                                             "questionnaires, rules, a codebook and each finished participant's "
+                                             "session log");
   e->add_option("--db", *db_path, "The study database")->required()->check(CLI::ExistingFile);
   e->add_option("--out", *out_dir, "Folder to write into")->required();
   e->add_option("--world", *export_world, "The world the study ran on (default: the embedded facility)");
@@ -207,11 +208,11 @@ void add_serve_commands(CLI::App& app, Action& action) {
       ropt.global_metrics = !*no_global;
       const study::ExportSummary summary =
           study::export_study(db, study::load_study_scenario(*export_world), *out_dir, ropt);
-      std::printf("exported %d participant(s), %d answer(s) to %s\n", summary.participants, summary.answers,
-                  out_dir->c_str());
+      std::printf("exported %d participant(s), %d answer(s), %d session log(s) to %s\n", summary.participants,
+                  summary.answers, summary.session_logs, out_dir->c_str());
       for (const std::string& f : summary.files) std::printf("  %s\n", f.c_str());
       for (const std::string& why : summary.left_out) {
-        std::printf("  not in participants.csv and results.txt: %s\n", why.c_str());
+        std::printf("  not in participants.csv, results.txt and sessions/: %s\n", why.c_str());
       }
       return 0;
     };

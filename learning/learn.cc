@@ -76,7 +76,9 @@ PreparedSession prepare_resumed_session(const std::string& log_path, int jobs, s
   PreparedSession s{session_scenario(log, so), {}, nullptr, options, nullptr,
                     log.header().value("context", nlohmann::json::object()), log_path, true};
   build_problem(s, log.context.global_metrics);
-  if (log.user.value("kind", "") == TerminalUser::kName) s.user = std::make_unique<TerminalUser>(in, out);
+  const std::string kind = log.user.value("kind", "");
+  if (kind == TerminalUser::kName) s.user = std::make_unique<TerminalUser>(in, out);
+  else if (kind == StudyParticipantUser::kName) s.user = std::make_unique<StudyParticipantUser>();
   else s.user = user_from_json(log.user, s.problem->dim());
   return s;
 }

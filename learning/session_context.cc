@@ -31,6 +31,7 @@ json SessionContext::to_json() const {
             {"eps", eps},
             {"global_metrics", global_metrics}};
   if (study_participant && study_seed) j["study"] = {{"participant", *study_participant}, {"seed", *study_seed}};
+  if (participant_id && condition) j["participant"] = {{"id", *participant_id}, {"condition", *condition}};
   return j;
 }
 
@@ -77,6 +78,15 @@ SessionContext SessionContext::from_json(const json& j, const std::string& where
     }
     c.study_participant = s["participant"].get<int>();
     c.study_seed = s["seed"].get<std::uint64_t>();
+  }
+  if (j.contains("participant")) {
+    const json& p = j["participant"];
+    if (!p.is_object() || !p.contains("id") || !p["id"].is_string() || !p.contains("condition") ||
+        !p["condition"].is_string()) {
+      throw InputError(where + ": context.participant must be {\"id\": \"P001\", \"condition\": \"NAME\"}");
+    }
+    c.participant_id = p["id"].get<std::string>();
+    c.condition = p["condition"].get<std::string>();
   }
   return c;
 }

@@ -27,6 +27,10 @@ struct SessionContext {
   // the synthetic study's participant (1-based) and the study's seed, when the session is one of its
   std::optional<int> study_participant;
   std::optional<std::uint64_t> study_seed;
+  // a real participant of the study interface (`aplnav study export`): their id and condition, written
+  // as "participant": {"id", "condition"}; the answers came from that person, not from a simulated user
+  std::optional<std::string> participant_id;
+  std::optional<std::string> condition;
 
   // The context of a session on `scenario`.
   static SessionContext of(const planner::Scenario& scenario, bool global_metrics);

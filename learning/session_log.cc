@@ -123,6 +123,12 @@ std::string line_of(const std::string& path, std::size_t index) { return path + 
 
 }  // namespace
 
+Choice StudyParticipantUser::choose(const Query& query, const Problem& problem) {
+  throw InputError("iteration " + std::to_string(query.iteration + 1) + " (task " + problem.task_name(query.task) +
+                   "): the log holds no further answer of this study participant; a participant's session goes on "
+                   "only in the study interface (aplnav serve), and `aplnav study export` writes it once it is over");
+}
+
 LogWriter::LogWriter(const std::string& path, bool sync) : path_(path), sync_(sync) {
   file_ = std::fopen(path.c_str(), "ab");
   if (!file_) throw InputError("session log " + path + ": cannot open for appending (does its folder exist?)");
@@ -424,9 +430,15 @@ SessionReport run_session(const Problem& problem, const SessionOptions& options,
   // noisy); a rule-level user's w* prices violations, not edges
   const bool w_star_spec = known && user.linear_cost();
   if (run.metrics) {
-    report.initial = problem.metrics(session.initial_weights());
-    report.no_learning = problem.metrics(report.w_no_learning);
-    report.final_spec = problem.metrics(report.w_final);
+    if (run.known_metrics) {
+      report.initial = run.known_metrics->initial;
+      report.no_learning = run.known_metrics->no_learning;
+      report.final_spec = run.known_metrics->final_spec;
+    } else {
+      report.initial = problem.metrics(session.initial_weights());
+      report.no_learning = problem.metrics(report.w_no_learning);
+      report.final_spec = problem.metrics(report.w_final);
+    }
     final_record["metrics"] = {{"initial", metrics_json(report.initial)},
                                {"no_learning", metrics_json(report.no_learning)},
                                {"final", metrics_json(report.final_spec)}};

@@ -86,12 +86,36 @@ nlohmann::json read_log_header(const std::string& path);
 // The metrics of a specification as a JSON object, and back.
 nlohmann::json metrics_json(const SpecMetrics& m);
 
+// The metrics of a session's three specifications, measured already by the caller on the same
+// problem (a study export reads them from the server's measured record).
+struct KnownMetrics {
+  SpecMetrics initial;
+  SpecMetrics no_learning;
+  SpecMetrics final_spec;
+};
+
+// A real participant of the study interface, who answered in the browser (user kind "participant").
+// Their log is written by `aplnav study export` with every answer from the study database; a person
+// is never asked again when the log is replayed (as for the terminal user, each logged answer is
+// applied), and a session that the log does not finish cannot be continued outside the study
+// interface, so choose() here refuses.
+class StudyParticipantUser : public User {
+ public:
+  static constexpr const char* kName = "participant";
+  // @throws InputError: the log holds no more answers of the participant.
+  Choice choose(const Query& query, const Problem& problem) override;
+  bool simulated() const override { return false; }
+  nlohmann::json describe() const override { return {{"kind", kName}}; }
+};
+
 // How a session is run.
 struct RunOptions {
   std::string log_path;     // "" for no log
   bool resume = false;      // continue the log at log_path instead of starting it
   bool sync = false;        // fsync every record (for people; simulated sessions only flush)
   bool metrics = true;      // compute the metrics of the initial and final specifications
+  // with `metrics`: these instead of computing them (the same values a resume recomputes and checks)
+  std::optional<KnownMetrics> known_metrics;
   std::function<void(const Query&)> on_query;  // called before the user is asked (e.g. to render)
 };
 

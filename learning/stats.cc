@@ -30,6 +30,16 @@ double variance_of(const std::vector<double>& x) {
   return s / static_cast<double>(x.size() - 1);
 }
 
+// Whether values differ by more than rounding: a sample whose range is within 1e-12 of its magnitude
+// (constant data, or differences that are one constant up to floating-point noise) has no spread to
+// test, and its tiny computed variance would make any statistic arbitrarily large.
+bool has_spread(const std::vector<double>& x) {
+  if (x.size() < 2) return false;
+  const auto [lo, hi] = std::minmax_element(x.begin(), x.end());
+  const double scale = std::max({1.0, std::abs(*lo), std::abs(*hi)});
+  return *hi - *lo > 1e-12 * scale;
+}
+
 // Two-sided p of a correlation r from n pairs.
 double correlation_p(double r, std::size_t n) {
   if (n < 3 || !std::isfinite(r)) return kNaN;
@@ -116,7 +126,7 @@ TTest paired_t_test(const std::vector<double>& before, const std::vector<double>
   for (std::size_t i = 0; i < n; ++i) diff[i] = after[i] - before[i];
   r.df = static_cast<double>(n) - 1.0;
   const double sd = std::sqrt(variance_of(diff));
-  if (n < 2 || !(sd > 0.0)) {
+  if (n < 2 || !(sd > 0.0) || !has_spread(diff)) {
     r.t = r.p = kNaN;
     return r;
   }
@@ -131,7 +141,9 @@ FTest f_test(const std::vector<double>& a, const std::vector<double>& b) {
   r.df1 = static_cast<double>(a.size()) - 1.0;
   r.df2 = static_cast<double>(b.size()) - 1.0;
   const double va = variance_of(a), vb = variance_of(b);
-  if (a.size() < 2 || b.size() < 2 || !(vb > 0.0) || !std::isfinite(va)) {
+  // a sample without spread has no variance to compare: F would be 0 or infinite and its p 0, a
+  // "significant" difference that only says one sample is constant
+  if (!has_spread(a) || !has_spread(b) || !(va > 0.0) || !(vb > 0.0) || !std::isfinite(va) || !std::isfinite(vb)) {
     r.f = r.p = kNaN;
     return r;
   }
@@ -154,7 +166,10 @@ Correlation pearson(const std::vector<double>& x, const std::vector<double>& y) 
     sxx += (x[i] - mx) * (x[i] - mx);
     syy += (y[i] - my) * (y[i] - my);
   }
-  if (!(sxx > 0.0) || !(syy > 0.0)) return {kNaN, kNaN};
+  if (!(sxx > 0.0) || !(syy > 0.0) || !has_spread(std::vector<double>(x.begin(), x.begin() + static_cast<long>(n))) ||
+      !has_spread(std::vector<double>(y.begin(), y.begin() + static_cast<long>(n)))) {
+    return {kNaN, kNaN};
+  }
   c.r = std::clamp(sxy / std::sqrt(sxx * syy), -1.0, 1.0);
   c.p = correlation_p(c.r, n);
   return c;
@@ -299,7 +314,7 @@ std::vector<double> holm_adjust(const std::vector<double>& p) {
 double cohens_dz(const std::vector<double>& before, const std::vector<double>& after) {
   const std::vector<double> d = differences(before, after);
   const double sd = std::sqrt(variance_of(d));
-  if (d.size() < 2 || !(sd > 0.0)) return kNaN;
+  if (d.size() < 2 || !(sd > 0.0) || !has_spread(d)) return kNaN;
   return mean_of(d) / sd;
 }
 
@@ -316,7 +331,9 @@ PitmanMorganTest pitman_morgan(const std::vector<double>& a, const std::vector<d
     sum[i] = a[i] + b[i];
     diff[i] = a[i] - b[i];
   }
-  if (n < 3) {
+  // a measure without spread: corr(a + b, a - b) is then -1 or 1 by construction (t infinite, p 0),
+  // which tests nothing
+  if (n < 3 || !has_spread(a) || !has_spread(b)) {
     r.r = r.t = r.p = kNaN;
     return r;
   }

@@ -7,7 +7,10 @@
 //
 // Distributions come from Boost.Math; the exact null of the signed-rank statistic, which Boost.Math does
 // not have, is counted (every sign pattern of the ranks, by dynamic programming). A statistic that is
-// undefined for the data (too few values, zero variance) is NaN. Paired functions take (before, after)
+// undefined for the data (too few values, zero variance) is NaN: a test of a sample without spread
+// (every value equal, or every paired difference equal for the t-test) has no statistic and no p, and
+// the tables print it as n/a, never as significant. The signed-rank test is the exception by its own
+// definition: with every difference zero no rank is used and every p is 1. Paired functions take (before, after)
 // and look at after - before, as paired_t_test does.
 #pragma once
 
@@ -45,7 +48,7 @@ struct FTest {
   double df2 = 0.0;
   double p = 0.0;  // two-sided
 };
-// Two-sample F-test for equal variances.
+// Two-sample F-test for equal variances; NaN (f and p) when either sample has zero variance.
 FTest f_test(const std::vector<double>& a, const std::vector<double>& b);
 
 struct Correlation {
@@ -112,7 +115,7 @@ struct PitmanMorganTest {
 };
 // The Pitman-Morgan test of equal variances of two paired measures (Pitman 1939, Morgan 1939), which
 // unlike f_test accounts for their correlation: equal variances if and only if a + b and a - b are
-// uncorrelated. Needs n >= 3.
+// uncorrelated. Needs n >= 3 and both measures with spread (else r, t and p are NaN).
 // @pre a.size() == b.size().
 PitmanMorganTest pitman_morgan(const std::vector<double>& a, const std::vector<double>& b);
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <condition_variable>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -22,9 +23,42 @@ namespace aplnav::study {
 struct ExportSummary {
   int participants = 0;
   int answers = 0;
-  std::vector<std::string> files;  // paths written
-  std::vector<std::string> left_out;  // participants not in participants.csv and results.txt, and why
+  int session_logs = 0;               // sessions/<participant_id>.jsonl written
+  std::vector<std::string> files;     // paths written
+  std::vector<std::string> left_out;  // participants not in participants.csv, results.txt and sessions/, and why
 };
+
+// One column of an exported CSV file, as codebook.csv describes it. `type` is one of
+//   text       written between double quotes, to be read as a string (ids, seeds, labels, free text)
+//   integer    a whole number
+//   number     a decimal number, printed to round-trip (the shortest text that reads back as the value)
+//   boolean    0 or 1
+//   category   one of `levels` ("|"-separated), or as the description says
+//   timestamp  ISO 8601 UTC, e.g. 2026-12-12T08:00:02.500Z
+// A missing value is an empty field in every file and column.
+struct ExportColumn {
+  std::string file;    // relative to the export folder; "conditions/<name>/participants.csv" for every condition
+  std::string column;
+  std::string type;
+  std::string unit;    // "s", "m", "ms", or "" for none
+  std::string levels;
+  std::string description;
+  // for a questionnaire item's column (responses.csv): the item's text and scale anchors
+  std::string questionnaire, item, item_text, min_label, max_label;
+  int scale_min = 0, scale_max = 0;
+};
+
+// Every column of every CSV file the export writes, file by file in column order: the one table that
+// the writers take their headers (and, for participants.csv, their values) from and that
+// codebook.csv is made of. The questionnaire columns come from study/flow.h's questionnaires.
+const std::vector<ExportColumn>& export_columns();
+
+// codebook.csv: a row per column of export_columns(), then a row per questionnaire item (file
+// questionnaires.csv, column value) with its full text and scale anchors.
+std::string codebook_csv();
+
+// The scenario a participant's session ran on (world, graph, lattice; their rules come with them).
+using ScenarioOf = std::function<const planner::Scenario&(const ParticipantRecord&)>;
 
 // Writes into `out_dir` (created if needed):
 //   responses.csv      one row per participant: phase, questionnaire answers, SUS score, rule count,
@@ -36,17 +70,32 @@ struct ExportSummary {
 //   conditions.csv     the study design's conditions: name, settings, participants
 //   withdrawals.csv    the participants who withdrew (their data is not in any other file)
 //   consent_texts.csv  and consent/<version>.txt: every consent text participants agreed to
-// Every row of a participant names their condition.
+//   violations.csv     one row per rule a shown path breaks: how much of it (as the page showed it)
+//   codebook.csv       every column of every file above and below, and every questionnaire item
+// Every row of a participant names them (participant_id) and their condition.
 // @throws InputError if the folder cannot be written.
 ExportSummary export_study(StudyDb& db, const std::string& out_dir);
 
 // The same, and beside it the synthetic study's participants.csv and results.txt (learning/study.h)
 // for every participant whose interaction phase is over, their sessions rebuilt on `base` (the
-// study's world and graph) and measured as study_results() does; and the same two files for each
-// condition's participants alone, in conditions/<name>/.
+// study's world and graph) and measured as study_results() does; the same two files for each
+// condition's participants alone, in conditions/<name>/; and each such participant's session as a
+// session log, sessions/<participant_id>.jsonl (write_session_logs).
 // @throws InputError if the folder cannot be written or a stored session does not fit.
 ExportSummary export_study(StudyDb& db, const planner::Scenario& base, const std::string& out_dir,
                            const StudyResultsOptions& options = {});
+
+// Writes `dir`/<participant_id>.jsonl for every session of `results` (study_results() of `db`): the
+// participant's session replayed through the learner from the database's answers and logged as
+// `aplnav learn` logs (learning/session_log.h): the header (policy, learner, seed, constraints, the
+// context with the world, lattice, the participant's rules, their id and condition; user kind
+// "participant"), every query and answer, and the final record with the stored metrics. Each replay
+// must end where the server's session ended (the same answers, the same w_final, bit for bit).
+// Sessions run on options.threads threads. Returns the paths written.
+// @throws InputError naming the participant if the replay does not fit the database, or the file
+//   cannot be written.
+std::vector<std::string> write_session_logs(StudyDb& db, const ScenarioOf& scenario_of, const StudyResults& results,
+                                            const std::string& dir, const StudyResultsOptions& options);
 
 // A text field of the CSV files, safe to open in a spreadsheet: control characters (bytes below 0x20
 // other than tab, line feed and carriage return, and 0x7f) written as \xHH; a field starting with

@@ -272,6 +272,15 @@ StudyResults study_results(StudyDb& db, const planner::Scenario& base, const Stu
     row.entropy_ratio_w_star = nan;
     row.hidden_cost_excess_no_learning = nan;
     out.rows.push_back(row);
+    MeasuredParticipant session;
+    session.participant_id = p.id;
+    session.answered = end.answered;
+    session.w_final = end.w_final;
+    session.global = m.global;
+    session.initial = initial;
+    session.final_spec = final_spec;
+    session.no_learning = no_learning;
+    out.sessions.push_back(std::move(session));
   }
   learning::release_thread_lp_memory();
   return out;

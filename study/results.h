@@ -24,8 +24,19 @@ struct StudyResultsOptions {
   int threads = 2;
 };
 
+// How a finished participant's session ended and what its three specifications measure (the stored
+// "measured" record, or measured now): what their session log's final record holds.
+struct MeasuredParticipant {
+  std::int64_t participant_id = 0;  // the database row
+  int answered = 0;
+  planner::Weights w_final;
+  bool global = false;  // the global time ratios were computed
+  learning::SpecMetrics initial, final_spec, no_learning;
+};
+
 struct StudyResults {
   std::vector<learning::ParticipantRow> rows;  // participants whose interaction phase is over
+  std::vector<MeasuredParticipant> sessions;   // the same participants' sessions, row by row
   std::vector<std::string> left_out;           // "P07: still in the specification phase", ...
 };
 

@@ -121,7 +121,7 @@ TEST_CASE("aplnav study export: writes the files of a database and lists them") 
   const auto r = run(aplnav_binary() + " study export --db " + dir.file("s.db") + " --out " + dir.file("out"));
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.output, Catch::Contains("exported 1 participant(s), 0 answer(s)") && Catch::Contains("responses.csv"));
-  CHECK_THAT(read_file(dir.file("out/responses.csv")), Catch::Contains("\nP01,default,tiny,1,trust,"));
+  CHECK_THAT(read_file(dir.file("out/responses.csv")), Catch::Contains("\n\"P01\",\"default\",\"tiny\",\"1\",\"trust\","));
   const auto missing = run(aplnav_binary() + " study export --db " + dir.file("none.db") + " --out " + dir.file("o"));
   CHECK(missing.exit_code != 0);
 }

@@ -216,7 +216,7 @@ async function main() {
   const answers = readCsv(path.join(folder, 'answers.csv'));
   assert.deepEqual(answers.map((a) => [a.participant_id, a.condition, a.iteration]), [['A01', 'paper', '1'], ['A01', 'paper', '2']]);
   const paper = readCsv(path.join(folder, 'conditions', 'paper', 'participants.csv'));
-  assert.deepEqual(paper.map((r) => [r.participant, r.iterations]), [['A01', '2']]);
+  assert.deepEqual(paper.map((r) => [r.participant_id, r.iterations]), [['A01', '2']]);
   const random = readCsv(path.join(folder, 'conditions', 'random', 'participants.csv'));
   assert.equal(random.length, 0);
   const conditions = fs.readFileSync(path.join(folder, 'conditions.csv'), 'utf8');

@@ -36,11 +36,33 @@ export function stopProcess(proc) {
   return new Promise((resolve) => { proc.on('exit', resolve); proc.kill('SIGTERM'); });
 }
 
-// The rows of one of the export's CSV files as objects keyed by the header (no quoted fields).
+// The fields of one line of the export's CSV files: quoted fields (text, always quoted by the
+// export) unquoted, "" inside them read as "; no line breaks inside fields.
+function csvFields(line) {
+  const out = [];
+  let i = 0;
+  while (i <= line.length) {
+    if (line[i] === '"') {
+      let v = '';
+      for (i += 1; i < line.length; i += 1) {
+        if (line[i] === '"' && line[i + 1] === '"') { v += '"'; i += 1; } else if (line[i] === '"') break; else v += line[i];
+      }
+      out.push(v);
+      i += 2;  // the closing quote and the comma
+    } else {
+      const end = line.indexOf(',', i) < 0 ? line.length : line.indexOf(',', i);
+      out.push(line.slice(i, end));
+      i = end + 1;
+    }
+  }
+  return out;
+}
+
+// The rows of one of the export's CSV files as objects keyed by the header (no line breaks in fields).
 export function readCsv(file) {
   const [header, ...rows] = fs.readFileSync(file, 'utf8').trim().split('\n');
-  const keys = header.split(',');
-  return rows.map((r) => Object.fromEntries(r.split(',').map((v, i) => [keys[i], v])));
+  const keys = csvFields(header);
+  return rows.map((r) => Object.fromEntries(csvFields(r).map((v, i) => [keys[i], v])));
 }
 
 // Answers the questionnaire the page shows: {item: value}.

@@ -428,3 +428,32 @@ TEST_CASE("stats: correlation of initial value and change, with its permutation 
   CHECK(again.p_less == u.p_less);
   CHECK(again.null_lower == u.null_lower);
 }
+
+TEST_CASE("stats: a test of a sample without spread has no statistic, never a significant one") {
+  const std::vector<double> constant = {0.5, 0.5, 0.5, 0.5, 0.5};
+  const std::vector<double> varied = {0.4, 0.9, 0.6, 0.7, 0.55};
+  // F: var 0 over var > 0 was F = 0 with p = 0, and the other way round a division by zero
+  for (const FTest& f : {f_test(constant, varied), f_test(varied, constant), f_test(constant, constant)}) {
+    CHECK(std::isnan(f.f));
+    CHECK(std::isnan(f.p));
+  }
+  // Pitman-Morgan: corr(a + b, a - b) is -1 or 1 by construction when one measure is constant
+  for (const PitmanMorganTest& pm : {pitman_morgan(constant, varied), pitman_morgan(varied, constant)}) {
+    CHECK(std::isnan(pm.r));
+    CHECK(std::isnan(pm.t));
+    CHECK(std::isnan(pm.p));
+  }
+  // the paired t-test, the correlations and d_z of constant data or constant differences
+  std::vector<double> shifted;
+  for (const double v : varied) shifted.push_back(v + 0.1);
+  CHECK(std::isnan(paired_t_test(varied, shifted, Tail::kLess).p));
+  CHECK(std::isnan(paired_t_test(constant, constant, Tail::kGreater).t));
+  CHECK(std::isnan(pearson(constant, varied).p));
+  CHECK(std::isnan(spearman(varied, constant).p));
+  CHECK(std::isnan(cohens_dz(varied, shifted)));
+  CHECK(std::isnan(change_correlation(constant, varied).p_less));
+  // the signed-rank test without a non-zero difference: no rank used, every p 1 (never significant)
+  const WilcoxonTest w = wilcoxon_signed_rank(constant, constant);
+  CHECK(w.used == 0);
+  CHECK(w.p_two_sided == 1.0);
+}

@@ -3,8 +3,15 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
+#include <sstream>
 
+#include <nlohmann/json.hpp>
+
+#include "learning/learn.h"
+#include "learning/session_log.h"
 #include "study/export.h"
+#include "study/flow.h"
 #include "study/learner.h"
 #include "tests/study/tiny_study.h"
 #include "tests/test_util.h"
@@ -55,6 +62,54 @@ void finish_two_queries(StudyDb& db, LearnerInteraction& engine, const Participa
   db.set_phase(p.id, "interaction_assessment");
 }
 
+// Ends a participant's interaction phase as the server does: the engine's final record stored.
+void finish_with_final(StudyDb& db, LearnerInteraction& engine, const ParticipantRecord& p, const std::string& rules) {
+  finish_two_queries(db, engine, p, rules);
+  for (const std::string& r : engine.finish(p, rules, db.queries(p.id), db.answers(p.id))) {
+    db.append_session_record(p.id, r);
+  }
+}
+
+std::string tiny_rules() {
+  std::ifstream in(std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny/rules.yaml");
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// The fields of one CSV line (RFC 4180 quoting; no line breaks inside fields).
+std::vector<std::string> csv_fields(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t i = 0;
+  while (i <= line.size()) {
+    std::string v;
+    if (i < line.size() && line[i] == '"') {
+      for (++i; i < line.size(); ++i) {
+        if (line[i] == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+          v += '"';
+          ++i;
+        } else if (line[i] == '"') {
+          break;
+        } else {
+          v += line[i];
+        }
+      }
+      i += 2;
+    } else {
+      const std::size_t end = std::min(line.find(',', i), line.size());
+      v = line.substr(i, end - i);
+      i = end + 1;
+    }
+    out.push_back(v);
+  }
+  return out;
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
 }  // namespace
 
 TEST_CASE("export: participants, answers, questionnaires and rules are written") {
@@ -74,14 +129,14 @@ TEST_CASE("export: participants, answers, questionnaires and rules are written")
                                "consent_version,consent_at\n"));
   // alpha_all = 2 / 3; alpha_tasks = 1 task with an accepted alternative / 2 tasks shown; P01 consented
   // before consent versions were kept (no version), P02 to the stored text
-  CHECK_THAT(participants, Catch::Contains("P01,default,tiny,9,done,") && Catch::Contains(",3,2,0.6667,2,0.5000,6,7,8,5,9,100.0,,"));
-  CHECK_THAT(participants, Catch::Contains("P02,default,tiny,10,trust,") &&
-                               Catch::Contains(",0,,0,0,,0,,,,,,,," + consent_version("We ask you, p\u00e4rticipant.") + ","));
+  CHECK_THAT(participants, Catch::Contains("\"P01\",\"default\",\"tiny\",\"9\",\"done\",") && Catch::Contains(",3,2,0.6667,2,0.5000,6,7,8,5,9,100.0,,"));
+  CHECK_THAT(participants, Catch::Contains("\"P02\",\"default\",\"tiny\",\"10\",\"trust\",") &&
+                               Catch::Contains(",0,,0,0,,0,,,,,,,,\"" + consent_version("We ask you, p\u00e4rticipant.") + "\","));
 
   const std::string answers = read_file(dir.file("out/answers.csv"));
-  CHECK_THAT(answers, Catch::Contains("P01,default,1,west->east,B,B,1,10.500,8.000,z;y,,3,4,,2026-12-12T08:00:00.000Z,"
-                                      "2026-12-12T08:00:02.500Z,2.500,42.0\n"));
-  CHECK_THAT(answers, Catch::Contains("P01,default,2,east->west,A,B,0,"));
+  CHECK_THAT(answers, Catch::Contains("\"P01\",\"default\",1,\"west->east\",\"B\",\"B\",1,10.500,8.000,\"z;y\",,,,3,4,,"
+                                      "2026-12-12T08:00:00.000Z,2026-12-12T08:00:02.500Z,2.500,42.0\n"));
+  CHECK_THAT(answers, Catch::Contains("\"P01\",\"default\",2,\"east->west\",\"A\",\"B\",0,"));
   CHECK_THAT(answers, Catch::Contains(",3,4,\"shorter, \"\"safer\"\"\","));
 
   const std::string questionnaires = read_file(dir.file("out/questionnaires.csv"));
@@ -92,8 +147,8 @@ TEST_CASE("export: participants, answers, questionnaires and rules are written")
   const std::string v = consent_version("We ask you, p\u00e4rticipant.");
   CHECK(read_file(dir.file("out/consent/" + v + ".txt")) == "We ask you, p\u00e4rticipant.\n");
   CHECK_THAT(read_file(dir.file("out/consent_texts.csv")),
-             Catch::StartsWith("consent_version,first_shown_at,file\n" + v + ",") &&
-                 Catch::EndsWith(",consent/" + v + ".txt\n"));
+             Catch::StartsWith("consent_version,first_shown_at,file\n\"" + v + "\",") &&
+                 Catch::EndsWith(",\"consent/" + v + ".txt\"\n"));
 }
 
 TEST_CASE("export: csv fields are quoted only when needed") {
@@ -157,9 +212,9 @@ TEST_CASE("export: participants.csv names each participant by id, not by row num
   const auto summary = export_study(db, aplnav::study::testing::tiny_base(), dir.file("out"), options);
   REQUIRE(summary.left_out.size() == 1);
   const std::string csv = read_file(dir.file("out/participants.csv"));
-  CHECK_THAT(csv, Catch::StartsWith("participant,seed,"));
-  CHECK_THAT(csv, Catch::Contains("\nP-07,11,"));
-  CHECK_THAT(csv, Catch::Contains("\n'=cmd,11,"));  // neutralised like every exported text field
+  CHECK_THAT(csv, Catch::StartsWith("participant_id,condition,seed,"));
+  CHECK_THAT(csv, Catch::Contains("\n\"P-07\",\"default\",\"11\","));
+  CHECK_THAT(csv, Catch::Contains("\n\"'=cmd\",\"default\",\"11\","));  // neutralised like every exported text field
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 3);
 }
 
@@ -201,19 +256,20 @@ TEST_CASE("export: each condition gets its own tables, and withdrawals and condi
   const std::string all = read_file(dir.file("out/participants.csv"));
   CHECK(std::count(all.begin(), all.end(), '\n') == 4);
   const std::string minv = read_file(dir.file("out/conditions/minv/participants.csv"));
-  CHECK_THAT(minv, Catch::Contains("\nA1,") && Catch::Contains("\nA2,") && !Catch::Contains("\nB1,"));
+  CHECK_THAT(minv, Catch::StartsWith("participant_id,condition,seed,") && Catch::Contains("\n\"A1\",\"minv\",") &&
+                       Catch::Contains("\n\"A2\",") && !Catch::Contains("\n\"B1\","));
   const std::string rand = read_file(dir.file("out/conditions/rand/participants.csv"));
-  CHECK_THAT(rand, Catch::Contains("\nB1,") && !Catch::Contains("\nA1,"));
+  CHECK_THAT(rand, Catch::Contains("\n\"B1\",\"rand\",") && !Catch::Contains("\n\"A1\","));
   CHECK(std::count(rand.begin(), rand.end(), '\n') == 2);
   CHECK_THAT(read_file(dir.file("out/conditions/rand/results.txt")),
              Catch::Contains("condition rand") && Catch::Contains("\"policy\":\"random\""));
-  CHECK_THAT(read_file(dir.file("out/responses.csv")), Catch::Contains("\nB1,rand,tiny,") && !Catch::Contains("GONE"));
-  CHECK_THAT(read_file(dir.file("out/answers.csv")), Catch::Contains("\nA1,minv,1,") && !Catch::Contains("GONE"));
+  CHECK_THAT(read_file(dir.file("out/responses.csv")), Catch::Contains("\n\"B1\",\"rand\",\"tiny\",") && !Catch::Contains("GONE"));
+  CHECK_THAT(read_file(dir.file("out/answers.csv")), Catch::Contains("\n\"A1\",\"minv\",1,") && !Catch::Contains("GONE"));
   CHECK_THAT(read_file(dir.file("out/conditions.csv")),
-             Catch::StartsWith("condition,settings,participants,defined_at\n") && Catch::Contains("\nminv,") &&
-                 Catch::Contains("\nrand,"));
+             Catch::StartsWith("condition,settings,participants,defined_at\n") && Catch::Contains("\n\"minv\",") &&
+                 Catch::Contains("\n\"rand\","));
   CHECK_THAT(read_file(dir.file("out/withdrawals.csv")),
-             Catch::StartsWith("participant_id,condition,phase,registered_at,withdrawn_at\nGONE,minv,interaction_assessment,"));
+             Catch::StartsWith("participant_id,condition,phase,registered_at,withdrawn_at\n\"GONE\",\"minv\",\"interaction_assessment\","));
   CHECK_FALSE(std::filesystem::exists(dir.file("out/rules/GONE.yaml")));
 }
 
@@ -244,4 +300,256 @@ TEST_CASE("export: the experimenter's background export writes a new folder each
   blocked.wait();
   CHECK(blocked.status()["state"] == "failed");
   CHECK_THAT(blocked.status()["error"].get<std::string>(), Catch::Contains("s.db/sub"));
+}
+
+TEST_CASE("export: codebook.csv has a row for every column of every file written, and no value is n/a") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  fill(db);
+  StudyCondition a;
+  a.name = "paper";
+  a.iterations = 2;
+  db.define_condition(a.name, a.settings_json());
+  {
+    LearnerSettings threads;
+    LearnerInteraction engine(aplnav::study::testing::tiny_base(), threads, {{"paper", condition_settings(a, threads)}},
+                              nullptr);
+    auto p = *db.create_participant("A1", "token-A1", "tiny", 5, "interaction", "", "paper");
+    finish_with_final(db, engine, p, tiny_rules());
+  }
+  StudyResultsOptions options;
+  options.global_metrics = false;
+  export_study(db, aplnav::study::testing::tiny_base(), dir.file("out"), options);
+
+  // the codebook's (file, column) pairs
+  const std::vector<std::string> codebook = lines_of(read_file(dir.file("out/codebook.csv")));
+  REQUIRE(codebook.size() > 1);
+  CHECK(codebook[0] == "file,column,type,unit,levels,description,questionnaire,item,item_text,scale_min,scale_max,"
+                       "min_label,max_label");
+  std::set<std::pair<std::string, std::string>> described;
+  int items = 0;
+  for (std::size_t k = 1; k < codebook.size(); ++k) {
+    const auto f = csv_fields(codebook[k]);
+    REQUIRE(f.size() == 13);
+    CHECK_FALSE(f[2].empty());  // a type
+    CHECK_FALSE(f[5].empty());  // a description
+    described.insert({f[0], f[1]});
+    if (f[0] == "questionnaires.csv" && !f[6].empty()) {
+      ++items;
+      CHECK_FALSE(f[8].empty());  // the item's text
+      CHECK_FALSE(f[11].empty());
+      CHECK_FALSE(f[12].empty());
+    }
+  }
+  int expected_items = 0;
+  for (const Questionnaire& q : all_questionnaires()) expected_items += static_cast<int>(q.items.size());
+  CHECK(items == expected_items);  // every item with its text and anchors, the SUS's too
+
+  // every header of every CSV file written, per-condition files under their pattern
+  int files = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir.file("out"))) {
+    if (e.path().extension() != ".csv") continue;
+    ++files;
+    std::string file = std::filesystem::relative(e.path(), dir.file("out")).string();
+    if (file.rfind("conditions/", 0) == 0) file = "conditions/<name>/" + e.path().filename().string();
+    const std::string text = read_file(e.path().string());
+    const std::vector<std::string> lines = lines_of(text);
+    REQUIRE_FALSE(lines.empty());
+    for (const std::string& column : csv_fields(lines[0])) {
+      INFO(file << " column " << column);
+      CHECK(described.count({file, column}) == 1);
+    }
+    // a missing value is an empty field, never n/a
+    for (const std::string& line : lines) {
+      for (const std::string& field : csv_fields(line)) {
+        INFO(file << ": " << line);
+        CHECK((field != "n/a" && field != "nan" && field != "-nan" && field != "inf"));
+      }
+    }
+  }
+  CHECK(files == 10);
+  // and the codebook names no file that was not written
+  for (const ExportColumn& c : export_columns()) {
+    const std::string path = c.file == "conditions/<name>/participants.csv" ? "conditions/paper/participants.csv" : c.file;
+    INFO(c.file);
+    CHECK(std::filesystem::exists(dir.file("out/" + path)));
+  }
+
+  // every per-participant file starts with participant_id and condition
+  for (const char* file : {"responses.csv", "answers.csv", "violations.csv", "questionnaires.csv", "participants.csv",
+                           "conditions/paper/participants.csv", "withdrawals.csv"}) {
+    INFO(file);
+    CHECK_THAT(read_file(dir.file(std::string("out/") + file)), Catch::StartsWith("participant_id,condition,"));
+  }
+  // the simulated participants' columns are empty for a real one
+  const auto participants = lines_of(read_file(dir.file("out/participants.csv")));
+  REQUIRE(participants.size() == 2);
+  const auto header = csv_fields(participants[0]), row = csv_fields(participants[1]);
+  REQUIRE(header.size() == row.size());
+  for (std::size_t k = 0; k < header.size(); ++k) {
+    INFO(header[k]);
+    if (header[k] == "strictness" || header[k] == "w_star_in_final_space" || header[k] == "reference_exact" ||
+        header[k] == "time_ratio_global_initial") {
+      CHECK(row[k].empty());
+    }
+    if (header[k] == "session_log") CHECK(row[k] == "sessions/A1.jsonl");
+  }
+}
+
+TEST_CASE("export: ids and 64-bit seeds are written as quoted text") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  const std::uint64_t seed = 18446744073709551557ULL;  // above 2^53: a double would round it
+  db.create_participant("007", "t", "tiny", seed, "trust");
+  export_study(db, dir.file("out"));
+  CHECK_THAT(read_file(dir.file("out/responses.csv")), Catch::Contains("\n\"007\",\"default\",\"tiny\",\"18446744073709551557\","));
+}
+
+TEST_CASE("export: answers carry the extent of each rule a shown path breaks") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  {
+    LearnerSettings settings;
+    settings.iterations = 2;
+    LearnerInteraction engine(aplnav::study::testing::tiny_base(), settings, nullptr);
+    auto p = *db.create_participant("P1", "t1", "tiny", 3, "interaction");
+    finish_two_queries(db, engine, p, tiny_rules());
+  }
+  export_study(db, dir.file("out"));
+
+  // what the page was given, per path
+  std::map<std::pair<int, std::string>, nlohmann::json> shown;
+  int broken = 0;
+  for (const QueryRecord& q : db.queries(db.participant_by_code("P1")->id)) {
+    const auto info = nlohmann::json::parse(q.query_json);
+    for (const char* label : {"A", "B"}) {
+      shown[{q.iteration, label}] = info["paths"][label]["violations"];
+      broken += static_cast<int>(info["paths"][label]["violations"].size());
+    }
+  }
+  REQUIRE(broken > 0);  // the tiny world's alternatives break rules
+
+  const auto answers = lines_of(read_file(dir.file("out/answers.csv")));
+  const auto header = csv_fields(answers.at(0));
+  const auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  REQUIRE(answers.size() == 3);
+  for (std::size_t k = 1; k < answers.size(); ++k) {
+    const auto f = csv_fields(answers[k]);
+    const int iteration = std::stoi(f[column("iteration")]);
+    for (const char* label : {"A", "B"}) {
+      std::string expected;
+      for (const auto& v : shown[{iteration, label}]) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "%s%s:%.3f:%.3f", expected.empty() ? "" : ";",
+                      v["rule"].get<std::string>().c_str(), v["length_m"].get<double>(), v["time_s"].get<double>());
+        expected += buf;
+      }
+      CHECK(f[column(std::string("violations_") + (label[0] == 'A' ? "a" : "b"))] == expected);
+    }
+  }
+  // and one row each in violations.csv, the extents exact
+  const auto rows = lines_of(read_file(dir.file("out/violations.csv")));
+  CHECK(static_cast<int>(rows.size()) == 1 + broken);
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    const auto f = csv_fields(rows[k]);
+    REQUIRE(f.size() == 9);
+    bool found = false;
+    for (const auto& v : shown[{std::stoi(f[2]), f[3]}]) {
+      found = found || (v["rule"] == f[5] && v["edges"].get<int>() == std::stoi(f[6]) &&
+                        v["length_m"].get<double>() == std::stod(f[7]) && v["time_s"].get<double>() == std::stod(f[8]));
+    }
+    CHECK(found);
+  }
+}
+
+TEST_CASE("export: each finished participant's session is a session log that replays to the server's w_final") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  std::vector<double> w_server;
+  {
+    LearnerSettings settings;
+    settings.iterations = 2;
+    LearnerInteraction engine(aplnav::study::testing::tiny_base(), settings, nullptr);
+    auto p = *db.create_participant("P1", "t1", "tiny", 3, "interaction");
+    finish_with_final(db, engine, p, tiny_rules());
+    const auto final_record = nlohmann::json::parse(db.session_records(p.id).back());
+    REQUIRE(final_record["type"] == "final");
+    w_server = final_record["w_final"].get<std::vector<double>>();
+    // one whose interaction phase is not over: no log, and said so
+    auto q = *db.create_participant("P2", "t2", "tiny", 4, "interaction");
+    db.save_rules(q.id, tiny_rules(), "{\"rules\":[]}", true);
+  }
+  StudyResultsOptions options;
+  options.global_metrics = false;
+  const ExportSummary summary = export_study(db, aplnav::study::testing::tiny_base(), dir.file("out"), options);
+  CHECK(summary.session_logs == 1);
+  REQUIRE(summary.left_out.size() == 1);
+  CHECK_THAT(summary.left_out[0], Catch::Contains("P2: still in the interaction phase"));
+  CHECK_FALSE(std::filesystem::exists(dir.file("out/sessions/P2.jsonl")));
+
+  const std::string path = dir.file("out/sessions/P1.jsonl");
+  const std::string written = read_file(path);
+  const aplnav::learning::SessionLog log = aplnav::learning::read_session_log(path);
+  CHECK(log.user == nlohmann::json{{"kind", "participant"}});
+  CHECK(log.context.participant_id == std::optional<std::string>("P1"));
+  CHECK(log.context.condition == std::optional<std::string>("default"));
+  CHECK(log.options.policy.name == "minvertex");
+  CHECK(log.options.iterations == 2);
+  CHECK(log.options.seed == 3);
+  CHECK(log.queries() == 2);
+  CHECK_THAT(log.context.rules_yaml, Catch::Contains("rules:"));
+  const nlohmann::json* final_record = log.final_record();
+  REQUIRE(final_record);
+  CHECK((*final_record)["w_final"].get<std::vector<double>>() == w_server);
+  CHECK((*final_record)["metrics"]["final"]["time_ratio_global"].is_null());
+  // the answers are the participant's: the stored choice against the side the alternative was shown on
+  int alternatives = 0;
+  for (const auto& r : log.records) alternatives += r["type"] == "answer" && r["choice"] == "alternative";
+  int stored = 0;
+  for (const QueryRecord& q : db.queries(db.participant_by_code("P1")->id)) {
+    stored += nlohmann::json::parse(q.query_json)["alternative"] == "A";  // every stored answer chose A
+  }
+  CHECK(alternatives == stored);
+
+  // the log verifier of `aplnav learn --resume`: every query recomputed and the final record checked,
+  // nothing appended
+  std::istringstream in;
+  std::ostringstream out;
+  aplnav::learning::PreparedSession resumed = aplnav::learning::prepare_resumed_session(path, 1, in, out);
+  const aplnav::learning::SessionReport again = aplnav::learning::run_prepared_session(resumed, *resumed.user);
+  CHECK(std::vector<double>(again.w_final.data(), again.w_final.data() + again.w_final.size()) == w_server);
+  CHECK(read_file(path) == written);
+  // and the weights of a --session command
+  const aplnav::planner::Scenario scenario = aplnav::learning::session_scenario(log);
+  CHECK(aplnav::learning::final_weights(log, scenario).size() == static_cast<long>(w_server.size()));
+
+  // exporting again into the same folder gives the same log
+  export_study(db, aplnav::study::testing::tiny_base(), dir.file("out"), options);
+  CHECK(read_file(path) == written);
+}
+
+TEST_CASE("export: a session log whose answers the learner does not ask is an error naming the participant") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  {
+    LearnerSettings settings;
+    settings.iterations = 2;
+    LearnerInteraction engine(aplnav::study::testing::tiny_base(), settings, nullptr);
+    auto p = *db.create_participant("P1", "t1", "tiny", 3, "interaction");
+    finish_with_final(db, engine, p, tiny_rules());
+  }
+  StudyResultsOptions options;
+  options.global_metrics = false;
+  const StudyResults results = study_results(db, aplnav::study::testing::tiny_base(), options);
+  // a w_final other than the server's session ended with
+  StudyResults other = results;
+  const ScenarioOf scenario_of = [](const ParticipantRecord&) -> const aplnav::planner::Scenario& {
+    return aplnav::study::testing::tiny_base();
+  };
+  other.sessions[0].w_final[0] += 1.0;
+  CHECK_THROWS_WITH(write_session_logs(db, scenario_of, other, dir.file("logs"), options),
+                    Catch::Contains("participant P1") && Catch::Contains("w_final"));
+  CHECK(write_session_logs(db, scenario_of, results, dir.file("logs"), options).size() == 1);
 }

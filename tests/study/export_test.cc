@@ -553,3 +553,76 @@ TEST_CASE("export: a session log whose answers the learner does not ask is an er
                     Catch::Contains("participant P1") && Catch::Contains("w_final"));
   CHECK(write_session_logs(db, scenario_of, results, dir.file("logs"), options).size() == 1);
 }
+
+TEST_CASE("export: the example analysis reads the export with its codebook and reproduces results.txt") {
+  const std::string python = "/usr/bin/python3";  // Debian's, with python3-pandas and python3-scipy
+  const auto have = aplnav::test::run(python + " -c 'import pandas, scipy'");
+  INFO("scripts/debian-packages.txt lists python3-pandas and python3-scipy: " << have.output);
+  REQUIRE(have.exit_code == 0);
+
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  StudyCondition a, b;
+  a.name = "paper";
+  a.iterations = 2;
+  b.name = "random";
+  b.policy = "random";
+  b.iterations = 2;
+  db.define_condition(a.name, a.settings_json());
+  db.define_condition(b.name, b.settings_json());
+  std::vector<std::string> seeds;
+  {
+    LearnerSettings threads;
+    LearnerInteraction engine(aplnav::study::testing::tiny_base(), threads,
+                              {{"paper", condition_settings(a, threads)}, {"random", condition_settings(b, threads)}},
+                              nullptr);
+    // nine participants answering A or B, some seeds above 2^53; the random condition's all with the
+    // same rules (so their initial specification's metrics have no spread: those tests are n/a), the
+    // paper condition's with one rule fewer or more
+    const std::string full = tiny_rules();
+    const std::string no_avoid = full.substr(0, full.find("  - id: walkway_avoid")) + full.substr(full.find("  - id: dock_slow"));
+    const std::string no_dock = full.substr(0, full.find("  - id: dock_slow"));
+    for (int k = 0; k < 9; ++k) {
+      const std::string& rules = k % 2 ? full : (k % 4 == 0 ? no_avoid : no_dock);
+      const std::uint64_t seed = k % 3 == 0 ? 18446744073709551557ULL - static_cast<std::uint64_t>(k) : 40 + k;
+      seeds.push_back(std::to_string(seed));
+      const std::string code = std::string("P0") + static_cast<char>('0' + k);
+      auto p = *db.create_participant(code, "token-" + code, "tiny", seed, "interaction", "", k % 2 ? "random" : "paper");
+      db.save_rules(p.id, rules, "{\"rules\":[]}", true);
+      for (int i = 1; i <= 2; ++i) {
+        const auto q = engine.next_query(p, rules, db.queries(p.id), db.answers(p.id));
+        REQUIRE(q);
+        for (const std::string& r : q->session_records) db.append_session_record(p.id, r);
+        REQUIRE(db.save_query({p.id, i, q->task, q->info.dump(), {}, 1.0, ""}));
+        REQUIRE(db.save_answer({p.id, i, (k + i) % 3 ? "A" : "B", 3, 3, "", ""}));
+      }
+      db.set_phase(p.id, "interaction_assessment");
+    }
+  }
+  StudyResultsOptions options;
+  export_study(db, aplnav::study::testing::tiny_base(), dir.file("out"), options);
+  // the degenerate sample: a constant initial time ratio has no F-test, where it printed F=0.00 p < 0.001
+  const std::string results = read_file(dir.file("out/conditions/random/results.txt"));
+  CHECK_THAT(results, Catch::Contains("F=n/a p n/a") && !Catch::Contains("F=0.00"));
+  CHECK_THAT(read_file(dir.file("out/results.txt")), !Catch::Contains("F=n/a"));
+
+  const std::string script = std::string(APLNAV_SOURCE_DIR) + "/scripts/analysis/reproduce_results.py";
+  for (const std::string& condition : {std::string(), std::string(" --condition paper"), std::string(" --condition random")}) {
+    const auto r = aplnav::test::run(python + " " + script + " " + dir.file("out") + condition + " --check");
+    INFO(condition << ": " << r.output);
+    CHECK(r.exit_code == 0);
+    CHECK_THAT(r.output, Catch::Contains("results.txt reproduced"));
+  }
+
+  // the reader keeps ids and 64-bit seeds exact
+  const auto read = aplnav::test::run(
+      python + " -c \"import sys; sys.path.insert(0, '" + std::string(APLNAV_SOURCE_DIR) +
+      "/scripts/analysis'); import aplnav_export as e; t = e.read_table('" + dir.file("out") +
+      "', 'responses.csv'); print(' '.join(t.seed)); print(e.read_table('" + dir.file("out") +
+      "', 'answers.csv').rating_a.dtype)\"");
+  INFO(read.output);
+  REQUIRE(read.exit_code == 0);
+  std::string expected;
+  for (const std::string& s : seeds) expected += (expected.empty() ? "" : " ") + s;
+  CHECK_THAT(read.output, Catch::StartsWith(expected + "\nInt64"));
+}

@@ -62,3 +62,21 @@ TEST_CASE("session context: the keys are those logs have always had, the study's
   CHECK(back.global_metrics);
   CHECK(back.scenario_options().rules_yaml == s.rules_yaml());
 }
+
+TEST_CASE("session context: a study participant's id and condition are written only for their logs and read back") {
+  const planner::Scenario s = tiny_scenario();
+  SessionContext c = SessionContext::of(s, false);
+  CHECK_FALSE(c.to_json().contains("participant"));
+  c.participant_id = "P007";
+  c.condition = "paper";
+  const nlohmann::json j = c.to_json();
+  CHECK(j["participant"] == nlohmann::json{{"id", "P007"}, {"condition", "paper"}});
+  const SessionContext back = SessionContext::from_json(j, "P007.jsonl:1");
+  CHECK(back.participant_id == std::optional<std::string>("P007"));
+  CHECK(back.condition == std::optional<std::string>("paper"));
+  CHECK(back.to_json() == j);
+  nlohmann::json bad = j;
+  bad["participant"] = {{"id", 7}, {"condition", "paper"}};
+  CHECK_THROWS_WITH(SessionContext::from_json(bad, "P007.jsonl:1"),
+                    Catch::Contains("P007.jsonl:1") && Catch::Contains("context.participant"));
+}

@@ -441,3 +441,47 @@ TEST_CASE("session log: the header names the choice between tasks only when it i
   // every task of L' has an alternative at the start: the last one is asked
   CHECK(q_last->task == q_last->evaluated.back());
 }
+
+TEST_CASE("session log: a study participant's log, written with known metrics, replays and refuses to go on") {
+  TempDir dir;
+  EnumeratedProblem problem(4, 3, 2, 3, {{0, 11}, {11, 0}, {3, 8}, {8, 3}});
+  // the answers of a person: a simulated user's, given by a user of kind "participant"
+  auto sim = make_user("sim", problem, 3);
+  struct Answering : StudyParticipantUser {
+    User* inner = nullptr;
+    Choice choose(const Query& q, const Problem& p) override { return inner->choose(q, p); }
+  } person;
+  person.inner = sim.get();
+  RunOptions measured;
+  measured.log_path = (dir.path / "measured.jsonl").string();
+  const SessionReport reference = run_session(problem, options(5), person, kContext, measured);
+
+  // the same session with the metrics given instead of computed: the same bytes
+  auto again = make_user("sim", problem, 3);
+  person.inner = again.get();
+  RunOptions known;
+  known.log_path = (dir.path / "known.jsonl").string();
+  known.known_metrics = KnownMetrics{reference.initial, reference.no_learning, reference.final_spec};
+  run_session(problem, options(5), person, kContext, known);
+  CHECK(read_all(known.log_path) == read_all(measured.log_path));
+  const auto records = read_log(known.log_path, false);
+  CHECK(records.front()["user"] == nlohmann::json{{"kind", "participant"}});
+  CHECK_FALSE(records.back().contains("hidden"));
+
+  // replayed by a participant user that cannot answer: every logged answer is applied, nothing asked
+  StudyParticipantUser replaying;
+  RunOptions resume;
+  resume.log_path = known.log_path;
+  resume.resume = true;
+  const std::string before = read_all(known.log_path);
+  const SessionReport replayed = run_session(problem, options(5), replaying, kContext, resume);
+  CHECK(replayed.w_final == reference.w_final);
+  CHECK(read_all(known.log_path) == before);
+
+  // cut before its last answer: the session cannot go on outside the study interface
+  const auto ends = record_ends(before);
+  write_all(dir.path / "cut.jsonl", before.substr(0, ends[ends.size() - 3]));
+  resume.log_path = (dir.path / "cut.jsonl").string();
+  CHECK_THROWS_WITH(run_session(problem, options(5), replaying, kContext, resume),
+                    Catch::Contains("study participant") && Catch::Contains("aplnav serve"));
+}

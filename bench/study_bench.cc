@@ -12,6 +12,7 @@
 // the server's own part of the answers' times (the learner and the image; FacilityServer::engine_ms).
 // The clients send with TCP_NODELAY, as browsers do.
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <atomic>
@@ -19,6 +20,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <mutex>
 #include <random>
@@ -409,6 +412,52 @@ void BM_StudyExport(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_StudyExport)->ArgName("global")->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+// The export's session logs (sessions/<participant_id>.jsonl) of the same 31 finished facility
+// participants (target: within 2 s): each session replayed through the learner from the database's
+// answers, checked against the server's w_final and logged, on the export's 2 threads. The sessions
+// are measured beforehand (study_results, as the export does before it writes the logs; measure_s).
+void BM_StudySessionLogs(benchmark::State& state) {
+  try {
+    static FinishedStudy study;
+    study::StudyResultsOptions options;
+    options.global_metrics = false;
+    const auto t0 = Clock::now();
+    const study::StudyResults results = study::study_results(*study.db, FacilityServer::base(), options);
+    state.counters["measure_s"] = ms_since(t0) / 1000.0;
+    const study::ScenarioOf scenario_of = [](const study::ParticipantRecord&) -> const planner::Scenario& {
+      return FacilityServer::base();
+    };
+    const std::string dir = std::string(study.dir) + "/sessions";
+    std::vector<std::string> logs;
+    // the whole process's CPU time (both threads), which says what an idle 2-core machine takes
+    const auto process_cpu_s = [] {
+      rusage usage{};
+      getrusage(RUSAGE_SELF, &usage);
+      return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+             1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+    };
+    const double cpu_before = process_cpu_s();
+    for (auto _ : state) {
+      logs = study::write_session_logs(*study.db, scenario_of, results, dir, options);
+      if (logs.size() != 31) throw std::runtime_error("not every participant's log was written");
+    }
+    state.counters["process_cpu_s"] = process_cpu_s() - cpu_before;
+    double bytes = 0, records = 0;
+    for (const std::string& path : logs) {
+      bytes += static_cast<double>(std::filesystem::file_size(path));
+      std::ifstream in(path);
+      records += static_cast<double>(std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n'));
+    }
+    state.counters["logs"] = static_cast<double>(logs.size());
+    state.counters["records"] = records;
+    state.counters["MB"] = bytes / 1e6;
+    state.counters["fill_s"] = study.fill_s;
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+  }
+}
+BENCHMARK(BM_StudySessionLogs)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
 

@@ -219,9 +219,8 @@ async function main() {
   assert.deepEqual(paper.map((r) => [r.participant_id, r.iterations]), [['A01', '2']]);
   const random = readCsv(path.join(folder, 'conditions', 'random', 'participants.csv'));
   assert.equal(random.length, 0);
-  const conditions = fs.readFileSync(path.join(folder, 'conditions.csv'), 'utf8');
-  assert.match(conditions, /\npaper,/);
-  assert.match(conditions, /\nrandom,/);
+  const conditions = readCsv(path.join(folder, 'conditions.csv')).map((c) => c.condition);
+  assert.deepEqual(conditions, ['paper', 'random']);
   assert.ok(!fs.readFileSync(path.join(folder, 'answers.csv'), 'utf8').includes('A02'));
 
   assert.deepEqual(pageErrors, []);

@@ -151,10 +151,17 @@ std::string unfinished_phase(const ParticipantRecord& p) {
   return "";
 }
 
-// Why a participant has no row, or "" if they have one.
+// Why a participant has no row, or "" if they have one. The session's settings come from its header
+// record, which the server stores with the first query: a participant whose learner had nothing to
+// ask (rules that give no constraint on the graph) has none, only the final record.
 std::string left_out_because(StudyDb& db, const ParticipantRecord& p) {
   if (std::string why = unfinished_phase(p); !why.empty()) return why;
-  if (!db.submitted_rules(p.id) || db.session_records(p.id).empty()) return p.code + ": no learning session stored";
+  const auto records = db.session_records(p.id);
+  if (!db.submitted_rules(p.id) || records.empty()) return p.code + ": no learning session stored";
+  const json first = json::parse(records.front(), nullptr, false);
+  if (!first.is_object() || first.value("type", "") != "session") {
+    return p.code + ": the learner had no query to ask (no session header stored)";
+  }
   return "";
 }
 

@@ -626,3 +626,59 @@ TEST_CASE("export: the example analysis reads the export with its codebook and r
   for (const std::string& s : seeds) expected += (expected.empty() ? "" : " ") + s;
   CHECK_THAT(read.output, Catch::StartsWith(expected + "\nInt64"));
 }
+
+TEST_CASE("export: a participant whose learner had nothing to ask is listed as left out, not an error") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  // an avoid zone inside the tiny world's central block covers no edge: no constraint, no query
+  const std::string rules = "rules:\n  - id: inside\n    type: avoid\n    polygon: [[5.2, 3.6], [6.8, 3.6], [6.8, 4.4], [5.2, 4.4]]\n";
+  {
+    LearnerSettings settings;
+    LearnerInteraction engine(aplnav::study::testing::tiny_base(), settings, nullptr);
+    auto p = *db.create_participant("P1", "t1", "tiny", 3, "interaction");
+    db.save_rules(p.id, rules, "{\"rules\":[]}", true);
+    REQUIRE_FALSE(engine.next_query(p, rules, db.queries(p.id), db.answers(p.id)));
+    for (const std::string& r : engine.finish(p, rules, db.queries(p.id), db.answers(p.id))) db.append_session_record(p.id, r);
+    db.set_phase(p.id, "interaction_assessment");
+  }
+  StudyResultsOptions options;
+  options.global_metrics = false;
+  const ExportSummary summary = export_study(db, aplnav::study::testing::tiny_base(), dir.file("out"), options);
+  REQUIRE(summary.left_out.size() == 1);
+  CHECK_THAT(summary.left_out[0], Catch::Contains("P1: the learner had no query to ask"));
+  CHECK(summary.session_logs == 0);
+}
+
+TEST_CASE("export: a bayes condition's session log replays to the server's w_final too") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  StudyCondition c;
+  c.name = "vol";
+  c.policy = "volume";
+  c.learner = "bayes";
+  c.iterations = 2;
+  db.define_condition(c.name, c.settings_json());
+  {
+    LearnerSettings threads;
+    LearnerInteraction engine(aplnav::study::testing::tiny_base(), threads, {{"vol", condition_settings(c, threads)}},
+                              nullptr);
+    auto p = *db.create_participant("B1", "t1", "tiny", 12, "interaction", "", "vol");
+    finish_with_final(db, engine, p, tiny_rules());
+  }
+  StudyResultsOptions options;
+  options.global_metrics = false;
+  const ExportSummary summary = export_study(db, aplnav::study::testing::tiny_base(), dir.file("out"), options);
+  REQUIRE(summary.session_logs == 1);
+  const aplnav::learning::SessionLog log = aplnav::learning::read_session_log(dir.file("out/sessions/B1.jsonl"));
+  CHECK(log.header().contains("learner"));
+  CHECK(log.options.policy.name == "volume");
+  CHECK(log.final_record()->contains("posterior"));
+  CHECK(log.context.condition == std::optional<std::string>("vol"));
+  // verified by a resume with another thread count than the export's
+  const std::string written = read_file(dir.file("out/sessions/B1.jsonl"));
+  std::istringstream in;
+  std::ostringstream out;
+  auto resumed = aplnav::learning::prepare_resumed_session(dir.file("out/sessions/B1.jsonl"), 2, in, out);
+  aplnav::learning::run_prepared_session(resumed, *resumed.user);
+  CHECK(read_file(dir.file("out/sessions/B1.jsonl")) == written);
+}

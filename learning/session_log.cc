@@ -424,7 +424,9 @@ SessionReport run_session(const Problem& problem, const SessionOptions& options,
     final_record["posterior"] = p;
   }
   // the no-learning baseline: the final rule of the same session with zero answers
-  report.w_no_learning = Session(problem, options).final_weights();
+  report.w_no_learning = run.metrics && run.known_metrics && run.known_metrics->w_no_learning
+                             ? *run.known_metrics->w_no_learning
+                             : Session(problem, options).final_weights();
   final_record["w_no_learning"] = vector_json(report.w_no_learning);
   // the w*-optimal specification is a specification only where w* is in the learner's units (sim,
   // noisy); a rule-level user's w* prices violations, not edges

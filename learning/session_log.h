@@ -92,6 +92,9 @@ struct KnownMetrics {
   SpecMetrics initial;
   SpecMetrics no_learning;
   SpecMetrics final_spec;
+  // the no-learning weights (the final rule with zero answers) when known; else computed (a session
+  // of its own)
+  std::optional<planner::Weights> w_no_learning;
 };
 
 // A real participant of the study interface, who answered in the browser (user kind "participant").

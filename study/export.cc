@@ -650,7 +650,8 @@ void write_session_log(LogJob& job, const planner::Scenario& base, const planner
 
   // the metrics as measured (the global ratio only when this export computes it)
   const MeasuredParticipant& m = *job.measured;
-  learning::KnownMetrics known{m.initial, m.no_learning, m.final_spec};
+  learning::KnownMetrics known{m.initial, m.no_learning, m.final_spec, std::nullopt};
+  if (m.w_no_learning.size() == m.w_final.size() && m.w_final.size() > 0) known.w_no_learning = m.w_no_learning;
   if (!options.global_metrics) {
     for (learning::SpecMetrics* s : {&known.initial, &known.no_learning, &known.final_spec}) {
       s->time_ratio_global = std::numeric_limits<double>::quiet_NaN();

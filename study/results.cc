@@ -70,6 +70,7 @@ std::optional<FinishedSession> stored_final(const std::vector<std::string>& reco
 // What measuring a finished session gives: its end and the three specifications' metrics.
 struct MeasuredSession {
   FinishedSession end;
+  planner::Weights w_no_learning;  // empty when read from a record written before it was stored
   int dim = 0;          // constraints of the participant's problem
   bool global = false;  // the global time ratios were computed
   learning::SpecMetrics initial, final_spec, no_learning;
@@ -101,6 +102,7 @@ std::string measured_record(const MeasuredSession& m) {
               {"alpha_all", m.end.alpha_all},
               {"alpha_tasks", m.end.alpha_tasks},
               {"w_final", std::vector<double>(w.data(), w.data() + w.size())},
+              {"w_no_learning", std::vector<double>(m.w_no_learning.data(), m.w_no_learning.data() + m.w_no_learning.size())},
               {"dim", m.dim},
               {"global", m.global},
               {"initial", metrics_json(m.initial, m.global)},
@@ -128,6 +130,10 @@ std::optional<MeasuredSession> stored_measured(const std::vector<std::string>& r
       m.end.alpha_tasks = r.at("alpha_tasks");
       const std::vector<double> w = r.at("w_final");
       m.end.w_final = Eigen::Map<const Eigen::VectorXd>(w.data(), static_cast<Eigen::Index>(w.size()));
+      if (r.contains("w_no_learning")) {
+        const std::vector<double> none = r.at("w_no_learning");
+        m.w_no_learning = Eigen::Map<const Eigen::VectorXd>(none.data(), static_cast<Eigen::Index>(none.size()));
+      }
       m.dim = r.at("dim");
       m.initial = metrics_from_json(r.at("initial"));
       m.final_spec = metrics_from_json(r.at("final"));
@@ -184,7 +190,8 @@ MeasuredSession measure(StudyDb& db, const planner::Scenario& base, const planne
   m.dim = problem.dim();
   m.global = metrics.global;
   m.initial = problem.metrics(fresh.initial_weights());
-  m.no_learning = problem.metrics(fresh.final_weights());
+  m.w_no_learning = fresh.final_weights();
+  m.no_learning = problem.metrics(m.w_no_learning);
   if (const auto stored = stored_final(records, answers.size(), problem.dim(), p.code)) {
     m.end = *stored;
   } else {
@@ -283,6 +290,7 @@ StudyResults study_results(StudyDb& db, const planner::Scenario& base, const Stu
     session.participant_id = p.id;
     session.answered = end.answered;
     session.w_final = end.w_final;
+    session.w_no_learning = m.w_no_learning;
     session.global = m.global;
     session.initial = initial;
     session.final_spec = final_spec;

@@ -30,6 +30,7 @@ struct MeasuredParticipant {
   std::int64_t participant_id = 0;  // the database row
   int answered = 0;
   planner::Weights w_final;
+  planner::Weights w_no_learning;  // the final rule with zero answers; empty if a stored record lacks it
   bool global = false;  // the global time ratios were computed
   learning::SpecMetrics initial, final_spec, no_learning;
 };

@@ -461,7 +461,7 @@ TEST_CASE("session log: a study participant's log, written with known metrics, r
   person.inner = again.get();
   RunOptions known;
   known.log_path = (dir.path / "known.jsonl").string();
-  known.known_metrics = KnownMetrics{reference.initial, reference.no_learning, reference.final_spec};
+  known.known_metrics = KnownMetrics{reference.initial, reference.no_learning, reference.final_spec, reference.w_no_learning};
   run_session(problem, options(5), person, kContext, known);
   CHECK(read_all(known.log_path) == read_all(measured.log_path));
   const auto records = read_log(known.log_path, false);

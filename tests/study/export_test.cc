@@ -605,6 +605,17 @@ TEST_CASE("export: the example analysis reads the export with its codebook and r
   const std::string results = read_file(dir.file("out/conditions/random/results.txt"));
   CHECK_THAT(results, Catch::Contains("F=n/a p n/a") && !Catch::Contains("F=0.00"));
   CHECK_THAT(read_file(dir.file("out/results.txt")), !Catch::Contains("F=n/a"));
+  // the logs' final records carry the measured global ratios, which a resume recomputes and checks
+  for (const char* code : {"P00", "P01"}) {
+    const std::string log = dir.file(std::string("out/sessions/") + code + ".jsonl");
+    const std::string written = read_file(log);
+    CHECK(aplnav::learning::read_session_log(log).final_record()->at("metrics").at("final").at("time_ratio_global").is_number());
+    std::istringstream in;
+    std::ostringstream out;
+    auto resumed = aplnav::learning::prepare_resumed_session(log, 1, in, out);
+    aplnav::learning::run_prepared_session(resumed, *resumed.user);
+    CHECK(read_file(log) == written);
+  }
 
   const std::string script = std::string(APLNAV_SOURCE_DIR) + "/scripts/analysis/reproduce_results.py";
   for (const std::string& condition : {std::string(), std::string(" --condition paper"), std::string(" --condition random")}) {

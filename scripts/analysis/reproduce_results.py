@@ -405,9 +405,14 @@ def main():
     args = parser.parse_args()
 
     folder = os.path.join("conditions", args.condition) if args.condition else ""
-    rows = aplnav_export.read_table(args.export, os.path.join(folder, "participants.csv"))
-    with open(os.path.join(args.export, folder, "results.txt"), encoding="utf-8") as f:
-        reference = f.read()
+    try:
+        rows = aplnav_export.read_table(args.export, os.path.join(folder, "participants.csv"))
+        with open(os.path.join(args.export, folder, "results.txt"), encoding="utf-8") as f:
+            reference = f.read()
+    except (OSError, ValueError, KeyError) as e:
+        sys.stderr.write(f"reproduce_results.py: error: {e}; give the folder `aplnav study export --out` wrote"
+                         f"{' and a condition of its conditions.csv' if args.condition else ''}\n")
+        return 2
     # the title names the world and the condition's settings, which participants.csv does not hold
     table = results_table(rows, reference.split("\n", 1)[0])
     sys.stdout.write(table)

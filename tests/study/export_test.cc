@@ -625,6 +625,11 @@ TEST_CASE("export: the example analysis reads the export with its codebook and r
     CHECK_THAT(r.output, Catch::Contains("results.txt reproduced"));
   }
 
+  // a folder that is no export, or a condition it does not have: exit 2 naming the file
+  const auto wrong = aplnav::test::run(python + " " + script + " " + dir.file("out") + " --condition none --check");
+  CHECK(wrong.exit_code == 2);
+  CHECK_THAT(wrong.output, Catch::Contains("error:") && Catch::Contains("conditions/none/participants.csv"));
+
   // the reader keeps ids and 64-bit seeds exact
   const auto read = aplnav::test::run(
       python + " -c \"import sys; sys.path.insert(0, '" + std::string(APLNAV_SOURCE_DIR) +

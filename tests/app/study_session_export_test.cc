@@ -1,6 +1,6 @@
 // A participant taken through the study interface over HTTP, their session exported as a session log,
-// and that log fed to the commands that take a finished session (`--session LOG`), as a researcher
-// sends one participant's learned specification on.
+// and that log fed to the commands that take a finished session (`--session LOG`) and to the log
+// verifier of `learn --resume`, as a researcher sends one participant's learned specification on.
 #include <catch2/catch.hpp>
 
 #include <csignal>
@@ -196,4 +196,7 @@ TEST_CASE("a participant's session through the HTTP API, exported, drives export
   const auto rmf = run(aplnav_binary() + " export rmf --session " + log + " -o " + dir.file("nav_graph.yaml"));
   INFO(rmf.output);
   CHECK(rmf.exit_code == 0);
+  const auto sim = run(aplnav_binary() + " sim run --session " + log + " --from west --to east");
+  INFO(sim.output);
+  CHECK(sim.exit_code == 0);
 }

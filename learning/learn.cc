@@ -78,7 +78,7 @@ PreparedSession prepare_resumed_session(const std::string& log_path, int jobs, s
   build_problem(s, log.context.global_metrics);
   const std::string kind = log.user.value("kind", "");
   if (kind == TerminalUser::kName) s.user = std::make_unique<TerminalUser>(in, out);
-  else if (kind == StudyParticipantUser::kName) s.user = std::make_unique<StudyParticipantUser>();
+  else if (kind == StudyParticipantUser::kName) s.user = std::make_unique<StudyParticipantUser>(log_path);
   else s.user = user_from_json(log.user, s.problem->dim());
   return s;
 }

@@ -124,7 +124,8 @@ std::string line_of(const std::string& path, std::size_t index) { return path + 
 }  // namespace
 
 Choice StudyParticipantUser::choose(const Query& query, const Problem& problem) {
-  throw InputError("iteration " + std::to_string(query.iteration + 1) + " (task " + problem.task_name(query.task) +
+  throw InputError((log_path_.empty() ? std::string() : "session log " + log_path_ + ": ") + "iteration " +
+                   std::to_string(query.iteration + 1) + " (task " + problem.task_name(query.task) +
                    "): the log holds no further answer of this study participant; a participant's session goes on "
                    "only in the study interface (aplnav serve), and `aplnav study export` writes it once it is over");
 }

@@ -105,10 +105,15 @@ struct KnownMetrics {
 class StudyParticipantUser : public User {
  public:
   static constexpr const char* kName = "participant";
-  // @throws InputError: the log holds no more answers of the participant.
+  // `log_path` names the log in the message of choose().
+  explicit StudyParticipantUser(std::string log_path = "") : log_path_(std::move(log_path)) {}
+  // @throws InputError naming the log: it holds no more answers of the participant.
   Choice choose(const Query& query, const Problem& problem) override;
   bool simulated() const override { return false; }
   nlohmann::json describe() const override { return {{"kind", kName}}; }
+
+ private:
+  std::string log_path_;
 };
 
 // How a session is run.

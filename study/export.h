@@ -63,8 +63,9 @@ using ScenarioOf = std::function<const planner::Scenario&(const ParticipantRecor
 // Writes into `out_dir` (created if needed):
 //   responses.csv      one row per participant: phase, questionnaire answers, SUS score, rule count,
 //                      answers, alpha_all and alpha_tasks (paper section 5.1)
-//   answers.csv        one row per answered query: task, both durations and violated rules, which
-//                      path was the alternative, the choice, both ratings, the reason, timestamps
+//   answers.csv        one row per answered query: task, both durations, violated rules and how much
+//                      of each, which path was the alternative, the choice, both ratings, the reason,
+//                      timestamps
 //   questionnaires.csv one row per questionnaire item
 //   rules/<id>.yaml    each participant's submitted specification (planner rules.yaml format)
 //   conditions.csv     the study design's conditions: name, settings, participants
@@ -101,7 +102,8 @@ std::vector<std::string> write_session_logs(StudyDb& db, const ScenarioOf& scena
 // other than tab, line feed and carriage return, and 0x7f) written as \xHH; a field starting with
 // = + - @ tab or carriage return, which spreadsheets read as a formula, written with an apostrophe
 // first ("'=HYPERLINK(...)"); then quoted (RFC 4180) when it holds a comma, quote or line break.
-// Numbers the export writes do not pass through it.
+// The export writes its text fields the same way but always quoted (codebook type text); numbers do
+// not pass through it.
 std::string csv_field(const std::string& s);
 
 // The experimenter's exports (the /admin page): each start() writes a new folder

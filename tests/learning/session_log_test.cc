@@ -482,6 +482,8 @@ TEST_CASE("session log: a study participant's log, written with known metrics, r
   const auto ends = record_ends(before);
   write_all(dir.path / "cut.jsonl", before.substr(0, ends[ends.size() - 3]));
   resume.log_path = (dir.path / "cut.jsonl").string();
-  CHECK_THROWS_WITH(run_session(problem, options(5), replaying, kContext, resume),
-                    Catch::Contains("study participant") && Catch::Contains("aplnav serve"));
+  StudyParticipantUser named(resume.log_path);
+  CHECK_THROWS_WITH(run_session(problem, options(5), named, kContext, resume),
+                    Catch::Contains("cut.jsonl") && Catch::Contains("study participant") &&
+                        Catch::Contains("aplnav serve"));
 }

@@ -489,7 +489,7 @@ ExportSummary export_study(StudyDb& db, const std::string& out_dir) {
           const double length = v.value("length_m", 0.0), time = v.value("time_s", 0.0);
           if (!list.empty()) list += ";";
           list += rule + ":" + fixed(length, 3) + ":" + fixed(time, 3);
-          violations_csv.row({id, condition, std::to_string(a.iteration), label, label == alternative ? "1" : "0",
+          violations_csv.row({id, condition, std::to_string(a.iteration), text(label), label == alternative ? "1" : "0",
                               text(rule), std::to_string(v.value("edges", 0)), exact(length), exact(time)});
         }
         return list;

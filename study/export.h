@@ -33,7 +33,7 @@ struct ExportSummary {
 //   integer    a whole number
 //   number     a decimal number, printed to round-trip (the shortest text that reads back as the value)
 //   boolean    0 or 1
-//   category   one of `levels` ("|"-separated), or as the description says
+//   category   one of `levels` ("|"-separated), or as the description says; quoted as text is
 //   timestamp  ISO 8601 UTC, e.g. 2026-12-12T08:00:02.500Z
 // A missing value is an empty field in every file and column.
 struct ExportColumn {

@@ -727,7 +727,10 @@ std::vector<std::string> write_session_logs(StudyDb& db, const ScenarioOf& scena
         const planner::Scenario& s = scenario_of(jobs[k].participant);
         write_session_log(jobs[k], s, baselines.at(&s), options);
       } catch (const std::exception& e) {
+        // no log rather than a wrong or partial one
         jobs[k].error = e.what();
+        std::error_code ignored;
+        fs::remove(jobs[k].path, ignored);
       }
     }
     learning::release_thread_lp_memory();

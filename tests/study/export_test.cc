@@ -551,6 +551,7 @@ TEST_CASE("export: a session log whose answers the learner does not ask is an er
   other.sessions[0].w_final[0] += 1.0;
   CHECK_THROWS_WITH(write_session_logs(db, scenario_of, other, dir.file("logs"), options),
                     Catch::Contains("participant P1") && Catch::Contains("w_final"));
+  CHECK_FALSE(std::filesystem::exists(dir.file("logs/P1.jsonl")));  // no wrong log is left
   CHECK(write_session_logs(db, scenario_of, results, dir.file("logs"), options).size() == 1);
 }
 

@@ -33,6 +33,7 @@ json SessionContext::to_json() const {
   // a snap tolerance other than the default (two lattice steps) is recorded, so that the log rebuilds
   if (lattice.snap_tolerance_m > 0.0) j["lattice"]["snap_tolerance_m"] = lattice.snap_tolerance_m;
   if (study_participant && study_seed) j["study"] = {{"participant", *study_participant}, {"seed", *study_seed}};
+  if (participant_id && condition) j["participant"] = {{"id", *participant_id}, {"condition", *condition}};
   return j;
 }
 
@@ -80,6 +81,15 @@ SessionContext SessionContext::from_json(const json& j, const std::string& where
     }
     c.study_participant = s["participant"].get<int>();
     c.study_seed = s["seed"].get<std::uint64_t>();
+  }
+  if (j.contains("participant")) {
+    const json& p = j["participant"];
+    if (!p.is_object() || !p.contains("id") || !p["id"].is_string() || !p.contains("condition") ||
+        !p["condition"].is_string()) {
+      throw InputError(where + ": context.participant must be {\"id\": \"P001\", \"condition\": \"NAME\"}");
+    }
+    c.participant_id = p["id"].get<std::string>();
+    c.condition = p["condition"].get<std::string>();
   }
   return c;
 }

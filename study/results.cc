@@ -70,6 +70,7 @@ std::optional<FinishedSession> stored_final(const std::vector<std::string>& reco
 // What measuring a finished session gives: its end and the three specifications' metrics.
 struct MeasuredSession {
   FinishedSession end;
+  planner::Weights w_no_learning;  // empty when read from a record written before it was stored
   int dim = 0;          // constraints of the participant's problem
   bool global = false;  // the global time ratios were computed
   learning::SpecMetrics initial, final_spec, no_learning;
@@ -101,6 +102,7 @@ std::string measured_record(const MeasuredSession& m) {
               {"alpha_all", m.end.alpha_all},
               {"alpha_tasks", m.end.alpha_tasks},
               {"w_final", std::vector<double>(w.data(), w.data() + w.size())},
+              {"w_no_learning", std::vector<double>(m.w_no_learning.data(), m.w_no_learning.data() + m.w_no_learning.size())},
               {"dim", m.dim},
               {"global", m.global},
               {"initial", metrics_json(m.initial, m.global)},
@@ -128,6 +130,10 @@ std::optional<MeasuredSession> stored_measured(const std::vector<std::string>& r
       m.end.alpha_tasks = r.at("alpha_tasks");
       const std::vector<double> w = r.at("w_final");
       m.end.w_final = Eigen::Map<const Eigen::VectorXd>(w.data(), static_cast<Eigen::Index>(w.size()));
+      if (r.contains("w_no_learning")) {
+        const std::vector<double> none = r.at("w_no_learning");
+        m.w_no_learning = Eigen::Map<const Eigen::VectorXd>(none.data(), static_cast<Eigen::Index>(none.size()));
+      }
       m.dim = r.at("dim");
       m.initial = metrics_from_json(r.at("initial"));
       m.final_spec = metrics_from_json(r.at("final"));
@@ -151,10 +157,17 @@ std::string unfinished_phase(const ParticipantRecord& p) {
   return "";
 }
 
-// Why a participant has no row, or "" if they have one.
+// Why a participant has no row, or "" if they have one. The session's settings come from its header
+// record, which the server stores with the first query: a participant whose learner had nothing to
+// ask (rules that give no constraint on the graph) has none, only the final record.
 std::string left_out_because(StudyDb& db, const ParticipantRecord& p) {
   if (std::string why = unfinished_phase(p); !why.empty()) return why;
-  if (!db.submitted_rules(p.id) || db.session_records(p.id).empty()) return p.code + ": no learning session stored";
+  const auto records = db.session_records(p.id);
+  if (!db.submitted_rules(p.id) || records.empty()) return p.code + ": no learning session stored";
+  const json first = json::parse(records.front(), nullptr, false);
+  if (!first.is_object() || first.value("type", "") != "session") {
+    return p.code + ": the learner had no query to ask (no session header stored)";
+  }
   return "";
 }
 
@@ -177,7 +190,8 @@ MeasuredSession measure(StudyDb& db, const planner::Scenario& base, const planne
   m.dim = problem.dim();
   m.global = metrics.global;
   m.initial = problem.metrics(fresh.initial_weights());
-  m.no_learning = problem.metrics(fresh.final_weights());
+  m.w_no_learning = fresh.final_weights();
+  m.no_learning = problem.metrics(m.w_no_learning);
   if (const auto stored = stored_final(records, answers.size(), problem.dim(), p.code)) {
     m.end = *stored;
   } else {
@@ -276,6 +290,16 @@ StudyResults study_results(StudyDb& db, const StudyScenarios& scenarios, const S
     row.entropy_ratio_w_star = nan;
     row.hidden_cost_excess_no_learning = nan;
     out.rows.push_back(row);
+    MeasuredParticipant session;
+    session.participant_id = p.id;
+    session.answered = end.answered;
+    session.w_final = end.w_final;
+    session.w_no_learning = m.w_no_learning;
+    session.global = m.global;
+    session.initial = initial;
+    session.final_spec = final_spec;
+    session.no_learning = no_learning;
+    out.sessions.push_back(std::move(session));
   }
   learning::release_thread_lp_memory();
   return out;

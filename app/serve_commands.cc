@@ -5,6 +5,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "app/flags.h"
 #include "learning/name_list.h"
 #include "learning/policy.h"
+#include "planner/readiness.h"
 #include "planner/scenario.h"
 #include "study/db.h"
 #include "study/export.h"
@@ -157,6 +159,23 @@ int run_serve(const ServeOptions& opt) {
     });
     wanted.push_back({c.name, condition_options(opt, c), c.where.empty() ? "the server's flags" : c.where,
                       field_where});
+  }
+  // each distinct scenario checked as `aplnav world check` checks a world for a study (every task
+  // endpoint snaps within the tolerance to a vertex it can see, every task has a path, no point of
+  // interest enclosed) before anything is built, stored or served
+  std::set<std::string> checked;
+  for (const study::ConditionScenario& c : wanted) {
+    if (!checked.insert(study::scenario_record(c.options)).second) continue;
+    planner::Readiness readiness;
+    try {
+      readiness = planner::check_readiness(c.options);
+    } catch (const InputError& e) {
+      throw InputError(c.where + ": condition '" + c.condition + "': " + e.what());
+    }
+    if (!readiness.ready()) {
+      throw InputError(c.where + ": condition '" + c.condition + "': " + readiness.message() +
+                       "\n(aplnav world check with the same flags gives the details)");
+    }
   }
   const study::StudyScenarios scenarios = study::StudyScenarios::build(wanted);
   for (int k = 0; k < scenarios.size(); ++k) print_warnings(scenarios.at(k));

@@ -18,6 +18,8 @@
 //       v_max: 0.8              # full speed [m/s] (--v-max)
 //       connectivity: 16        # 8 or 16 (--connectivity)
 //       eps: 0.01               # in (0, 1) (--eps)
+//       snap_tolerance: 1.5     # how far a task endpoint may lie from its vertex [m], 0 = two
+//                               # lattice steps (--snap-tolerance)
 //       robot: robot.urdf       # a URDF whose footprint and top speed give radius and v_max when
 //                               # neither is set here nor by a flag (--robot), relative to this file
 //     - name: random

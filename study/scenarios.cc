@@ -58,16 +58,19 @@ std::string scenario_field_problem(const std::string& key, const json& value) {
     if (value.is_number_integer() && (value.get<int>() == 8 || value.get<int>() == 16)) return "";
     return "is " + shown(value) + "; give 8 or 16 neighbours per vertex";
   }
-  const bool number = key == "lattice" || key == "radius" || key == "v_max" || key == "eps";
+  const bool number =
+      key == "lattice" || key == "radius" || key == "v_max" || key == "eps" || key == "snap_tolerance";
   if (!number) return "";
   const double x = value.is_number() ? value.get<double>() : std::nan("");
-  const bool ok = std::isfinite(x) && (key == "radius" ? x >= 0 : x > 0) && (key != "eps" || x < 1);
+  const bool zero_allowed = key == "radius" || key == "snap_tolerance";
+  const bool ok = std::isfinite(x) && (zero_allowed ? x >= 0 : x > 0) && (key != "eps" || x < 1);
   if (ok) return "";
   return "is " + shown(value) + "; give " +
-         (key == "radius"  ? "a clearance of 0 or more [m], e.g. 0.3"
-          : key == "eps"   ? "a number between 0 and 1, e.g. 0.01"
-          : key == "lattice" ? "a positive lattice step [m], e.g. 0.5"
-                             : "a positive speed [m/s], e.g. 1.0");
+         (key == "radius"           ? "a clearance of 0 or more [m], e.g. 0.3"
+          : key == "snap_tolerance" ? "a distance of 0 or more [m] (0: two lattice steps), e.g. 1.5"
+          : key == "eps"            ? "a number between 0 and 1, e.g. 0.01"
+          : key == "lattice"        ? "a positive lattice step [m], e.g. 0.5"
+                                    : "a positive speed [m/s], e.g. 1.0");
 }
 
 std::string scenario_record(const planner::ScenarioOptions& options) { return record_json(options).dump(); }

@@ -33,6 +33,7 @@ void for_each_scenario_field(Options& o, Visit&& visit) {
   visit("v_max", o.lattice.v_max_mps, true);
   visit("connectivity", o.lattice.connectivity, true);
   visit("eps", o.eps, true);
+  visit("snap_tolerance", o.lattice.snap_tolerance_m, true);  // 0 = two lattice steps
 }
 
 // What is wrong with `value` for the field `key` of for_each_scenario_field, e.g. "is -1; give a

@@ -3,6 +3,7 @@
 
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include "study/db.h"
@@ -277,6 +278,40 @@ TEST_CASE("aplnav serve: bad scenario flags and design fields are refused naming
   const auto too_fine = run(base + " --design " + dir.file("fine.yaml"));
   CHECK(too_fine.exit_code == 2);
   CHECK_THAT(too_fine.output, Catch::Contains("fine.yaml:2: condition 'a':"));
+}
+
+TEST_CASE("aplnav serve: a world not ready for a study is refused before it listens, naming each area at fault") {
+  TempDir dir;
+  const std::string tiny = std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny";
+  // the tiny world's points of interest lie 0.58 to 0.64 m from their vertices at the default lattice
+  const auto strict = run(aplnav_binary() + " serve --world " + tiny + " --db " + dir.file("s.db") +
+                          " --port 0 --no-images --snap-tolerance 0.1");
+  CHECK(strict.exit_code == 2);
+  CHECK_THAT(strict.output, Catch::Contains("the server's flags: condition 'default': world 'tiny' is not usable for "
+                                            "a study") &&
+                                Catch::Contains("area 'west'") && Catch::Contains("area 'north'") &&
+                                Catch::Contains("task north->east"));
+  CHECK_FALSE(aplnav::study::StudyDb(dir.file("s.db")).condition_scenario("default"));  // nothing kept
+  // a design's snap_tolerance is a scenario field: refused when too strict, kept with the study when not
+  {
+    std::ofstream(dir.file("strict.yaml")) << "conditions:\n  - name: a\n    snap_tolerance: 0.1\n";
+    std::ofstream(dir.file("loose.yaml")) << "conditions:\n  - name: a\n    snap_tolerance: 0.9\n";
+    std::ofstream(dir.file("bad.yaml")) << "conditions:\n  - name: a\n    snap_tolerance: -1\n";
+  }
+  const std::string args = "--world " + tiny + " --db " + dir.file("d.db") + " --port 0 --no-images --design ";
+  const auto refused = run(aplnav_binary() + " serve " + args + dir.file("strict.yaml"));
+  CHECK(refused.exit_code == 2);
+  CHECK_THAT(refused.output, Catch::Contains("strict.yaml:2: condition 'a': world 'tiny' is not usable for a study"));
+  const auto bad = run(aplnav_binary() + " serve " + args + dir.file("bad.yaml"));
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.output, Catch::Contains("bad.yaml:3:") && Catch::Contains("snap_tolerance is -1"));
+  {
+    Serving serve(args + dir.file("loose.yaml"), dir.file("serve.log"));
+    REQUIRE_THAT(serve.output, Catch::Contains("listening on"));
+    serve.stop();
+  }
+  aplnav::study::StudyDb db(dir.file("d.db"));
+  CHECK_THAT(*db.condition_scenario("a"), Catch::Contains("\"snap_tolerance\":0.9"));
 }
 
 TEST_CASE("aplnav serve: --robot gives the clearance and the speed unless --radius or --v-max do") {

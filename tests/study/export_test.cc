@@ -298,7 +298,7 @@ TEST_CASE("export: each participant is measured on their condition's scenario") 
 
   // a study of both conditions, and one of the fine participant alone on the fine scenario only
   TempDir dir;
-  const auto fine_row = [](const std::string& csv) { return csv.substr(csv.find("\nF1,")); };
+  const auto fine_row = [](const std::string& csv) { return csv.substr(csv.find("\n\"F1\",")); };
   StudyDb db(dir.file("both.db"));
   StudyDb alone(dir.file("alone.db"));
   for (StudyDb* d : {&db, &alone}) {
@@ -317,7 +317,7 @@ TEST_CASE("export: each participant is measured on their condition's scenario") 
   export_study(alone, both.of("fine"), dir.file("alone"), options);
   const std::string mixed = read_file(dir.file("both/participants.csv"));
   CHECK(fine_row(mixed) == fine_row(read_file(dir.file("alone/participants.csv"))));
-  CHECK_THAT(mixed, Catch::Contains("\nC1,"));
+  CHECK_THAT(mixed, Catch::Contains("\n\"C1\",\"coarse\","));
   // on the coarse graph the fine participant's stored queries are not the learner's
   CHECK_THROWS_WITH(export_study(alone, both.of("coarse"), dir.file("coarse"), options),
                     Catch::Contains("participant F1, iteration 1"));

@@ -34,6 +34,7 @@ TEST_CASE("study scenarios: a record holds every field but the rules and reads b
   o.lattice.v_max_mps = 0.8;
   o.lattice.connectivity = 8;
   o.eps = 0.02;
+  o.lattice.snap_tolerance_m = 1.5;
   o.world_options.unknown_is_obstacle = false;
   o.rules_path = "some/rules.yaml";
   const json r = json::parse(scenario_record(o));
@@ -43,7 +44,8 @@ TEST_CASE("study scenarios: a record holds every field but the rules and reads b
                   {"radius", 0.25},
                   {"v_max", 0.8},
                   {"connectivity", 8},
-                  {"eps", 0.02}});
+                  {"eps", 0.02},
+                  {"snap_tolerance", 1.5}});
   const planner::ScenarioOptions back = scenario_from_record(r.dump(), "s.db");
   CHECK(back.rules_path == "none");
   CHECK(scenario_record(back) == scenario_record(o));

@@ -19,4 +19,4 @@ aplnav_library(aplnav_app
 
 add_executable(aplnav main.cc)
 target_link_libraries(aplnav PRIVATE aplnav_app)
-target_compile_options(aplnav PRIVATE -Wall -Wextra)
+target_compile_options(aplnav PRIVATE ${APLNAV_WARNINGS})

@@ -51,7 +51,7 @@ void add_scenario_flags(CLI::App* cmd, ScenarioFlags& f, const ScenarioFlagSet& 
     cmd->add_option("--v-max", f.v_max_mps, "Planned full speed [m/s] (default: min(1.0, 80% of the robot's top speed))");
   } else {
     cmd->add_option("--radius", f.radius_m, "Robot radius kept clear of obstacles [m]")->capture_default_str();
-    cmd->add_option("--v-max", f.v_max_mps, "Full speed [m/s]; the parallel edges run at half of it")->capture_default_str();
+    cmd->add_option("--v-max", f.v_max_mps, "Full speed [m/s]; the slow parallel edge runs at half of it, or at a speed zone's factor")->capture_default_str();
   }
   if (set.shape) {
     cmd->add_option("--connectivity", f.connectivity, "Lattice neighbours per vertex, 8 or 16")->capture_default_str();

@@ -1,12 +1,17 @@
 # Helpers shared by every folder's CMakeLists.txt.
 
+# The warnings of our own code. GCC 12's -Wrestrict reports a memcpy overlap inside libstdc++'s
+# std::string when `"literal" + std::string&&` is inlined at -O2 (a known false positive of that
+# compiler: the ranges it names are impossible), so it is off for GCC; clang keeps its own checks.
+set(APLNAV_WARNINGS -Wall -Wextra $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+
 # aplnav_library(<name> SOURCES ... [DEPS ...]): the library of one top-level folder
 function(aplnav_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_library(${name} STATIC ${ARG_SOURCES})
   target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(${name} PUBLIC ${ARG_DEPS})
-  target_compile_options(${name} PRIVATE -Wall -Wextra -Wpedantic)
+  target_compile_options(${name} PRIVATE ${APLNAV_WARNINGS} -Wpedantic)
 endfunction()
 
 # aplnav_test(<file.cc> DEPS ... [LABELS ...] [SANITIZE_ENV VAR=VALUE ...]) in tests/<folder>/CMakeLists.txt:
@@ -24,7 +29,7 @@ function(aplnav_test source)
   set(target test_${folder}_${stem})
   add_executable(${target} ${source})
   target_link_libraries(${target} PRIVATE aplnav_test_main ${ARG_DEPS})
-  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  target_compile_options(${target} PRIVATE ${APLNAV_WARNINGS})
   set(props "")
   # each property's value one list element (several labels or variables kept together)
   if(ARG_LABELS)

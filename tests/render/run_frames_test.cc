@@ -60,7 +60,7 @@ TEST_CASE("run frames: PNGs of the robot moving along the trajectory") {
   RunFramesInput input;
   input.trajectory = straight_run();
   input.robot_radius_m = wm.robot.footprint_radius_m;
-  input.planned = PathDrawing{"planned", {{1.2, 4.0}, {4.3, 4.0}}, 3.1, {}, palette::kPathA};
+  input.planned = PathDrawing{"planned", {{1.2, 4.0}, {4.3, 4.0}}, 3.1, {}, palette::kPathA, {}};
   RunFramesOptions options;
   options.width = 480;
   options.height = 320;

@@ -21,7 +21,7 @@ namespace {
 // the tiny world's west -> east task below the central block (as in simulation_test.cc)
 PlannedPath tiny_path(const test::Turn& t) {
   PlannedPath p;
-  for (const Vec2 q : {Vec2(1.2, 4.0), Vec2(2.5, 1.6), Vec2(9.0, 1.6), Vec2(10.8, 3.0)}) p.points.push_back(t.point(q));
+  for (const Vec2& q : {Vec2(1.2, 4.0), Vec2(2.5, 1.6), Vec2(9.0, 1.6), Vec2(10.8, 3.0)}) p.points.push_back(t.point(q));
   p.segment_speed_mps = {1.0, 1.0, 1.0};
   return p;
 }

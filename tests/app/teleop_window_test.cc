@@ -2,7 +2,9 @@
 // that xdotool sends: the trial it records shows the robot moving. Skips when xvfb-run, xauth or
 // xdotool is missing (Debian packages xvfb, xauth, xdotool).
 #include <catch2/catch.hpp>
+
 #include <cstdlib>
+#include <filesystem>
 
 #include "sim/teleop_trial.h"
 #include "tests/test_util.h"
@@ -42,7 +44,15 @@ TEST_CASE("teleop window: arrow keys sent to the window drive the robot, and Esc
       "xdotool keyup --window $W Left; xdotool keyup --window $W Up; sleep 0.3\n"
       "xdotool key --window $W Escape\n"
       "wait $P\n");
-  const auto r = aplnav::test::run("timeout 120 xvfb-run -a -s '-screen 0 1280x1024x24' sh " + script);
+  // a virtual X server that the window cannot reach is the machine's, not the window's fault (seen once
+  // on a loaded machine with two cores): such a start is tried once more, with a note
+  auto r = aplnav::test::run("timeout 120 xvfb-run -a -s '-screen 0 1280x1024x24' sh " + script);
+  if (r.exit_code != 0 &&
+      aplnav::test::read_file(dir.file("out.txt")).find("cannot initialise the window system") != std::string::npos) {
+    WARN("the virtual X server could not be reached; trying once more: " << r.output);
+    std::filesystem::remove(log);
+    r = aplnav::test::run("timeout 120 xvfb-run -a -s '-screen 0 1280x1024x24' sh " + script);
+  }
   INFO(r.output << aplnav::test::read_file(dir.file("out.txt")));
   REQUIRE(r.exit_code == 0);
 

@@ -174,6 +174,11 @@ std::vector<ExportColumn> make_export_columns() {
   const std::string conditions = "";  // the design's names: see conditions.csv
   const std::string id_text = "the participant id (normalised: upper case)";
   const std::string condition_text = "the participant's condition (conditions.csv; default without a design)";
+  // the two columns every per-participant file starts with
+  auto keys = [&](const std::string& file) {
+    add(file, "participant_id", "text", "", "", id_text);
+    add(file, "condition", "category", "", conditions, condition_text);
+  };
   std::string phases;
   for (Phase ph : {Phase::kTrust, Phase::kSpecification, Phase::kSpecificationAssessment, Phase::kInteraction,
                    Phase::kInteractionAssessment, Phase::kSus, Phase::kDone}) {
@@ -182,8 +187,7 @@ std::vector<ExportColumn> make_export_columns() {
 
   // responses.csv
   const std::string r = "responses.csv";
-  add(r, "participant_id", "text", "", "", id_text);
-  add(r, "condition", "category", "", conditions, condition_text);
+  keys(r);
   add(r, "world", "text", "", "", "name of the world the participant worked on");
   add(r, "seed", "text", "", "", "seed of the participant's learning session (64 bits, decimal)");
   add(r, "phase", "category", "", phases, "the phase the participant is in (done: finished)");
@@ -220,8 +224,7 @@ std::vector<ExportColumn> make_export_columns() {
 
   // answers.csv
   const std::string a = "answers.csv";
-  add(a, "participant_id", "text", "", "", id_text);
-  add(a, "condition", "category", "", conditions, condition_text);
+  keys(a);
   add(a, "iteration", "integer", "", "", "the query's number, 1-based (a session log counts from 0)");
   add(a, "task", "text", "", "", "the task, from->to (area ids)");
   add(a, "alternative", "category", "", "A|B", "which of the two paths shown was the learner's alternative");
@@ -251,8 +254,7 @@ std::vector<ExportColumn> make_export_columns() {
 
   // violations.csv
   const std::string v = "violations.csv";
-  add(v, "participant_id", "text", "", "", id_text);
-  add(v, "condition", "category", "", conditions, condition_text);
+  keys(v);
   add(v, "iteration", "integer", "", "", "the query's number, 1-based (answers.csv)");
   add(v, "path", "category", "", "A|B", "the path shown");
   add(v, "alternative", "boolean", "", "", "1 if this path was the learner's alternative");
@@ -264,8 +266,7 @@ std::vector<ExportColumn> make_export_columns() {
 
   // questionnaires.csv
   const std::string q = "questionnaires.csv";
-  add(q, "participant_id", "text", "", "", id_text);
-  add(q, "condition", "category", "", conditions, condition_text);
+  keys(q);
   add(q, "questionnaire", "category", "", "trust|specification_assessment|interaction_assessment|sus",
       "the questionnaire (codebook rows of file questionnaires.csv give each item's text and scale)");
   add(q, "item", "text", "", "", "the item's key");
@@ -274,8 +275,7 @@ std::vector<ExportColumn> make_export_columns() {
 
   // participants.csv and the same per condition
   for (const std::string& file : {std::string(kParticipantsCsv), std::string(kConditionParticipantsCsv)}) {
-    add(file, "participant_id", "text", "", "", id_text);
-    add(file, "condition", "category", "", conditions, condition_text);
+    keys(file);
     for (const ParticipantColumn& c : participant_columns()) add(file, c.column, c.type, c.unit, "", c.description);
     add(file, "session_log", "text", "", "", "the participant's session log, relative to the export folder: sessions/<participant_id>.jsonl");
   }
@@ -286,8 +286,7 @@ std::vector<ExportColumn> make_export_columns() {
   add("conditions.csv", "participants", "integer", "", "", "participants registered in it (withdrawn ones not counted)");
   add("conditions.csv", "defined_at", "timestamp", "", "", "when the condition was first defined");
   const std::string w = "withdrawals.csv";
-  add(w, "participant_id", "text", "", "", id_text);
-  add(w, "condition", "category", "", conditions, condition_text);
+  keys(w);
   add(w, "phase", "category", "", phases, "the phase at withdrawal");
   add(w, "registered_at", "timestamp", "", "", "when the participant registered");
   add(w, "withdrawn_at", "timestamp", "", "", "when they withdrew (all their other data was deleted then)");

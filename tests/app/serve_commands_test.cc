@@ -9,6 +9,7 @@
 #include "study/db.h"
 #include "study/design.h"
 #include "tests/test_tls.h"
+#include "tests/app/serving.h"
 #include "tests/test_util.h"
 
 // after Eigen: glibc's <resolv.h>, which httplib includes, defines a macro `_res` that Eigen uses
@@ -17,42 +18,8 @@
 using aplnav::test::aplnav_binary;
 using aplnav::test::read_file;
 using aplnav::test::run;
+using aplnav::test::Serving;
 using aplnav::test::TempDir;
-
-namespace {
-
-// `aplnav serve` with `args` running in the background, its output in `log`; stopped with SIGTERM.
-class Serving {
- public:
-  Serving(const std::string& args, const std::string& log) : log_(log) {
-    // start it, note its pid, wait for the line saying where it listens
-    const auto start = run(aplnav_binary() + " serve " + args + " > " + log + " 2>&1 & echo $!");
-    REQUIRE(start.exit_code == 0);
-    pid_ = std::stoi(start.output);
-    for (int i = 0; i < 200 && output.find("listening on") == std::string::npos; ++i) {
-      run("sleep 0.05");
-      output = read_file(log);
-    }
-  }
-  // The port of the "listening on" line.
-  std::string port() const {
-    const std::size_t at = output.find("127.0.0.1:") + 10;
-    return output.substr(at, output.find('/', at) - at);
-  }
-  // Stops it; its whole output.
-  std::string stop() {
-    kill(pid_, SIGTERM);
-    for (int i = 0; i < 100 && read_file(log_).find("stopped") == std::string::npos; ++i) run("sleep 0.05");
-    return read_file(log_);
-  }
-  std::string output;  // up to the "listening on" line
-
- private:
-  std::string log_;
-  int pid_ = 0;
-};
-
-}  // namespace
 
 TEST_CASE("aplnav serve: starts on a free loopback port, answers, and stops on SIGTERM") {
   TempDir dir;

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "study/db.h"
+#include "tests/app/serving.h"
 #include "tests/test_util.h"
 
 // after Eigen: glibc's <resolv.h>, which httplib includes, defines a macro `_res` that Eigen uses
@@ -19,41 +20,11 @@
 using aplnav::test::aplnav_binary;
 using aplnav::test::read_file;
 using aplnav::test::run;
+using aplnav::test::Serving;
 using aplnav::test::TempDir;
 using nlohmann::json;
 
 namespace {
-
-// `aplnav serve` with `args` in the background, its output in `log`; stopped with SIGTERM.
-class Serving {
- public:
-  Serving(const std::string& args, const std::string& log) : log_(log) {
-    const auto start = run(aplnav_binary() + " serve " + args + " > " + log + " 2>&1 & echo $!");
-    REQUIRE(start.exit_code == 0);
-    pid_ = std::stoi(start.output);
-    for (int i = 0; i < 200 && output.find("listening on") == std::string::npos; ++i) {
-      run("sleep 0.05");
-      output = read_file(log);
-    }
-    REQUIRE_THAT(output, Catch::Contains("listening on http://127.0.0.1:"));
-  }
-  ~Serving() { stop(); }
-  int port() const {
-    const std::size_t at = output.find("127.0.0.1:") + 10;
-    return std::stoi(output.substr(at, output.find('/', at) - at));
-  }
-  void stop() {
-    if (pid_ == 0) return;
-    kill(pid_, SIGTERM);
-    for (int i = 0; i < 100 && read_file(log_).find("stopped") == std::string::npos; ++i) run("sleep 0.05");
-    pid_ = 0;
-  }
-  std::string output;
-
- private:
-  std::string log_;
-  int pid_ = 0;
-};
 
 // One request to the API; the reply's status and JSON body.
 std::pair<int, json> call(int port, const std::string& method, const std::string& path, const std::string& token,
@@ -79,7 +50,8 @@ TEST_CASE("a participant's session through the HTTP API, exported, drives export
   {
     Serving serve("--world " + world + " --db " + db + " --port 0 --iterations 3 --no-images --seed 7",
                   dir.file("serve.log"));
-    const int port = serve.port();
+    REQUIRE_THAT(serve.output, Catch::Contains("listening on http://127.0.0.1:"));
+    const int port = std::stoi(serve.port());
 
     // registration (the id normalised to upper case), trust, the rules, the self-assessment
     const auto joined = call(port, "POST", "/api/participants", "", {{"participant_id", " e2e01 "}, {"consent", true}});

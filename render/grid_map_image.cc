@@ -128,14 +128,15 @@ void add_areas(Overlay& overlay, const World& world, double mpp) {
   }
 }
 
-// Each area's id above its point of interest (below it at the frame's top), kept inside the frame so
+// Each area's display name (its id when it has none) above its point of interest (below it at the frame's top), kept inside the frame so
 // that it covers no coordinate.
 void label_areas(Renderer& renderer, const World& world, const Projection& map, const PixelRect& r) {
   const int h = renderer.line_height();
   for (const Area& a : world.areas) {
     const auto p = map.to_pixel(a.poi);
     if (!p) continue;
-    const int w = renderer.text_width(a.id);
+    const std::string& label = a.display_name();
+    const int w = renderer.text_width(label);
     const int px = static_cast<int>(std::lround(p->x())), py = static_cast<int>(std::lround(p->y()));
     int x = px - w / 2;
     int y = py - h - h / 2;
@@ -143,7 +144,7 @@ void label_areas(Renderer& renderer, const World& world, const Projection& map, 
     x = std::max(r.left + 3, std::min(x, r.left + r.width - w - 3));
     y = std::max(r.top + 2, std::min(y, r.top + r.height - h - 2));
     renderer.fill_rect(PixelRect{x - 3, y - 2, w + 6, h + 4}, Rgba{1, 1, 1, 0.85f});
-    renderer.draw_text(a.id, x, y, palette::kArea.mixed(palette::kText, 0.5f));
+    renderer.draw_text(label, x, y, palette::kArea.mixed(palette::kText, 0.5f));
   }
 }
 

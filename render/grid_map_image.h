@@ -1,7 +1,8 @@
 // The map picture for placing areas (`aplnav render map --grid`): the map straight down with a metre
 // grid of the map frame (a turned map shows turned under grid lines that stay upright), axes with
 // their coordinates labelled, a scale bar, the rules, and every area outlined with its point of
-// interest and labelled with its id. Coordinates can be read off it to within a grid step.
+// interest and labelled with its display name (its id when it has none). Coordinates can be read off
+// it to within a grid step.
 #pragma once
 
 #include <cmath>

@@ -110,11 +110,16 @@ json world_json(const World& world, const std::string& condition, const std::str
   for (const Area& a : world.areas) {
     json poly = json::array();
     for (const Vec2& p : a.polygon.points) poly.push_back(point_json(p));
-    areas.push_back({{"id", a.id}, {"kind", to_string(a.kind)}, {"polygon", poly}, {"poi", point_json(a.poi)},
+    areas.push_back({{"id", a.id}, {"name", a.display_name()}, {"kind", to_string(a.kind)}, {"polygon", poly}, {"poi", point_json(a.poi)},
                      {"endpoint", a.endpoint}, {"impassable", a.impassable}});
   }
+  // tasks by id ("from->to", as logs and exports name them) and what a participant reads for each
   json tasks = json::array();
-  for (const Task& t : world.tasks) tasks.push_back(world.task_name(t));
+  json task_names = json::object();
+  for (const Task& t : world.tasks) {
+    tasks.push_back(world.task_name(t));
+    task_names[world.task_name(t)] = world.task_display_name(t);
+  }
   json preview_tasks = json::array();
   if (preview) {
     for (const std::string& t : preview->preview_tasks(condition)) preview_tasks.push_back(t);
@@ -131,6 +136,7 @@ json world_json(const World& world, const std::string& condition, const std::str
           {"resolution_m", g.resolution()},
           {"areas", areas},
           {"tasks", tasks},
+          {"task_names", task_names},
           {"preview_tasks", preview_tasks},
           {"preview_available", preview != nullptr},
           {"rule_kinds", rule_kinds_json()},

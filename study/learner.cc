@@ -350,7 +350,9 @@ std::optional<PreparedQuery> LearnerInteraction::next_query(const ParticipantRec
 
   // the image on the render thread, while the worker goes on with other participants
   if (out && renderer_) {
-    const std::string subtitle = "query " + std::to_string(answers.size() + 1) + ": " + out->task;
+    // the participant reads the areas' display names; the query record keeps the ids
+    const Task shown{world->find_area(out->info.at("from")), world->find_area(out->info.at("to"))};
+    const std::string subtitle = "query " + std::to_string(answers.size() + 1) + ": " + world->task_display_name(shown);
     render_worker_->run([&] { out->image_png = renderer_->render_png(*world, *rules, out->info, subtitle); });
   }
   return out;

@@ -109,8 +109,13 @@ std::vector<std::uint8_t> OsmesaQueryRenderer::render_png(const World& world, co
   scene.b = path_drawing(info.at("paths").at("B"), "B", render::palette::kPathB, rules);
   scene.start = scene.a.points.front();
   scene.goal = scene.a.points.back();
-  scene.start_label = info.at("from");
-  scene.goal_label = info.at("to");
+  // the areas' display names (the query keeps their ids)
+  const auto shown = [&](const std::string& id) {
+    const int i = world.find_area(id);
+    return i < 0 ? id : world.areas[static_cast<std::size_t>(i)].display_name();
+  };
+  scene.start_label = shown(info.at("from"));
+  scene.goal_label = shown(info.at("to"));
   const render::QueryImage image = sc.cache->render(scene);
   return encode_png(image.image.width, image.image.height, image.image.channels, image.image.pixels);
 }

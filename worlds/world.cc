@@ -39,7 +39,7 @@ std::string fmt(double v) {
 Area parse_area(const YamlDoc& doc, const YAML::Node& node, std::size_t index, const OccupancyGrid& grid) {
   const std::string ordinal = "area " + std::to_string(index + 1);
   require_map(doc, node, ordinal);
-  reject_unknown_keys(doc, node, {"id", "kind", "polygon", "poi", "endpoint", "impassable"}, ordinal);
+  reject_unknown_keys(doc, node, {"id", "name", "kind", "polygon", "poi", "endpoint", "impassable"}, ordinal);
   Area area;
   area.id = read_string(doc, require_field(doc, node, "id", ordinal), ordinal + " id");
   const std::string ctx = "area '" + area.id + "'";
@@ -81,6 +81,28 @@ Area parse_area(const YamlDoc& doc, const YAML::Node& node, std::size_t index, c
   if (!grid.in_bounds(ix, iy) || grid.at(ix, iy) != 0) {
     throw InputError(where(doc, poi_node) + ": " + ctx + " point of interest (" + fmt(area.poi.x()) + ", " +
                      fmt(area.poi.y()) + ") lies in an obstacle or unknown cell; move it into free space");
+  }
+
+  // display name: plain text a participant can read on one line
+  if (node["name"].IsDefined()) {
+    const YAML::Node name_node = node["name"];
+    area.name = read_string(doc, name_node, ctx + " name");
+    if (area.name.empty() || area.name.find_first_not_of(' ') == std::string::npos) {
+      throw InputError(where(doc, name_node) + ": " + ctx +
+                       " name is empty; give a display name such as \"South dock\" or leave name out");
+    }
+    if (area.name.size() > kMaxAreaNameLength) {
+      throw InputError(where(doc, name_node) + ": " + ctx + " name has " + std::to_string(area.name.size()) +
+                       " characters; a display name has at most " + std::to_string(kMaxAreaNameLength));
+    }
+    for (const char c : area.name) {
+      const auto u = static_cast<unsigned char>(c);
+      if (u < 0x20 || u == 0x7f) {
+        throw InputError(where(doc, name_node) + ": " + ctx +
+                         " name holds a control character (tab, newline, ...); a display name is plain text "
+                         "on one line");
+      }
+    }
   }
 
   // flags
@@ -273,6 +295,10 @@ int World::find_area(const std::string& id) const {
 
 std::string World::task_name(const Task& task) const {
   return areas[task.from].id + "->" + areas[task.to].id;
+}
+
+std::string World::task_display_name(const Task& task) const {
+  return areas[task.from].display_name() + " -> " + areas[task.to].display_name();
 }
 
 double World::free_fraction() const {

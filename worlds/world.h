@@ -29,13 +29,20 @@ const char* to_string(AreaKind kind);
 const std::vector<AreaKind>& all_area_kinds();
 std::optional<AreaKind> area_kind_from_string(const std::string& name);
 
+// Longest display name of an area, in bytes of UTF-8.
+inline constexpr std::size_t kMaxAreaNameLength = 60;
+
 struct Area {
-  std::string id;
+  std::string id;             // identifies the area in tasks, logs, exports and the database
+  std::string name;           // display name for participants; empty when world.yaml gives none
   AreaKind kind = AreaKind::kStorage;
   Polygon polygon;            // [m], map frame
   Vec2 poi = Vec2::Zero();    // point of interest [m]: where tasks start and end
   bool endpoint = false;      // a start or goal of transport tasks
   bool impassable = false;    // robots may never enter (the assembly line)
+
+  // What a participant reads: the name, or the id when the area has none.
+  const std::string& display_name() const { return name.empty() ? id : name; }
 };
 
 // A transport task between two endpoint areas (by index into World::areas).
@@ -75,7 +82,8 @@ class World {
   bool obstacle(int ix, int iy) const;
 
   int find_area(const std::string& id) const;  // index or -1
-  std::string task_name(const Task& task) const;  // "from->to"
+  std::string task_name(const Task& task) const;  // "from->to" (ids)
+  std::string task_display_name(const Task& task) const;  // "South dock -> Storage B" (display names)
 
   // Free-space connectivity: 4-connected components of traversable cells, labelled 0..n-1, -1 blocked.
   int component_count() const { return component_count_; }

@@ -31,23 +31,24 @@ constexpr double kMaxHalfSideM = 1.0;
 // Rounding of the coordinates written [m], and the margin kept for it.
 constexpr double kRoundM = 0.01;
 
-// One example per kind: its id and whether it is a task endpoint or impassable, as in the study's
+// One example per kind: its id, its display name and whether it is a task endpoint or impassable, as in the study's
 // facility (docks, storage, parking and work areas are endpoints; the assembly line is impassable).
 struct ExampleKind {
   AreaKind kind;
   const char* id;
+  const char* name;
   bool endpoint;
   bool impassable;
   const char* note;
 };
 constexpr std::array<ExampleKind, 7> kExamples{{
-    {AreaKind::kHighPedestrianTraffic, "corridor_1", false, false, "a corridor where many people walk"},
-    {AreaKind::kLoadingDock, "dock_1", true, false, "a loading dock: a task endpoint"},
-    {AreaKind::kStorage, "storage_1", true, false, "storage racks: a task endpoint"},
-    {AreaKind::kRobotParkingCharging, "parking_1", true, false, "robot parking and charging: a task endpoint"},
-    {AreaKind::kHumanWorkArea, "work_1", true, false, "a work area: a task endpoint"},
-    {AreaKind::kHumanBreakArea, "break_1", false, false, "a break room"},
-    {AreaKind::kAssemblyLine, "line_1", false, true, "an assembly line: robots may never enter"},
+    {AreaKind::kHighPedestrianTraffic, "corridor_1", "Corridor 1", false, false, "a corridor where many people walk"},
+    {AreaKind::kLoadingDock, "dock_1", "Loading dock 1", true, false, "a loading dock: a task endpoint"},
+    {AreaKind::kStorage, "storage_1", "Storage 1", true, false, "storage racks: a task endpoint"},
+    {AreaKind::kRobotParkingCharging, "parking_1", "Robot parking 1", true, false, "robot parking and charging: a task endpoint"},
+    {AreaKind::kHumanWorkArea, "work_1", "Work area 1", true, false, "a work area: a task endpoint"},
+    {AreaKind::kHumanBreakArea, "break_1", "Break room 1", false, false, "a break room"},
+    {AreaKind::kAssemblyLine, "line_1", "Assembly line 1", false, true, "an assembly line: robots may never enter"},
 }};
 
 std::string num(double v) {
@@ -300,6 +301,7 @@ WorldSkeleton world_skeleton(const std::string& map_yaml, const std::string& out
     const double h = e.impassable ? std::max(kRoundM, std::floor(0.5 * half / kRoundM) * kRoundM) : half;
     Area a;
     a.id = e.id;
+    a.name = e.name;
     a.kind = e.kind;
     a.poi = poi;
     a.endpoint = e.endpoint;
@@ -366,8 +368,10 @@ WorldSkeleton world_skeleton(const std::string& map_yaml, const std::string& out
     << "unknown_is_obstacle: " << (w.unknown_is_obstacle ? "true" : "false")
     << "    # unknown cells (grey in the map image) as obstacles; false: as free space\n"
     << "\n"
-    << "# Areas. id: unique; kind: one of high_pedestrian_traffic, loading_dock, storage,\n"
-    << "# robot_parking_charging, human_work_area, human_break_area, assembly_line; polygon: at least three\n"
+    << "# Areas. id: unique, names the area in tasks, logs and exports; name: what participants read (plain\n"
+    << "# text on one line, at most " << kMaxAreaNameLength << " characters; the id when left out); kind: one of\n"
+    << "# high_pedestrian_traffic, loading_dock, storage, robot_parking_charging, human_work_area,\n"
+    << "# human_break_area, assembly_line; polygon: at least three\n"
     << "# [x, y] points in metres in the map frame, a simple polygon on the map; poi: the point of interest\n"
     << "# where tasks start and end, inside the polygon and in free space; endpoint: true makes the area a\n"
     << "# start and goal of transport tasks; impassable: true keeps robots out (never with endpoint).\n"
@@ -377,6 +381,7 @@ WorldSkeleton world_skeleton(const std::string& map_yaml, const std::string& out
   for (std::size_t i = 0; i < kExamples.size(); ++i) {
     const Area& a = out.examples[i];
     t << "  - id: " << a.id << "    # " << kExamples[i].note << "\n"
+      << "    name: " << a.name << "\n"
       << "    kind: " << to_string(a.kind) << "\n"
       << "    polygon: [";
     for (std::size_t k = 0; k < a.polygon.points.size(); ++k) {

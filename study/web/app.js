@@ -145,6 +145,19 @@ function eventPoint(svg, ev) {
   return fromSvg(Math.min(Math.max(p.x, 0), w.width_m), Math.min(Math.max(p.y, 0), w.height_m));
 }
 
+// What a participant reads for an area or a task: the display names the server gives ("South dock",
+// "South dock -> Storage B"); ids ("dock_south", "dock_south->storage_b") stay the server's and the logs'.
+function areaName(id) {
+  const a = app.world.areas.find((x) => x.id === id);
+  return a ? a.name || a.id : id;
+}
+function taskName(task) {
+  const name = (app.world.task_names || {})[task];
+  if (name) return name.replace(' -> ', ' → ');
+  const [from, to] = task.split('->');
+  return to === undefined ? task : `${areaName(from)} → ${areaName(to)}`;
+}
+
 // The map image and the labelled areas, as the base layer of an SVG.
 function drawBase(svg) {
   const w = app.world;
@@ -163,7 +176,7 @@ function drawBase(svg) {
       stroke: colours[a.kind] || '#999' }, areas);
     const [x, y] = toSvg(a.poi);
     const t = el('text', { class: 'area-label', x, y }, areas);
-    t.textContent = a.id;
+    t.textContent = a.name || a.id;
   }
   return { rules: el('g', { class: 'rules' }, svg), overlay: el('g', { class: 'overlay' }, svg) };
 }
@@ -343,7 +356,7 @@ function showSpecification(state) {
       const input = document.createElement('input');
       Object.assign(input, { type: 'checkbox', value: t, checked: i < 3 });
       input.addEventListener('change', () => schedulePreview());
-      label.append(input, ' ' + t.replace('->', ' → '));
+      label.append(input, ' ' + taskName(t));
       label.style.color = PREVIEW_COLOURS[i % PREVIEW_COLOURS.length];
       box.append(label);
     });
@@ -599,7 +612,7 @@ async function preview() {
       const i = app.world.preview_tasks.indexOf(t.task);
       el('polyline', { class: 'preview-path', points: pointsAttr(t.points),
         stroke: PREVIEW_COLOURS[i % PREVIEW_COLOURS.length] }, layer);
-      lines.push(`${t.task.replace('->', ' → ')}: ${t.time_s.toFixed(1)} s (${t.base_time_s.toFixed(1)} s without rules)` +
+      lines.push(`${taskName(t.task)}: ${t.time_s.toFixed(1)} s (${t.base_time_s.toFixed(1)} s without rules)` +
         (t.violated.length ? `, breaks ${t.violated.join(', ')}` : ''));
     });
     status.textContent = lines.join(' · ');
@@ -635,7 +648,7 @@ async function showInteraction(state) {
     return undefined;
   }
   document.getElementById('iteration').textContent = `(${q.iteration} of at most ${state.iterations})`;
-  document.getElementById('task').textContent = `${q.from} → ${q.to}`;
+  document.getElementById('task').textContent = `${areaName(q.from)} → ${areaName(q.to)}`;
   app.queryChoice = null;
   const form = document.getElementById('answer-form');
   form.reset();

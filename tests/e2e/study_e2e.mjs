@@ -112,6 +112,9 @@ async function answerQuery(page, k, choice, crash = false) {
   assert.equal(q.time_saving_s, undefined);
   chosen.push(choice);
   assert.equal(await page.textContent('[data-testid="iteration"]'), `(${k} of at most ${ITERATIONS})`);
+  // the task in the areas' display names (the tiny world's), never their ids
+  const names = { west: 'West storage', east: 'East dock', north: 'North work area' };
+  assert.equal(await page.textContent('[data-testid="task"]'), `${names[q.from]} → ${names[q.to]}`);
   for (const label of ['A', 'B']) {
     assert.match(await page.textContent(`[data-testid="time-${label}"]`), /\d/);
     // each broken rule with how much of it (metres inside, against the road, or seconds over a limit)
@@ -238,6 +241,11 @@ async function main() {
   step('the preview shows');
   // the preview shows the initial-specification paths of the checked tasks
   await page.waitForFunction(() => /→/.test(document.querySelector('#preview-status').textContent));
+  // tasks and area labels in display names, no raw id
+  assert.match(await page.textContent('#preview-status'), /(West storage|East dock|North work area) → /);
+  assert.doesNotMatch(await page.textContent('#preview-tasks'), /->|\b(west|east|north)\b/);
+  const labels = await page.locator('#spec-map .area-label').allTextContents();
+  assert.ok(labels.includes('West storage') && labels.includes('Walkway'), labels.join(', '));
   assert.ok(await page.locator('#spec-map .preview-path').count() >= 1);
   await page.screenshot({ path: path.join(tmp, 'specification.png') });
   await page.click('[data-testid="finish-spec"]');

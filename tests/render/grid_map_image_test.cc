@@ -240,13 +240,33 @@ TEST_CASE("grid map: coordinates beside the frame, a scale bar of its length, th
     }
     CHECK(ring > 20);
     CHECK(centre >= 1);
-    const int w = f.renderer->text_width(a.id);
+    const int w = f.renderer->text_width(a.display_name());
     int ink = 0;
     for (int yy = y - 2 * lh; yy < y - lh / 2; ++yy) {
       for (int xx = x - w / 2; xx < x + w / 2; ++xx) ink += is(pixel_rgb(im.image, xx, yy), text, 40);
     }
     CHECK(ink > 5);
   }
+
+  // the label is the display name: "North work area" has ink left of where "north" would end, and an
+  // unnamed area's label is its id, as narrow as that
+  const Area& north = f.world.areas[static_cast<std::size_t>(f.world.find_area("north"))];
+  REQUIRE(north.name == "North work area");
+  const auto label_ink = [&](const GridMapImage& image, const Area& area) {
+    const auto p = image.map.to_pixel(area.poi);
+    const int x = static_cast<int>(p->x()), y = static_cast<int>(p->y());
+    const int wide = f.renderer->text_width(north.name), narrow = f.renderer->text_width(north.id);
+    int n = 0;
+    for (int yy = y - 2 * lh; yy < y - lh / 2; ++yy) {
+      for (int xx = x - wide / 2; xx < x - narrow / 2 - 3; ++xx) n += is(pixel_rgb(image.image, xx, yy), text, 40);
+    }
+    return n;
+  };
+  CHECK(label_ink(im, north) > 5);
+  World unnamed = f.world;
+  for (Area& a : unnamed.areas) a.name.clear();
+  const GridMapImage by_id = render_grid_map_image(*f.renderer, unnamed, {}, GridMapOptions{640, 480, 0});
+  CHECK(label_ink(by_id, north) == 0);
 }
 
 TEST_CASE("grid map: the step follows the picture and the map, or is given") {

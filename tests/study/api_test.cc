@@ -226,6 +226,32 @@ TEST_CASE("study api: malformed and oversized bodies, missing engines and failin
   CHECK(db.answers(db.participant_by_code("P1")->id).size() == 1);
 }
 
+TEST_CASE("study api: the world gives each area's display name and each task's, ids kept beside them") {
+  TempDir dir;
+  StudyDb db(dir.file("s.db"));
+  StudyApi api(tiny(), db, nullptr, nullptr, {});
+  const json world = api.world().json();
+  const json& areas = world["areas"];
+  REQUIRE(areas.size() == tiny().areas.size());
+  CHECK(areas[0]["id"] == "west");
+  CHECK(areas[0]["name"] == "West storage");
+  CHECK(areas[1]["id"] == "east");
+  CHECK(areas[1]["name"] == "East dock");
+  CHECK(world["tasks"][0] == "west->east");
+  CHECK(world["task_names"]["west->east"] == "West storage -> East dock");
+  CHECK(world["task_names"].size() == world["tasks"].size());
+
+  // an area without a name shows its id
+  TempDir dir2;
+  aplnav::World unnamed = tiny();
+  for (aplnav::Area& a : unnamed.areas) a.name.clear();
+  StudyDb db2(dir2.file("s.db"));
+  StudyApi api2(unnamed, db2, nullptr, nullptr, {});
+  const json w2 = api2.world().json();
+  CHECK(w2["areas"][0]["name"] == "west");
+  CHECK(w2["task_names"]["west->east"] == "west -> east");
+}
+
 TEST_CASE("study api: the world lists every rule kind of worlds/rules.h, as the page needs them") {
   TempDir dir;
   StudyDb db(dir.file("s.db"));

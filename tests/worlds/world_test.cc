@@ -125,6 +125,41 @@ TEST_CASE("world: tasks default to every ordered pair of endpoints, or are given
   CHECK(given.task_name(given.tasks[1]) == "c->b");
 }
 
+TEST_CASE("world: areas have display names for participants, their ids where none is given") {
+  TempDir dir;
+  const auto world = load_world(world_dir(dir, edited("    kind: loading_dock", "    name: South dock\n    kind: loading_dock")));
+  CHECK(world.areas[0].name.empty());
+  CHECK(world.areas[0].display_name() == "a");
+  CHECK(world.areas[1].id == "b");
+  CHECK(world.areas[1].name == "South dock");
+  CHECK(world.areas[1].display_name() == "South dock");
+  CHECK(world.task_name(world.tasks[0]) == "a->b");
+  CHECK(world.task_display_name(world.tasks[0]) == "a -> South dock");
+  // a name of exactly the longest length, and one with letters beyond ASCII
+  TempDir dir2;
+  const auto longest = load_world(world_dir(dir2, edited("    kind: storage", "    name: " + std::string(60, 'x') + "\n    kind: storage")));
+  CHECK(longest.areas[0].name.size() == 60);
+  TempDir dir3;
+  CHECK(load_world(world_dir(dir3, edited("    kind: storage", "    name: \"Lager Süd\"\n    kind: storage"))).areas[0].name ==
+        "Lager Süd");
+}
+
+TEST_CASE("world: the embedded worlds name every area, and the names are their own") {
+  for (const std::string& dir : {aplnav::default_world_dir(), std::string(APLNAV_SOURCE_DIR) + "/worlds/tiny"}) {
+    const auto world = load_world(dir);
+    std::set<std::string> names;
+    for (const auto& a : world.areas) {
+      CHECK_FALSE(a.name.empty());
+      CHECK(names.insert(a.name).second);
+    }
+  }
+  const auto facility = load_world(aplnav::default_world_dir());
+  const auto& dock = facility.areas[static_cast<std::size_t>(facility.find_area("dock_1"))];
+  CHECK(dock.name == "Loading dock 1");
+  const aplnav::Task task{facility.find_area("dock_1"), facility.find_area("storage_b")};
+  CHECK(facility.task_display_name(task) == "Loading dock 1 -> Storage B");
+}
+
 TEST_CASE("world: impassable areas are not traversable, free cells are") {
   TempDir dir;
   const auto world = load_world(world_dir(dir, kAreas));
@@ -253,6 +288,17 @@ TEST_CASE("world: validation errors name the file, line and what is wrong") {
   SECTION("point of interest outside its area") {
     REQUIRE_THROWS_WITH(load_world(world_dir(dir, edited("[1.5, 1.5]", "[5, 1.5]"))),
                         Catch::Contains("area 'a' point of interest (5, 1.5) lies outside its polygon"));
+  }
+  SECTION("area name too long, with a control character, blank or not text") {
+    REQUIRE_THROWS_WITH(load_world(world_dir(dir, edited("    kind: storage", "    name: " + std::string(61, 'x') + "\n    kind: storage"))),
+                        Catch::Contains("world.yaml:5:") && Catch::Contains("area 'a' name has 61 characters") &&
+                            Catch::Contains("at most 60"));
+    REQUIRE_THROWS_WITH(load_world(world_dir(dir, edited("    kind: storage", "    name: \"South\\tdock\"\n    kind: storage"))),
+                        Catch::Contains("world.yaml:5:") && Catch::Contains("area 'a' name holds a control character"));
+    REQUIRE_THROWS_WITH(load_world(world_dir(dir, edited("    kind: storage", "    name: \"   \"\n    kind: storage"))),
+                        Catch::Contains("world.yaml:5:") && Catch::Contains("area 'a' name is empty"));
+    REQUIRE_THROWS_WITH(load_world(world_dir(dir, edited("    kind: storage", "    name: [South, dock]\n    kind: storage"))),
+                        Catch::Contains("world.yaml:5:") && Catch::Contains("area 'a' name must be a non-empty string"));
   }
   SECTION("unknown area kind") {
     REQUIRE_THROWS_WITH(load_world(world_dir(dir, edited("kind: storage", "kind: warehouse"))),

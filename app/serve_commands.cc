@@ -55,6 +55,7 @@ struct ServeOptions {
   std::string participants;  // allow-list file ("": anyone may register)
   std::string consent;       // consent text file ("": the built-in text)
   std::string design;        // study design file ("": one condition from the flags above)
+  bool show_sus_score = false;  // the done page shows the participant's SUS score (one condition)
   std::string export_dir;    // the experimenter's exports ("": <db>.exports beside the database)
 };
 
@@ -142,6 +143,7 @@ int run_serve(const ServeOptions& opt) {
     check.learner.model = learning::parse_learner_model(opt.learner, "--learner");
     learning::check_session_options(check);
     sopt.design = study::single_condition_design(c);
+    sopt.design.show_sus_score = opt.show_sus_score;
   }
   // each condition's scenario (conditions with equal ones share one graph), kept with the study
   std::vector<study::ConditionScenario> wanted;
@@ -290,6 +292,10 @@ void add_serve_commands(CLI::App& app, Action& action) {
   s->add_option("--workers", serve->workers, "Threads running participants' learning sessions in parallel "
                                              "(default 2; each participant stays on one)");
   s->add_flag("!--no-images", serve->images, "Show no rendered query images (the page draws the paths itself)");
+  CLI::Option* show_sus =
+      s->add_flag("--show-sus-score", serve->show_sus_score,
+                  "Show each participant their own System Usability Scale score on the last page (default: not "
+                  "shown); with --design, the design's show_sus_score says it");
   s->add_option("--design", serve->design,
                 "Study design file: conditions (policy, learner, sample, iterations, seed rule, and their own "
                 "world, lattice, radius, v_max, connectivity, eps or robot over the scenario flags) and how "
@@ -298,7 +304,8 @@ void add_serve_commands(CLI::App& app, Action& action) {
       ->excludes(iterations)
       ->excludes(policy)
       ->excludes(learner)
-      ->excludes(sample);
+      ->excludes(sample)
+      ->excludes(show_sus);
   s->add_option("--export-dir", serve->export_dir,
                 "Folder of the exports started from the experimenter's view (default: DB.exports beside the "
                 "database)");

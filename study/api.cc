@@ -364,7 +364,9 @@ StudyApi::StudyApi(ConditionWorlds worlds, StudyDb& db, InteractionEngine* inter
   if (options_.design.conditions.empty()) {
     StudyCondition c;
     c.iterations = options_.iterations;
+    const bool show_sus_score = options_.design.show_sus_score;
     options_.design = single_condition_design(c);
+    options_.design.show_sus_score = show_sus_score;
   } else {
     options_.iterations = 1;
     for (const StudyCondition& c : options_.design.conditions) options_.iterations = std::max(options_.iterations, c.iterations);
@@ -576,7 +578,8 @@ json StudyApi::state_json(ParticipantRecord& p) {
   }
   s["phase"] = p.phase;  // current_query may have ended the interaction phase
 
-  // the SUS score once all ten items are answered
+  // the SUS score once all ten items are answered, for the participant's eyes only if the design says so
+  if (!options_.design.show_sus_score) return s;
   std::vector<int> sus;
   for (const QuestionnaireItem& it : db_.questionnaire(p.id)) {
     if (it.questionnaire == "sus") sus.push_back(it.value);

@@ -226,7 +226,7 @@ StudyDesign single_condition_design(StudyCondition condition) {
 StudyDesign load_design(const std::string& path) {
   const YamlDoc doc = load_yaml_file(path);
   require_map(doc, doc.root, "study design");
-  reject_unknown_keys(doc, doc.root, {"conditions", "assignment", "table"}, "study design");
+  reject_unknown_keys(doc, doc.root, {"conditions", "assignment", "table", "show_sus_score"}, "study design");
   StudyDesign d;
   d.source = path;
 
@@ -243,6 +243,9 @@ StudyDesign load_design(const std::string& path) {
     }
     d.conditions.push_back(std::move(c));
   }
+
+  // whether a participant sees their own SUS score at the end
+  if (doc.root["show_sus_score"]) d.show_sus_score = read_bool(doc, doc.root["show_sus_score"], "show_sus_score");
 
   // the assignment
   if (doc.root["assignment"]) {

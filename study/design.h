@@ -84,6 +84,7 @@ struct StudyDesign {
   std::vector<StudyCondition> conditions;  // at least one
   AssignmentRule assignment = AssignmentRule::kBalanced;
   std::map<std::string, std::string> table;  // normalised participant id -> condition name (kTable)
+  bool show_sus_score = false;  // the done page shows the participant their own SUS score
   std::string source;                        // the design file ("" for flags), for messages
 
   // The condition of that name, or nullptr.

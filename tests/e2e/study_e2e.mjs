@@ -270,7 +270,8 @@ async function main() {
   for (let i = 1; i <= 10; i++) sus[`sus_${i}`] = i % 2 ? 4 : 2;
   await answerQuestionnaire(page, sus);
   await page.waitForSelector('#done:not([hidden])');
-  assert.match(await page.textContent('[data-testid="sus-score"]'), /75/);
+  // the participant's own SUS score is not shown: this server was started without --show-sus-score
+  assert.equal(await page.textContent('[data-testid="sus-score"]'), '');
 
   step('the next participant on the same computer');
   // finished: the browser holds no token, a reload shows the welcome page, and so does the button

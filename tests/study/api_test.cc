@@ -161,8 +161,39 @@ TEST_CASE("study api: the steps come in the phase order, each refused outside it
   for (int i = 1; i <= 10; ++i) sus["sus_" + std::to_string(i)] = 3;
   const ApiReply done = api.questionnaire(with(t, {{"answers", sus}}), "sus");
   CHECK(done.json()["phase"] == "done");
-  CHECK(done.json()["sus_score"] == 50.0);
+  // the participant is not shown their SUS score unless the design says so
+  CHECK_FALSE(done.json().contains("sus_score"));
+  CHECK_FALSE(api.state(with(t)).json().contains("sus_score"));
   CHECK(api.questionnaire(with(t, {{"answers", sus}}), "sus").status == 409);
+}
+
+TEST_CASE("study api: the state gives the participant's SUS score only when the design shows it") {
+  for (const bool shown : {false, true}) {
+    INFO("show_sus_score " << shown);
+    TempDir dir;
+    StudyDb db(dir.file("s.db"));
+    CountingEngine engine;
+    ApiOptions options;
+    options.iterations = 1;
+    options.design.show_sus_score = shown;
+    StudyApi api(tiny(), db, &engine, nullptr, options);
+    const std::string t = to_interaction(api, "P1");
+    REQUIRE(api.answer(with(t, answer(1))).json()["phase"] == "interaction_assessment");
+    REQUIRE(api.questionnaire(with(t, {{"answers", {{"how_well", 5}, {"confidence", 5}}}}), "interaction_assessment")
+                .status == 200);
+    json sus = json::object();
+    for (int i = 1; i <= 10; ++i) sus["sus_" + std::to_string(i)] = i % 2 ? 4 : 2;
+    const json done = api.questionnaire(with(t, {{"answers", sus}}), "sus").json();
+    REQUIRE(done["phase"] == "done");
+    const json state = api.state(with(t)).json();
+    if (shown) {
+      CHECK(done["sus_score"] == 75.0);
+      CHECK(state["sus_score"] == 75.0);
+    } else {
+      CHECK_FALSE(done.contains("sus_score"));
+      CHECK_FALSE(state.contains("sus_score"));
+    }
+  }
 }
 
 TEST_CASE("study api: only the open query can be answered, once, and images are the participant's own") {

@@ -67,6 +67,14 @@ TEST_CASE("design: a file of two conditions and a table is read with every field
   CHECK(session_seed(d.conditions[1], 1, "P02") == 42);
 }
 
+TEST_CASE("design: the participant's SUS score is shown only when show_sus_score says so") {
+  TempDir dir;
+  CHECK_FALSE(load_design(write(dir, "conditions:\n  - name: a\n")).show_sus_score);
+  CHECK_FALSE(single_condition_design(StudyCondition{}).show_sus_score);
+  CHECK(load_design(write(dir, "show_sus_score: true\nconditions:\n  - name: a\n")).show_sus_score);
+  CHECK_FALSE(load_design(write(dir, "conditions:\n  - name: a\nshow_sus_score: false\n")).show_sus_score);
+}
+
 TEST_CASE("design: a condition's scenario fields are read, paths from the design file's folder") {
   TempDir dir;
   std::filesystem::create_directories(dir.file("site"));
@@ -139,6 +147,9 @@ TEST_CASE("design: malformed files are refused naming the line and the field") {
   fails("conditions:\n  - name: a\n    seed: -3\n", "seed must be participant, condition or a number");
   fails("conditions:\n  - name: a\n    seed: [1]\n", "18 digits, not a list");
   fails("conditions:\n  - name: a\nassignment: random\n", "assignment 'random' is not one of");
+  fails("conditions:\n  - name: a\nshow_sus_score: sometimes\n", ":3:17: show_sus_score must be true or false");
+  fails("conditions:\n  - name: a\nshow_sus_score: [true]\n", ":3:17: show_sus_score must be true or false");
+  fails("conditions:\n  - name: a\nshow_sus: true\n", "show_sus");
   fails("conditions:\n  - name: a\ntable:\n  P1: a\n", "only read with 'assignment: table'");
   fails("conditions:\n  - name: a\nassignment: table\n", "table");
   fails("conditions:\n  - name: a\nassignment: table\ntable:\n  P1: b\n", ":5:7: participant P1: no condition is named 'b'");

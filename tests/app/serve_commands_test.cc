@@ -125,6 +125,10 @@ TEST_CASE("aplnav serve: --design is read before the server starts and excludes 
   const auto both = run(base + " --design " + dir.file("good.yaml") + " --policy random");
   CHECK(both.exit_code == 2);
   CHECK_THAT(both.output, Catch::Contains("--design") && Catch::Contains("--policy"));
+  // a design says itself whether participants see their SUS score
+  const auto sus = run(base + " --design " + dir.file("good.yaml") + " --show-sus-score");
+  CHECK(sus.exit_code == 2);
+  CHECK_THAT(sus.output, Catch::Contains("--design") && Catch::Contains("--show-sus-score"));
   CHECK(run(base + " --design " + dir.file("missing.yaml")).exit_code == 2);
 }
 

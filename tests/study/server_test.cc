@@ -414,6 +414,7 @@ TEST_CASE("study server: after a restart every participant resumes where they we
   std::string t1, t2;
   ServerOptions options;
   options.iterations = 2;  // both servers: a condition's settings do not change during a study
+  options.design.show_sus_score = true;  // the score at the end shows that every SUS answer was kept
   {
     StudyDb db(dir.file("s.db"));
     ScriptedEngine engine(dir.file("s.db"));

@@ -1,6 +1,7 @@
 // Loading and validating worlds (world.yaml + map_server map).
 #include "worlds/world.h"
 
+#include <algorithm>
 #include <array>
 #include <filesystem>
 #include <map>
@@ -91,8 +92,11 @@ Area parse_area(const YamlDoc& doc, const YAML::Node& node, std::size_t index, c
       throw InputError(where(doc, name_node) + ": " + ctx +
                        " name is empty; give a display name such as \"South dock\" or leave name out");
     }
-    if (area.name.size() > kMaxAreaNameLength) {
-      throw InputError(where(doc, name_node) + ": " + ctx + " name has " + std::to_string(area.name.size()) +
+    // characters as UTF-8 code points: every byte but the continuation bytes 10xxxxxx starts one
+    const auto characters = static_cast<std::size_t>(std::count_if(
+        area.name.begin(), area.name.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
+    if (characters > kMaxAreaNameLength) {
+      throw InputError(where(doc, name_node) + ": " + ctx + " name has " + std::to_string(characters) +
                        " characters; a display name has at most " + std::to_string(kMaxAreaNameLength));
     }
     for (const char c : area.name) {

@@ -29,7 +29,7 @@ const char* to_string(AreaKind kind);
 const std::vector<AreaKind>& all_area_kinds();
 std::optional<AreaKind> area_kind_from_string(const std::string& name);
 
-// Longest display name of an area, in bytes of UTF-8.
+// Longest display name of an area, in characters (UTF-8 code points).
 inline constexpr std::size_t kMaxAreaNameLength = 60;
 
 struct Area {

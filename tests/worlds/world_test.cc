@@ -142,6 +142,12 @@ TEST_CASE("world: areas have display names for participants, their ids where non
   TempDir dir3;
   CHECK(load_world(world_dir(dir3, edited("    kind: storage", "    name: \"Lager Süd\"\n    kind: storage"))).areas[0].name ==
         "Lager Süd");
+  // 60 characters of two bytes each are 60 characters, not 120
+  std::string umlauts;
+  for (int i = 0; i < 60; ++i) umlauts += "ü";
+  TempDir dir4;
+  CHECK(load_world(world_dir(dir4, edited("    kind: storage", "    name: " + umlauts + "\n    kind: storage"))).areas[0].name ==
+        umlauts);
 }
 
 TEST_CASE("world: the embedded worlds name every area, and the names are their own") {

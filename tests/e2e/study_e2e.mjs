@@ -112,6 +112,9 @@ async function answerQuery(page, k, choice, crash = false) {
   assert.equal(q.time_saving_s, undefined);
   chosen.push(choice);
   assert.equal(await page.textContent('[data-testid="iteration"]'), `(${k} of at most ${ITERATIONS})`);
+  // the task in the areas' display names (the tiny world's), never their ids
+  const names = { west: 'West storage', east: 'East dock', north: 'North work area' };
+  assert.equal(await page.textContent('[data-testid="task"]'), `${names[q.from]} → ${names[q.to]}`);
   for (const label of ['A', 'B']) {
     assert.match(await page.textContent(`[data-testid="time-${label}"]`), /\d/);
     // each broken rule with how much of it (metres inside, against the road, or seconds over a limit)
@@ -238,6 +241,11 @@ async function main() {
   step('the preview shows');
   // the preview shows the initial-specification paths of the checked tasks
   await page.waitForFunction(() => /→/.test(document.querySelector('#preview-status').textContent));
+  // tasks and area labels in display names, no raw id
+  assert.match(await page.textContent('#preview-status'), /(West storage|East dock|North work area) → /);
+  assert.doesNotMatch(await page.textContent('#preview-tasks'), /->|\b(west|east|north)\b/);
+  const labels = await page.locator('#spec-map .area-label').allTextContents();
+  assert.ok(labels.includes('West storage') && labels.includes('Walkway'), labels.join(', '));
   assert.ok(await page.locator('#spec-map .preview-path').count() >= 1);
   await page.screenshot({ path: path.join(tmp, 'specification.png') });
   await page.click('[data-testid="finish-spec"]');
@@ -262,7 +270,8 @@ async function main() {
   for (let i = 1; i <= 10; i++) sus[`sus_${i}`] = i % 2 ? 4 : 2;
   await answerQuestionnaire(page, sus);
   await page.waitForSelector('#done:not([hidden])');
-  assert.match(await page.textContent('[data-testid="sus-score"]'), /75/);
+  // the participant's own SUS score is not shown: this server was started without --show-sus-score
+  assert.equal(await page.textContent('[data-testid="sus-score"]'), '');
 
   step('the next participant on the same computer');
   // finished: the browser holds no token, a reload shows the welcome page, and so does the button
